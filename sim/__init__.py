@@ -1,0 +1,34 @@
+"""The physical world of the pursuit problem: a pymunk arena with walls, the CA and EA bodies,
+their sensors and energy, the EA strategies and the fixed-step trial loop (DESIGN §2).
+Imports nothing of the rest of the project."""
+
+from sim.actions import ACTION_NAMES, DIRECTIONS, N_ACTIONS, STAY, Gait
+from sim.escape import ESCAPE_STRATEGIES, EscapeStrategy, make_escape_strategy
+from sim.params import WorldParams
+from sim.sensing import N_STATES, NOTHING, STATE_NAMES, Sensor, inputs_of
+from sim.trial import Event, Policy, Trajectory, TrialResult, run_trial
+from sim.world import CollisionType, World
+
+__all__ = [
+    "ACTION_NAMES",
+    "DIRECTIONS",
+    "ESCAPE_STRATEGIES",
+    "NOTHING",
+    "N_ACTIONS",
+    "N_STATES",
+    "STATE_NAMES",
+    "STAY",
+    "CollisionType",
+    "EscapeStrategy",
+    "Event",
+    "Gait",
+    "Policy",
+    "Sensor",
+    "Trajectory",
+    "TrialResult",
+    "World",
+    "WorldParams",
+    "inputs_of",
+    "make_escape_strategy",
+    "run_trial",
+]

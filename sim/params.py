@@ -1,0 +1,138 @@
+"""The world's parameters (DESIGN §2): one frozen, validated dataclass, named after the paper's
+symbols where it has them. Fields marked (reconstruction) are our choices where the paper is
+silent; each is a field so it can be swept and ablated."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from sim.validation import check_bool, check_int, check_number, check_point, check_weights
+
+__all__ = ["WorldParams", "param"]
+
+
+def param(default: Any, doc: str, allowed: str) -> Any:
+    """A dataclass field carrying its one-line meaning and allowed range (shown by
+    ``pursuit-bn config``)."""
+    return field(default=default, metadata={"doc": doc, "allowed": allowed})
+
+
+@dataclass(frozen=True)
+class WorldParams:
+    """Everything that defines the physical world and the reward events.
+
+    Units: one unit is the distance an agent walks in one time step (the paper's definition).
+    Coordinates: origin at the south-west corner, y up (north).
+    """
+
+    arena_size: float = param(500.0, "side of the square arena (paper)", "> 2 * radius")
+    radius: float = param(5.0, "radius of the CA and EA bodies (paper)", "> 0, < arena_size / 2")
+    walk_speed: float = param(1.0, "low speed, units per step (paper: 1)", "> 0, < radius")
+    run_speed: float = param(2.0, "high speed, units per step (reconstruction)", "> 0, < radius")
+    vr: float = param(140.0, "sensor range Vr (paper)", "> 0")
+    near_fraction: float = param(
+        0.5, "'near' means within near_fraction * Vr (reconstruction)", "> 0, <= 1"
+    )
+    ca_start: tuple[float, float] = param(
+        (150.0, 250.0), "CA start position, every trial (reconstruction)", "inside the arena"
+    )
+    ea_start: tuple[float, float] = param(
+        (350.0, 250.0), "EA start position, every trial (reconstruction)", "inside the arena"
+    )
+    e_ca0: float = param(2000.0, "CA's initial energy E_ca0 (paper)", "> 0")
+    e_run: float = param(3.0, "energy per step running E_run (paper)", "> 0")
+    e_walk: float = param(1.0, "energy per step walking E_walk (paper)", "> 0")
+    e_tired: float = param(1.0, "energy per step staying E_tired (paper)", "> 0")
+    e_wall: float = param(3.0, "extra energy per step in contact with a wall E_- (paper)", ">= 0")
+    hold_limit: int = param(
+        50,
+        "select anew after this many steps with unchanged inputs; 0 = never (reconstruction)",
+        "integer >= 0",
+    )
+    reward_capture: bool = param(True, "positive reward on capture (paper)", "true/false")
+    reward_detect: bool = param(
+        True, "positive reward when the EA comes within Vr (reconstruction)", "true/false"
+    )
+    reward_wall_touch: bool = param(
+        True, "negative reward when a CA-wall contact begins (reconstruction)", "true/false"
+    )
+    reward_lose_sight: bool = param(
+        True, "negative reward when the EA leaves Vr (reconstruction)", "true/false"
+    )
+    flee_weights: tuple[float, float, float] = param(
+        (2.0, 1.0, 1.0),
+        "flee EA: roulette weights of straight away, and each neighbouring direction "
+        "(reconstruction)",
+        "3 numbers >= 0, sum > 0",
+    )
+    flee_speed: float = param(
+        1.0, "flee EA: speed while fleeing, units per step (reconstruction)", "> 0, < radius"
+    )
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(
+            self,
+            "arena_size",
+            check_number("sim.arena_size", self.arena_size, low=0.0, low_open=True),
+        )
+        set_(
+            self,
+            "radius",
+            check_number(
+                "sim.radius",
+                self.radius,
+                low=0.0,
+                high=self.arena_size / 2,
+                low_open=True,
+                high_open=True,
+            ),
+        )
+        # Faster than the radius per step and a body could pass through a wall in one step.
+        for name in ("walk_speed", "run_speed", "flee_speed"):
+            set_(
+                self,
+                name,
+                check_number(
+                    f"sim.{name}",
+                    getattr(self, name),
+                    low=0.0,
+                    high=self.radius,
+                    low_open=True,
+                    high_open=True,
+                ),
+            )
+        set_(self, "vr", check_number("sim.vr", self.vr, low=0.0, low_open=True))
+        set_(
+            self,
+            "near_fraction",
+            check_number("sim.near_fraction", self.near_fraction, low=0.0, high=1.0, low_open=True),
+        )
+        inside = (self.radius, self.arena_size - self.radius)
+        ca = check_point("sim.ca_start", self.ca_start, low=inside[0], high=inside[1])
+        ea = check_point("sim.ea_start", self.ea_start, low=inside[0], high=inside[1])
+        if math.dist(ca, ea) <= 2 * self.radius:
+            raise ValueError(
+                f"sim.ca_start = {list(ca)} and sim.ea_start = {list(ea)}: the bodies must not "
+                f"touch at the start (centres more than 2 * radius = {2 * self.radius:g} apart)"
+            )
+        set_(self, "ca_start", ca)
+        set_(self, "ea_start", ea)
+        set_(self, "e_ca0", check_number("sim.e_ca0", self.e_ca0, low=0.0, low_open=True))
+        # Every per-step cost > 0, so every trial ends.
+        for name in ("e_run", "e_walk", "e_tired"):
+            set_(
+                self, name, check_number(f"sim.{name}", getattr(self, name), low=0.0, low_open=True)
+            )
+        set_(self, "e_wall", check_number("sim.e_wall", self.e_wall, low=0.0))
+        check_int("sim.hold_limit", self.hold_limit, low=0)
+        for name in ("reward_capture", "reward_detect", "reward_wall_touch", "reward_lose_sight"):
+            check_bool(f"sim.{name}", getattr(self, name))
+        set_(self, "flee_weights", check_weights("sim.flee_weights", self.flee_weights, length=3))
+
+    @property
+    def near(self) -> float:
+        """The 'near' distance: near_fraction * Vr."""
+        return self.near_fraction * self.vr

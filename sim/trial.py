@@ -1,0 +1,215 @@
+"""One trial: the fixed-step loop of DESIGN §2 (sense, select, act, charge, events, reward,
+end). The CA's policy comes in through the small ``Policy`` protocol, so the world never knows
+how the CA learns."""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Protocol
+
+from sim.actions import action_cost, velocity_table
+from sim.escape import EscapeStrategy
+from sim.params import WorldParams
+from sim.sensing import Sensor, inputs_of
+from sim.world import World
+
+__all__ = ["Event", "Policy", "Trajectory", "TrialResult", "run_trial"]
+
+
+class Event(IntEnum):
+    """The CA's reward events. Within a step they are reported in this order."""
+
+    CAPTURE = 0
+    DETECT = 1
+    WALL_TOUCH = 2
+    LOSE_SIGHT = 3
+
+    @property
+    def positive(self) -> bool:
+        """Capture and detect earn the positive reward; the others the negative one."""
+        return self in (Event.CAPTURE, Event.DETECT)
+
+
+class Policy(Protocol):
+    """The CA's side of the trial loop."""
+
+    def select(self, inputs: tuple[int, ...]) -> int:
+        """Pick an action (0..16) for the current inputs (sorted state indices)."""
+        ...
+
+    def reward(self, events: tuple[Event, ...]) -> None:
+        """Receive the reward events of one step (called once per step that has any)."""
+        ...
+
+
+@dataclass
+class Trajectory:
+    """Everything a renderer or an analysis needs, step by step. Positions and energy have
+    one entry more than the steps: index 0 is the start, index t the state after step t.
+    Actions, inputs (bit masks, see ``sim.sensing.inputs_of``) and events are per step."""
+
+    ca_x: list[float] = field(default_factory=list)
+    ca_y: list[float] = field(default_factory=list)
+    ea_x: list[float] = field(default_factory=list)
+    ea_y: list[float] = field(default_factory=list)
+    energy: list[float] = field(default_factory=list)
+    ca_action: list[int] = field(default_factory=list)
+    ea_action: list[int] = field(default_factory=list)
+    ca_inputs: list[int] = field(default_factory=list)
+    events: list[tuple[Event, ...]] = field(default_factory=list)
+
+    @property
+    def steps(self) -> int:
+        return len(self.ca_action)
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """How a trial ended. ``events`` are the reward events as (step, event), in order."""
+
+    success: bool
+    steps: int
+    energy_left: float
+    wall_touches: int
+    events: tuple[tuple[int, Event], ...]
+    trajectory: Trajectory | None = None
+
+    @property
+    def positive_rewards(self) -> int:
+        return sum(1 for _, e in self.events if e.positive)
+
+    @property
+    def negative_rewards(self) -> int:
+        return sum(1 for _, e in self.events if not e.positive)
+
+
+def run_trial(
+    params: WorldParams,
+    policy: Policy,
+    escape: EscapeStrategy,
+    ea_rng: random.Random,
+    *,
+    record: bool = False,
+) -> TrialResult:
+    """Run one trial in a fresh world until the CA captures the EA or runs out of energy.
+
+    The hot loop reads each body's position once per step and writes a velocity only when the
+    action changed or a wall contact may have altered it (each pymunk access costs ~1.5 µs).
+    """
+    world = World(params)
+    space, ca_body, ea_body, log = world.space, world.ca, world.ea, world.log
+    sensor = Sensor(params)
+    costs = action_cost(params)
+    ca_velocity = velocity_table(params.walk_speed, params.run_speed)
+    ea_velocity = escape.velocities()
+    hold = params.hold_limit if params.hold_limit > 0 else -1
+    e_wall = params.e_wall
+    ea_moves = escape.uses_inputs
+    enabled = {
+        Event.CAPTURE: params.reward_capture,
+        Event.DETECT: params.reward_detect,
+        Event.WALL_TOUCH: params.reward_wall_touch,
+        Event.LOSE_SIGHT: params.reward_lose_sight,
+    }
+    capture_events = (Event.CAPTURE,) if enabled[Event.CAPTURE] else ()
+    see_events = (Event.DETECT,) if enabled[Event.DETECT] else ()
+    lose_events = (Event.LOSE_SIGHT,) if enabled[Event.LOSE_SIGHT] else ()
+    touch_event = enabled[Event.WALL_TOUCH]
+
+    energy = params.e_ca0
+    cx, cy = params.ca_start
+    ex, ey = params.ea_start
+    ca_mask, ea_mask, visible = sensor.sense(cx, cy, ex, ey)
+    prev_ca_mask = prev_ea_mask = -1  # the first step always selects
+    ca_action = ea_action = 0  # both bodies start at rest, i.e. "stay"
+    ca_held = ea_held = 0
+    wall_touches = 0
+    history: list[tuple[int, Event]] = []
+    trajectory = Trajectory() if record else None
+    if trajectory is not None:
+        trajectory.ca_x.append(cx)
+        trajectory.ca_y.append(cy)
+        trajectory.ea_x.append(ex)
+        trajectory.ea_y.append(ey)
+        trajectory.energy.append(energy)
+
+    step = 0
+    while True:
+        step += 1
+        # 1-2. Sense (masks from the last positions) and select.
+        ca_write = log.ca_dirty or log.ca_contacts > 0
+        if ca_mask != prev_ca_mask or ca_held == hold:
+            action = policy.select(inputs_of(ca_mask))
+            ca_held = 0
+            if action != ca_action:
+                ca_action = action
+                ca_write = True
+        ca_held += 1
+        prev_ca_mask = ca_mask
+        if ea_moves:
+            ea_write = log.ea_dirty or log.ea_contacts > 0
+            if ea_mask != prev_ea_mask or ea_held == hold:
+                action = escape.select(inputs_of(ea_mask), ea_rng)
+                ea_held = 0
+                if action != ea_action:
+                    ea_action = action
+                    ea_write = True
+            ea_held += 1
+            prev_ea_mask = ea_mask
+            if ea_write:
+                ea_body.velocity = ea_velocity[ea_action]
+            log.ea_dirty = False
+        # 3. Act.
+        if ca_write:
+            ca_body.velocity = ca_velocity[ca_action]
+        log.ca_dirty = False
+        space.step(1.0)
+        cx, cy = ca_body.position
+        if ea_moves:
+            ex, ey = ea_body.position
+        # 4. Charge: the action's cost, plus E_- while touching a wall; never below 0.
+        cost = costs[ca_action] + e_wall if log.ca_contacts > 0 else costs[ca_action]
+        energy = energy - cost if energy > cost else 0.0
+        # 5. Events: contacts from the callbacks, detect / lose sight from visibility.
+        ca_mask, ea_mask, now_visible = sensor.sense(cx, cy, ex, ey)
+        captured = log.captured
+        events: tuple[Event, ...] = ()
+        if captured or log.wall_touches or now_visible != visible:
+            if captured:
+                events += capture_events
+            if now_visible and not visible:
+                events += see_events
+            if log.wall_touches:
+                wall_touches += log.wall_touches
+                if touch_event:
+                    events += (Event.WALL_TOUCH,) * log.wall_touches
+                log.wall_touches = 0
+            if visible and not now_visible:
+                events += lose_events
+            visible = now_visible
+        # 6. Reward: one call with all of this step's events.
+        if events:
+            policy.reward(events)
+            history.extend((step, e) for e in events)
+        if trajectory is not None:
+            trajectory.ca_x.append(cx)
+            trajectory.ca_y.append(cy)
+            trajectory.ea_x.append(ex)
+            trajectory.ea_y.append(ey)
+            trajectory.energy.append(energy)
+            trajectory.ca_action.append(ca_action)
+            trajectory.ea_action.append(ea_action if ea_moves else 0)
+            trajectory.ca_inputs.append(prev_ca_mask)
+            trajectory.events.append(events)
+        # 7. End: a capture wins even when the energy ran out in the same step.
+        if captured or energy <= 0.0:
+            return TrialResult(
+                success=captured,
+                steps=step,
+                energy_left=energy,
+                wall_touches=wall_touches,
+                events=tuple(history),
+                trajectory=trajectory,
+            )

@@ -1,0 +1,108 @@
+"""The pymunk space: four static walls on the arena's border, the CA and EA circles, and
+collision handlers that only record what happened (the rules that act on it are in trial.py)."""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from typing import Any
+
+import pymunk
+
+from sim.params import WorldParams
+
+__all__ = ["CollisionType", "ContactLog", "World"]
+
+
+class CollisionType(IntEnum):
+    """pymunk collision types of the three kinds of shape."""
+
+    WALL = 1
+    CA = 2
+    EA = 3
+
+
+class ContactLog:
+    """What the contact callbacks saw. ``captured`` and ``wall_touches`` are events of the
+    current step (cleared by the trial loop); the contact counts persist across steps."""
+
+    __slots__ = ("ca_contacts", "ca_dirty", "captured", "ea_contacts", "ea_dirty", "wall_touches")
+
+    def __init__(self) -> None:
+        self.captured = False
+        self.wall_touches = 0
+        self.ca_contacts = 0  # CA-wall contacts in force
+        self.ea_contacts = 0  # EA-wall contacts in force
+        # A contact began or ended: pymunk may have changed that body's velocity.
+        self.ca_dirty = False
+        self.ea_dirty = False
+
+    def capture(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.captured = True
+
+    def ca_wall_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.wall_touches += 1
+        self.ca_contacts += 1
+        self.ca_dirty = True
+
+    def ca_wall_separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.ca_contacts -= 1
+        self.ca_dirty = True
+
+    def ea_wall_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.ea_contacts += 1
+        self.ea_dirty = True
+
+    def ea_wall_separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        self.ea_contacts -= 1
+        self.ea_dirty = True
+
+
+class World:
+    """A fresh pymunk space for one trial, with both bodies at their start positions.
+
+    Bodies are dynamic circles with infinite moment, no friction and no bounce, in a space
+    without gravity or damping, so a body keeps the velocity the controller set until a
+    contact changes it.
+    """
+
+    def __init__(self, params: WorldParams) -> None:
+        self.params = params
+        self.space = space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        space.damping = 1.0
+        size = params.arena_size
+        corners = [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)]
+        self.walls: list[pymunk.Segment] = []
+        for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
+            wall = pymunk.Segment(space.static_body, a, b, 0.0)
+            wall.elasticity = 0.0
+            wall.friction = 0.0
+            wall.collision_type = CollisionType.WALL
+            self.walls.append(wall)
+        space.add(*self.walls)
+        self.ca = self._add_body(params.ca_start, CollisionType.CA)
+        self.ea = self._add_body(params.ea_start, CollisionType.EA)
+        self.log = log = ContactLog()
+        space.on_collision(CollisionType.CA, CollisionType.EA, begin=log.capture)
+        space.on_collision(
+            CollisionType.CA,
+            CollisionType.WALL,
+            begin=log.ca_wall_begin,
+            separate=log.ca_wall_separate,
+        )
+        space.on_collision(
+            CollisionType.EA,
+            CollisionType.WALL,
+            begin=log.ea_wall_begin,
+            separate=log.ea_wall_separate,
+        )
+
+    def _add_body(self, position: tuple[float, float], kind: CollisionType) -> pymunk.Body:
+        body = pymunk.Body(1.0, float("inf"))
+        body.position = position
+        shape = pymunk.Circle(body, self.params.radius)
+        shape.elasticity = 0.0
+        shape.friction = 0.0
+        shape.collision_type = kind
+        self.space.add(body, shape)
+        return body
