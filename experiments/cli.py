@@ -1,0 +1,154 @@
+"""The ``pursuit-bn`` command: ``run`` one schedule, ``config`` to list or write the keys.
+Bad options or values end with a one-line message naming what to fix, exit code 2, and
+nothing written."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from experiments.config import Config, describe_keys, load_config, to_toml
+from experiments.run import run, set_summary
+
+__all__ = ["main"]
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: printed as one line, exit code 2."""
+
+
+def _add_config_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", type=Path, metavar="FILE.toml",
+                        help="a TOML config file (see `pursuit-bn config --toml`)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        dest="overrides",
+                        help="override one key with a TOML value, e.g. --set sim.vr=100 "
+                             "(repeatable; keys as in run.json's config)")
+
+
+def _config_from(args: argparse.Namespace, *extra: str) -> Config:
+    """Config from --config and --set, with the explicit options (``extra``) applied last."""
+    try:
+        return load_config(args.config, [*args.overrides, *extra])
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _progress(total: int, desc: str, quiet: bool) -> tuple[Callable[[int], None], Callable[[], None]]:
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="trial", file=sys.stderr, disable=quiet,
+               dynamic_ncols=True, leave=False)
+    return bar.update, bar.close
+
+
+def format_sets(sets: list[dict[str, object]]) -> str:
+    """The per-set summary as an aligned text table."""
+    lines = [f"{'set':>4} {'trials':>6} {'success':>8} {'steps(success)':>15} {'steps(all)':>11}"]
+    for s in sets:
+        mean_success = s["mean_steps_success"]
+        shown = f"{mean_success:15.1f}" if isinstance(mean_success, float) else f"{'':>15}"
+        lines.append(f"{s['set']:>4} {s['trials']:>6} {s['success_rate']:>8.2f} {shown} "
+                     f"{s['mean_steps_all']:>11.1f}")
+    return "\n".join(lines)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from experiments.store import write_run
+
+    extra = []
+    if args.task is not None:
+        extra.append(f'experiment.task="{args.task}"')
+    if args.method is not None:
+        extra.append(f'experiment.method="{args.method}"')
+    if args.trials is not None:
+        extra.append(f"experiment.trials={args.trials}")
+    config = _config_from(args, *extra)
+    if args.seed < 0:
+        raise UsageError(f"--seed {args.seed}: must be an integer >= 0")
+    exp = config.experiment
+    update, close = _progress(exp.trials, f"{exp.task} {exp.method} s{args.seed}", args.quiet)
+    try:
+        result = run(config, args.seed, progress=update)
+    finally:
+        close()
+    folder = write_run(result, args.out)
+    print(format_sets(set_summary(result.records)))
+    if result.improvement is not None:
+        imp = result.improvement
+        print(f"BN after trial {exp.split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
+              f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs boosted")
+    print(f"wrote {folder}")
+    return 0
+
+
+def cmd_config(args: argparse.Namespace) -> int:
+    if args.toml is not None:
+        from experiments.store import write_atomic
+
+        text = to_toml()
+        if str(args.toml) == "-":
+            sys.stdout.write(text)
+        else:
+            write_atomic(args.toml, text)
+            print(f"wrote {args.toml}")
+        return 0
+    rows = describe_keys()
+    width = max(len(r[0]) for r in rows)
+    for key, default, allowed, meaning in rows:
+        print(f"{key:<{width}}  = {default:<22} [{allowed}]\n{'':<{width}}    {meaning}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="pursuit-bn",
+        description="Profit sharing supported by an MDL Bayesian network (Kitakoshi et al.) "
+                    "in a pymunk pursuit world.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p_run = sub.add_parser("run", help="run one task / method / seed and write its files",
+                           description="Run one schedule (task, method, seed) and write "
+                                       "trials.csv, run.json, strengths.csv, timing.json "
+                                       "into OUT/<task>-<method>-s<seed>-<hash>/.")
+    p_run.add_argument("--task", choices=["a", "b", "c"],
+                       help="a = static EA, b = fleeing EA, c = random EA (default: config)")
+    p_run.add_argument("--method", choices=["ps", "ps+bn"],
+                       help="ps = profit sharing (PM), ps+bn = with the BN (PM1)")
+    p_run.add_argument("--seed", type=int, default=0, help="the run's seed (default 0)")
+    p_run.add_argument("--trials", type=int, help="number of trials (default: config, 2000)")
+    p_run.add_argument("--out", type=Path, default=Path("results"),
+                       help="folder for the run folder (default: results)")
+    p_run.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_config_options(p_run)
+    p_run.set_defaults(func=cmd_run)
+
+    p_config = sub.add_parser("config", help="list every config key, or write the defaults",
+                              description="Print every key with its default, allowed range "
+                                          "and meaning.")
+    p_config.add_argument("--toml", type=Path, metavar="FILE",
+                          help="write the defaults as a TOML file to start from ('-' = stdout)")
+    p_config.set_defaults(func=cmd_config)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.func(args)
+    except UsageError as exc:
+        print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"pursuit-bn {args.command}: interrupted; nothing incomplete was kept",
+              file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,225 @@
+"""A run: one task, one method, one seed, ``trials`` trials with the learner kept across them
+and a fresh world each trial (DESIGN §5). For ``ps+bn`` the Bayesian-network improvement is
+applied once after trial ``improve_at``. Everything random comes from the seed."""
+
+from __future__ import annotations
+
+import copy
+import random
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bayes import DiscreteData, best_values, learn_structure
+from experiments.config import Config
+from learning import NONE, ProfitSharing
+from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
+
+__all__ = [
+    "Improvement",
+    "RunResult",
+    "Runner",
+    "TrialRecord",
+    "run",
+    "set_summary",
+]
+
+SET_SIZE = 100  # trials per set (the paper's unit of its curves)
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One row of ``trials.csv``."""
+
+    trial: int
+    success: bool
+    steps: int
+    energy_left: float
+    wall_touches: int
+    positive_rewards: int
+    negative_rewards: int
+
+
+@dataclass
+class Improvement:
+    """What the BN improvement learned and did (paper eqs. 4-5)."""
+
+    n_samples: int
+    edges: list[tuple[str, str]]
+    edges_at_r: int
+    boosted: list[dict[str, Any]]
+    strengths_before: np.ndarray
+    strengths_after: np.ndarray
+    samples: dict[str, list[str]]
+    search_seconds: float
+
+
+@dataclass
+class RunResult:
+    """Everything a run produced; ``experiments.store`` writes it to disk."""
+
+    config: Config
+    seed: int
+    records: list[TrialRecord]
+    strengths: np.ndarray
+    improvement: Improvement | None
+    timing: dict[str, float]
+    trajectories: dict[int, Trajectory] = field(default_factory=dict)
+
+
+def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
+    """Independent streams for the CA, the EA and the structure search, from the seed alone
+    (not the method: ps and ps+bn with one seed share their streams, so they are paired)."""
+    ca, ea, search = np.random.SeedSequence(seed).spawn(3)
+    return (
+        random.Random(int(ca.generate_state(2, np.uint64).view(np.uint64)[0])),
+        random.Random(int(ea.generate_state(2, np.uint64).view(np.uint64)[0])),
+        int(search.generate_state(1)[0]),
+    )
+
+
+class Runner:
+    """Runs a schedule's trials in order and applies the improvement; can be copied at any
+    point (``fork``) so ps and ps+bn share the trials before ``improve_at``."""
+
+    def __init__(self, config: Config, seed: int) -> None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed = {seed!r}: must be an integer >= 0")
+        self.config = config
+        self.seed = seed
+        ca_rng, self.ea_rng, self.search_seed = seed_streams(seed)
+        self.learner = ProfitSharing(config.learning, ca_rng)
+        self.escape = make_escape_strategy(config.experiment.escape, config.sim)
+        self.records: list[TrialRecord] = []
+        self.trajectories: dict[int, Trajectory] = {}
+        self.improvement: Improvement | None = None
+        self.trial_seconds = 0.0
+
+    @property
+    def done(self) -> int:
+        return len(self.records)
+
+    def fork(self, config: Config) -> Runner:
+        """A copy of this runner's state that continues under ``config`` (same seed)."""
+        twin = copy.deepcopy(self)
+        twin.config = config
+        return twin
+
+    def run_trials(
+        self,
+        upto: int,
+        *,
+        record: Callable[[int], bool] | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> None:
+        """Run trials ``done + 1 .. upto``; ``record(trial)`` says which keep a trajectory."""
+        params, learner, escape, ea_rng = self.config.sim, self.learner, self.escape, self.ea_rng
+        start = time.perf_counter()
+        for trial in range(self.done + 1, upto + 1):
+            keep = record is not None and record(trial)
+            learner.begin_trial()
+            result = run_trial(params, learner, escape, ea_rng, record=keep)
+            learner.end_trial(result.success)
+            self.records.append(TrialRecord(
+                trial=trial,
+                success=result.success,
+                steps=result.steps,
+                energy_left=result.energy_left,
+                wall_touches=result.wall_touches,
+                positive_rewards=result.positive_rewards,
+                negative_rewards=result.negative_rewards,
+            ))
+            if result.trajectory is not None:
+                self.trajectories[trial] = result.trajectory
+            if progress is not None:
+                progress(1)
+        self.trial_seconds += time.perf_counter() - start
+
+    def improve(self) -> Improvement:
+        """Learn the network from the sample memory and boost the best action of every node
+        adjacent to R (paper eqs. 4-5)."""
+        start = time.perf_counter()
+        learner = self.learner
+        before = learner.strength_array()
+        columns = learner.memory.columns()
+        data = DiscreteData.from_columns(columns, states=learner.memory.states())
+        search = self.config.bayes
+        dag = learn_structure(
+            data,
+            max_parents=search.max_parents or None,
+            tabu_length=search.tabu_length,
+            max_iter=search.max_iter,
+            seed=self.search_seed,
+        )
+        order = {name: i for i, name in enumerate(data.names)}
+        edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
+        best = best_values(dag, data, "R", "positive", exclude=(NONE,))
+        pairs = [(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best]
+        learner.boost(pairs)
+        self.improvement = Improvement(
+            n_samples=data.n_rows,
+            edges=[(str(u), str(v)) for u, v in edges],
+            edges_at_r=sum(1 for u, v in edges if "R" in (u, v)),
+            boosted=[
+                {"state": b.node, "action": b.value, "probability": float(b.probability),
+                 "n_samples": int(b.n_samples)}
+                for b in best
+            ],
+            strengths_before=before,
+            strengths_after=learner.strength_array(),
+            samples=columns,
+            search_seconds=time.perf_counter() - start,
+        )
+        return self.improvement
+
+    def result(self) -> RunResult:
+        return RunResult(
+            config=self.config,
+            seed=self.seed,
+            records=list(self.records),
+            strengths=self.learner.strength_array(),
+            improvement=self.improvement,
+            timing={
+                "trial_loop_seconds": self.trial_seconds,
+                "search_seconds": self.improvement.search_seconds if self.improvement else 0.0,
+            },
+            trajectories=dict(self.trajectories),
+        )
+
+
+def run(
+    config: Config,
+    seed: int,
+    *,
+    record: Callable[[int], bool] | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> RunResult:
+    """Run the whole schedule of ``config`` with ``seed``."""
+    runner = Runner(config, seed)
+    exp = config.experiment
+    if exp.method == "ps+bn":
+        runner.run_trials(exp.split, record=record, progress=progress)
+        runner.improve()
+    runner.run_trials(exp.trials, record=record, progress=progress)
+    return runner.result()
+
+
+def set_summary(records: Iterable[TrialRecord], set_size: int = SET_SIZE) -> list[dict[str, Any]]:
+    """Per set of ``set_size`` trials: success rate, mean steps of the successful trials
+    (None when there is none: an empty cell, never 0) and mean steps of all trials."""
+    rows = list(records)
+    sets = []
+    for start in range(0, len(rows), set_size):
+        chunk = rows[start:start + set_size]
+        wins = [r.steps for r in chunk if r.success]
+        sets.append({
+            "set": start // set_size + 1,
+            "trials": len(chunk),
+            "success_rate": len(wins) / len(chunk),
+            "mean_steps_success": sum(wins) / len(wins) if wins else None,
+            "mean_steps_all": sum(r.steps for r in chunk) / len(chunk),
+        })
+    return sets

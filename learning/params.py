@@ -1,0 +1,78 @@
+"""Profit sharing's parameters (paper Table 1; DESIGN §3 and §4): one frozen, validated
+dataclass named after the paper's symbols."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+from sim.params import param
+from sim.validation import check_int, check_number
+
+__all__ = ["LearningParams", "SampleRows"]
+
+
+class SampleRows(str, Enum):
+    """How a reward event becomes a sample row for the Bayesian network (DESIGN §4,
+    reconstruction of "the contents of the episode and inputs are stored").
+
+    For each of the 25 state nodes the row holds one action or ``none``:
+
+    - ``episode_newest``: the action of the newest episode pair with that state (default);
+    - ``episode_oldest``: the action of the oldest episode pair with that state;
+    - ``last_pair``: only the newest pair of the episode (the one that earned the reward).
+    """
+
+    EPISODE_NEWEST = "episode_newest"
+    EPISODE_OLDEST = "episode_oldest"
+    LAST_PAIR = "last_pair"
+
+
+@dataclass(frozen=True)
+class LearningParams:
+    """Profit sharing and the sample memory."""
+
+    s_min: float = param(1.0, "lowest strength S_min (paper)", "> 0, <= s0")
+    s_max: float = param(20000.0, "highest strength S_max (paper)", ">= s0")
+    s0: float = param(200.0, "initial strength S_0 of every pair (paper)", "s_min..s_max")
+    gamma: float = param(0.9, "credit decay gamma along the episode (paper)", "> 0, <= 1")
+    c: int = param(5, "episode capacity C, selected pairs (paper)", "integer >= 1")
+    positive_reward: float = param(5.0, "reward for detect and capture (paper)", "> 0")
+    negative_reward: float = param(-5.0, "reward for wall touch and lose sight (paper)", "< 0")
+    r_im: float = param(100.0, "strength added to each boosted pair r_im (paper)", ">= 0")
+    reward_decay: float = param(
+        0.9,
+        "rewards scaled by reward_decay ** (consecutive successes); 1 = off (reconstruction)",
+        "> 0, <= 1",
+    )
+    sample_rows: SampleRows = param(
+        SampleRows.EPISODE_NEWEST,
+        "how a reward event becomes a BN sample row (reconstruction): "
+        + ", ".join(r.value for r in SampleRows),
+        ", ".join(r.value for r in SampleRows),
+    )
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        set_(self, "s_min", check_number("learning.s_min", self.s_min, low=0.0, low_open=True))
+        set_(self, "s_max", check_number("learning.s_max", self.s_max, low=self.s_min))
+        set_(self, "s0", check_number("learning.s0", self.s0, low=self.s_min, high=self.s_max))
+        set_(self, "gamma", check_number("learning.gamma", self.gamma, low=0.0, high=1.0,
+                                         low_open=True))
+        check_int("learning.c", self.c, low=1)
+        set_(self, "positive_reward", check_number("learning.positive_reward",
+                                                   self.positive_reward, low=0.0,
+                                                   low_open=True))
+        set_(self, "negative_reward", check_number("learning.negative_reward",
+                                                   self.negative_reward, high=0.0,
+                                                   high_open=True))
+        set_(self, "r_im", check_number("learning.r_im", self.r_im, low=0.0))
+        set_(self, "reward_decay", check_number("learning.reward_decay", self.reward_decay,
+                                                low=0.0, high=1.0, low_open=True))
+        try:
+            set_(self, "sample_rows", SampleRows(self.sample_rows))
+        except ValueError:
+            allowed = ", ".join(r.value for r in SampleRows)
+            raise ValueError(
+                f"learning.sample_rows = {self.sample_rows!r}: must be one of {allowed}"
+            ) from None
