@@ -1,0 +1,9 @@
+"""Discrete Bayesian networks for pursuit-bn: MDL score, structure search, inference, improvement.
+
+Works on any discrete table and imports none of the project's other packages.
+"""
+
+from bayes.data import DiscreteData
+from bayes.score import local_score, mdl_score
+
+__all__ = ["DiscreteData", "local_score", "mdl_score"]
