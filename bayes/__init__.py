@@ -1,10 +1,28 @@
 """Discrete Bayesian networks for pursuit-bn: MDL score, structure search, inference, improvement.
 
 Works on any discrete table and imports none of the project's other packages.
+
+Examples
+--------
+>>> from bayes import DiscreteData, best_values, learn_structure
+>>> d = DiscreteData.from_columns({"X": ["a0", "a1"] * 30, "R": ["neg", "pos"] * 30})
+>>> dag = learn_structure(d)
+>>> [(b.node, b.value) for b in best_values(dag, d, "R", "pos")]
+[('X', 'a1')]
 """
 
 from bayes.data import DiscreteData
+from bayes.improve import BestValue, best_values
+from bayes.inference import query
 from bayes.score import local_score, mdl_score
 from bayes.search import learn_structure
 
-__all__ = ["DiscreteData", "learn_structure", "local_score", "mdl_score"]
+__all__ = [
+    "BestValue",
+    "DiscreteData",
+    "best_values",
+    "learn_structure",
+    "local_score",
+    "mdl_score",
+    "query",
+]
