@@ -139,7 +139,12 @@ class DiscreteData:
                         f"states of column {name!r} must be distinct, got {column_states!r}"
                     )
             else:
-                column_states = _sorted_distinct(columns[name])
+                try:
+                    column_states = _sorted_distinct(columns[name])
+                except TypeError as error:
+                    raise ValueError(
+                        f"column {name!r} holds an unhashable value: {error}"
+                    ) from None
                 if len(column_states) == 0:
                     raise ValueError(
                         f"column {name!r} has no rows and no declared states; declare its "

@@ -1,0 +1,80 @@
+"""Tests of bayes.data: coding columns into DiscreteData and its validation."""
+
+import numpy as np
+import pytest
+
+from bayes import DiscreteData
+
+
+def test_inferred_states_are_sorted_and_codes_index_them() -> None:
+    d = DiscreteData.from_columns({"A": ["b", "a", "c", "a"], "B": [3, 1, 2, 1]})
+    assert d.names == ("A", "B")
+    assert d.states == (("a", "b", "c"), (1, 2, 3))
+    assert d.cardinalities == (3, 3)
+    assert d.n_rows == 4
+    assert d.codes.tolist() == [[1, 2], [0, 0], [2, 1], [0, 0]]
+
+
+def test_mixed_types_sort_by_str_deterministically() -> None:
+    d1 = DiscreteData.from_columns({"A": [None, "x", 1]})
+    d2 = DiscreteData.from_columns({"A": [1, "x", None]})
+    assert d1.states == d2.states == ((1, None, "x"),)
+
+
+def test_declared_states_keep_unseen_values_and_order() -> None:
+    states = [f"a{k}" for k in range(17)] + ["none"]
+    d = DiscreteData.from_columns({"X": ["none", "a3"]}, states={"X": states})
+    assert d.cardinalities == (18,)
+    assert d.codes[:, 0].tolist() == [17, 3]
+    assert d.states[0] == tuple(states)
+
+
+def test_codes_are_small_and_read_only() -> None:
+    d = DiscreteData.from_columns({"A": [0, 1]})
+    assert d.codes.dtype == np.int8
+    with pytest.raises(ValueError):
+        d.codes[0, 0] = 1
+    big = DiscreteData.from_columns({"A": list(range(300))})
+    assert big.codes.dtype == np.int16
+    assert big.column("A").tolist() == list(range(300))
+
+
+def test_value_outside_declared_states_names_column_and_value() -> None:
+    with pytest.raises(ValueError, match=r"'X'.*'a9'"):
+        DiscreteData.from_columns({"X": ["a0", "a9"]}, states={"X": ["a0", "a1"]})
+
+
+@pytest.mark.parametrize(
+    ("columns", "states", "message"),
+    [
+        ({}, None, "at least one column"),
+        ({"": [1]}, None, "non-empty strings"),
+        ({1: [1]}, None, "non-empty strings"),
+        ({"A": [1, 2], "B": [1]}, None, "same length"),
+        ({"A": [1]}, {"B": [1]}, "unknown columns"),
+        ({"A": [1]}, {"A": [1, 1]}, "distinct"),
+        ({"A": [1]}, {"A": []}, "must not be empty"),
+        ({"A": []}, None, "no rows and no declared states"),
+        ({"A": [[1]]}, None, "unhashable"),
+        ([1, 2], None, "mapping"),
+    ],
+)
+def test_invalid_columns_raise(columns: object, states: object, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        DiscreteData.from_columns(columns, states)  # type: ignore[arg-type]
+
+
+def test_code_and_index_lookups() -> None:
+    d = DiscreteData.from_columns({"A": ["p", "q"], "B": [0, 1]})
+    assert d.index("B") == 1
+    assert d.code("A", "q") == 1
+    with pytest.raises(ValueError, match="unknown node 'C'"):
+        d.index("C")
+    with pytest.raises(ValueError, match="value 'r' is not a state of node 'A'"):
+        d.code("A", "r")
+
+
+def test_empty_table_with_declared_states() -> None:
+    d = DiscreteData.from_columns({"A": []}, states={"A": [0, 1]})
+    assert d.n_rows == 0
+    assert d.codes.shape == (0, 1)
