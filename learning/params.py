@@ -4,7 +4,7 @@ dataclass named after the paper's symbols."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 from sim.params import param
 from sim.validation import check_int, check_number
@@ -12,7 +12,7 @@ from sim.validation import check_int, check_number
 __all__ = ["LearningParams", "SampleRows"]
 
 
-class SampleRows(str, Enum):
+class SampleRows(StrEnum):
     """How a reward event becomes a sample row for the Bayesian network (DESIGN §4,
     reconstruction of "the contents of the episode and inputs are stored").
 

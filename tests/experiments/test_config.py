@@ -1,0 +1,90 @@
+"""Config: TOML round trip, --set parsing, clear errors."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from experiments.config import (
+    Config,
+    build_config,
+    describe_keys,
+    load_config,
+    parse_assignment,
+    to_dict,
+    to_toml,
+)
+from learning import SampleRows
+
+
+def test_toml_round_trip_of_a_changed_config() -> None:
+    config = load_config(overrides=[
+        "sim.vr=100", "sim.ca_start=[120, 260.5]", "sim.reward_detect=false",
+        "learning.sample_rows=\"last_pair\"", "experiment.task=\"c\"",
+        "experiment.method=\"ps+bn\"", "experiment.trials=600", "bayes.max_parents=3",
+    ])
+    assert config.experiment.improve_at == 300
+    assert config.learning.sample_rows is SampleRows.LAST_PAIR
+    assert build_config(tomllib.loads(to_toml(config))) == config
+    assert load_config(base=to_dict(config)) == config
+
+
+def test_default_toml_leaves_improve_at_to_follow_the_trials(tmp_path: Path) -> None:
+    path = tmp_path / "c.toml"
+    path.write_text(to_toml())
+    config = load_config(path, ["experiment.trials=300"])
+    assert config.experiment.improve_at == 150
+    assert load_config(path) == Config()
+
+
+def test_parse_assignment_reads_toml_values() -> None:
+    assert parse_assignment("sim.flee_weights=[3, 1, 1]") == ("sim", "flee_weights", [3, 1, 1])
+    assert parse_assignment("sim.reward_capture=true") == ("sim", "reward_capture", True)
+
+
+@pytest.mark.parametrize(
+    ("assignment", "match"),
+    [
+        ("sim.nope=1", "unknown key 'sim.nope'"),
+        ("nope.vr=1", "unknown key"),
+        ("sim.vr", "expected KEY=VALUE"),
+        ("sim.vr=abc", "not a TOML value"),
+        ("sim.vr=\"140\"", "sim.vr"),
+        ("sim.hold_limit=2.5", "sim.hold_limit"),
+        ("experiment.task=\"d\"", "experiment.task"),
+        ("experiment.method=\"bn\"", "experiment.method"),
+        ("experiment.trials=0", "experiment.trials"),
+        ("experiment.improve_at=0", None),  # fine for ps
+    ],
+)
+def test_bad_assignments_name_the_key(assignment: str, match: str | None) -> None:
+    if match is None:
+        load_config(overrides=[assignment])
+        return
+    with pytest.raises(ValueError, match=match):
+        load_config(overrides=[assignment])
+
+
+def test_improve_at_must_lie_inside_the_run_for_ps_bn() -> None:
+    with pytest.raises(ValueError, match="experiment.improve_at"):
+        load_config(overrides=["experiment.method=\"ps+bn\"", "experiment.trials=10",
+                               "experiment.improve_at=10"])
+
+
+def test_unknown_keys_in_a_file_are_refused(tmp_path: Path) -> None:
+    path = tmp_path / "c.toml"
+    path.write_text("[sim]\nvrr = 3\n")
+    with pytest.raises(ValueError, match="unknown key sim.vrr"):
+        load_config(path)
+    path.write_text("[simulation]\nvr = 3\n")
+    with pytest.raises(ValueError, match="unknown section"):
+        load_config(path)
+
+
+def test_every_key_is_described() -> None:
+    rows = describe_keys()
+    keys = [r[0] for r in rows]
+    assert len(keys) == len(set(keys)) == sum(len(v) for v in to_dict(Config()).values())
+    assert all(meaning and allowed for _, _, allowed, meaning in rows)
