@@ -55,9 +55,9 @@ class LocalScorer:
             raise ValueError("data has no rows; the MDL score needs at least one sample")
         self.n_rows = data.n_rows
         self.cards = data.cardinalities
-        self.columns = [
-            np.ascontiguousarray(data.codes[:, j], dtype=np.int64) for j in range(len(data.names))
-        ]
+        # One contiguous int64 row per column: candidate parents are stacked by fancy indexing.
+        self.matrix = np.ascontiguousarray(data.codes.T, dtype=np.int64)
+        self.columns = list(self.matrix)
         counts = np.arange(self.n_rows + 1, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):
             # n ln n with 0 ln 0 = 0: a lookup table replaces a log per cell.
@@ -75,6 +75,50 @@ class LocalScorer:
         value = self._compute(node, sorted(parent_set))
         self.cache[key] = value
         return value
+
+    def add_scores(self, node: int, parents: frozenset[int], candidates: list[int]) -> list[float]:
+        """Local scores of ``node`` with ``parents | {u}`` for each ``u`` in ``candidates``.
+
+        The misses of the cache are counted together: one bincount over the stacked family
+        codes of all candidates (segment per candidate), which is what makes the first
+        iterations of the search (every node x every possible parent) cheap.
+        """
+        misses = [u for u in candidates if (node, parents | {u}) not in self.cache]
+        if misses:
+            self._batch(node, parents, misses)
+        return [self.cache[(node, parents | {u})] for u in candidates]
+
+    def _batch(self, node: int, parents: frozenset[int], misses: list[int]) -> None:
+        r = self.cards[node]
+        ordered = sorted(parents)
+        if ordered:
+            config, radix = combined_code(
+                [self.columns[p] for p in ordered], [self.cards[p] for p in ordered]
+            )
+        else:
+            config, radix = np.zeros(self.n_rows, dtype=np.int64), 1
+        cards = np.array([self.cards[u] for u in misses], dtype=np.int64)
+        sizes = radix * cards * r
+        if int(sizes.sum()) > _MAX_DENSE_CELLS:
+            for u in misses:
+                self.score(node, parents | {u})
+            return
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        stacked = self.matrix[misses]
+        family = (config[None, :] * cards[:, None] + stacked) * r + self.columns[node][None, :]
+        family += starts[:, None]
+        counts = np.bincount(family.ravel(), minlength=int(sizes.sum()))
+        # Segments start at multiples of r, so family // r indexes the parent configurations.
+        config_counts = counts.reshape(-1, r).sum(axis=1)
+        fam_term = np.add.reduceat(self.xlogx[counts], starts)
+        cfg_term = np.add.reduceat(self.xlogx[config_counts], starts // r)
+        q = 1
+        for p in ordered:
+            q *= self.cards[p]
+        for i, u in enumerate(misses):
+            log_lik = float(fam_term[i] - cfg_term[i])
+            penalty = self.half_log_n * float((r - 1) * q * self.cards[u])
+            self.cache[(node, parents | {u})] = -log_lik + penalty
 
     def _compute(self, node: int, parents: list[int]) -> float:
         r = self.cards[node]

@@ -53,21 +53,18 @@ class _Search:
 
     def _refresh(self, v: int) -> None:
         """Recompute the local score of ``v`` and every delta of toggling a parent of ``v``."""
-        parents = self.parents[v]
+        parents = frozenset(self.parents[v])
         score = self.scorer.score
         current = score(v, parents)
         self.local[v] = current
         column = self.delta[:, v]
-        can_add = len(parents) < self.max_parents
-        for u in range(self.n):
-            if u == v:
-                continue
-            if u in parents:
-                column[u] = score(v, parents - {u}) - current
-            elif can_add:
-                column[u] = score(v, parents | {u}) - current
-            else:
-                column[u] = np.inf
+        others = [u for u in range(self.n) if u != v and u not in parents]
+        for u in parents:
+            column[u] = score(v, parents - {u}) - current
+        if len(parents) < self.max_parents:
+            column[others] = np.array(self.scorer.add_scores(v, parents, others)) - current
+        else:
+            column[others] = np.inf
 
     def candidates(self) -> np.ndarray:
         """Score deltas of all moves, flattened as (kind, u, v); inf where not allowed."""

@@ -7,8 +7,11 @@ from itertools import product
 import networkx as nx
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bayes import DiscreteData, local_score, mdl_score
+from bayes.score import LocalScorer
 
 
 def test_hand_computed_three_node_example() -> None:
@@ -131,3 +134,28 @@ def test_score_is_the_same_for_any_parent_order() -> None:
     d = DiscreteData.from_columns(cols)
     scores = {local_score(d, "A", list(p)) for p in product("BC", repeat=2) if p[0] != p[1]}
     assert max(scores) - min(scores) < 1e-9
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_rows=st.integers(1, 60),
+    n_parents=st.integers(0, 3),
+)
+def test_batched_add_scores_equal_single_local_scores(
+    seed: int, n_rows: int, n_parents: int
+) -> None:
+    # The search scores all candidate parents of a node in one bincount; it must agree with
+    # the plain one-family computation.
+    rng = np.random.default_rng(seed)
+    names = [f"V{i}" for i in range(6)]
+    cards = {n: int(rng.integers(1, 5)) for n in names}
+    columns = {n: rng.integers(0, cards[n], size=n_rows).tolist() for n in names}
+    data = DiscreteData.from_columns(columns, states={n: range(c) for n, c in cards.items()})
+    scorer = LocalScorer(data)
+    parents = frozenset(range(1, 1 + n_parents))
+    candidates = [u for u in range(1, 6) if u not in parents]
+    batched = scorer.add_scores(0, parents, candidates)
+    for u, value in zip(candidates, batched, strict=True):
+        single = local_score(data, "V0", [names[p] for p in sorted(parents | {u})])
+        assert value == pytest.approx(single, rel=1e-12, abs=1e-9)
