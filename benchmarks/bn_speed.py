@@ -65,15 +65,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--repeats", type=int, default=5, help="timing repeats (default 5)")
     parser.add_argument("--seed", type=int, default=0, help="data and search seed (default 0)")
     args = parser.parse_args(argv)
+    if args.repeats < 1 or args.rows < 1 or not 0 <= args.planted <= args.nodes:
+        parser.error("need --repeats >= 1, --rows >= 1 and 0 <= --planted <= --nodes")
 
     t0 = time.perf_counter()
     data = synthetic_data(args.rows, args.nodes, args.planted, args.none_rate, args.seed)
     t_data = time.perf_counter() - t0
     print(f"data: {data.n_rows} rows x {len(data.names)} nodes, coded in {t_data:.3f} s")
 
-    search_times, query_times = [], []
-    dag = None
-    found = []
+    search_times: list[float] = []
+    query_times: list[float] = []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
         dag = learn_structure(data, seed=args.seed)
@@ -81,34 +82,35 @@ def main(argv: Sequence[str] | None = None) -> None:
         t0 = time.perf_counter()
         found = best_values(dag, data, "R", "positive", exclude=("none",))
         query_times.append(time.perf_counter() - t0)
-    assert dag is not None
-    n_queries = sum(
-        len({v for v in data.column(x).tolist()} - {data.code(x, "none")})
-        for x in [b.node for b in found]
-    )
+
+    def column_order(node: str) -> int:
+        return data.index(node)
+
+    neighbours = sorted(set(dag.predecessors("R")) | set(dag.successors("R")), key=column_order)
+    at_r = [(u, "R") if dag.has_edge(u, "R") else ("R", u) for u in neighbours]
+    # The p(R | X = x) values best_values compares: the observed, non-"none" values of each X.
+    n_values = sum(len(set(data.column(x).tolist()) - {data.code(x, "none")}) for x in neighbours)
     print(
         f"learn_structure: median {statistics.median(search_times):.4f} s "
         f"(min {min(search_times):.4f}, max {max(search_times):.4f}) over {args.repeats} runs; "
         f"{dag.number_of_edges()} edges"
     )
-    at_r = sorted(
-        [(u, "R") for u in dag.predecessors("R")] + [("R", v) for v in dag.successors("R")]
-    )
     print(f"edges at R ({len(at_r)}): {at_r}")
     print(
-        f"best_values over R's {len(found)} neighbours ({n_queries} values): median "
-        f"{statistics.median(query_times) * 1000:.2f} ms"
+        f"best_values over R's {len(neighbours)} neighbours ({n_values} values of X): median "
+        f"{statistics.median(query_times) * 1000:.2f} ms over {args.repeats} runs"
     )
     for b in found:
         print(
-            f"  {b.node}: {b.value!r} p(R=positive | {b.node}={b.value!r}) = "
-            f"{b.probability:.3f} from {b.n_samples} rows"
+            f"  {b.node}: p(R=positive | {b.node}={b.value!r}) = {b.probability:.3f} "
+            f"from {b.n_samples} rows"
         )
-    planted = {f"X{i}" for i in range(args.planted)}
-    neighbours = set(dag.predecessors("R")) | set(dag.successors("R"))
+    planted = [f"X{i}" for i in range(args.planted)]
+    missed = [x for x in planted if x not in neighbours]
+    extra = [x for x in neighbours if x not in planted]
     print(
-        f"planted neighbours found: {sorted(planted & neighbours)} of {sorted(planted)}; "
-        f"all found: {planted <= neighbours}; extra neighbours: {sorted(neighbours - planted)}"
+        f"planted neighbours found: {len(planted) - len(missed)} of {len(planted)}"
+        f" (missed {missed}, extra {extra}); all found: {not missed}"
     )
 
 
