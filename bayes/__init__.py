@@ -15,11 +15,12 @@ from bayes.data import DiscreteData
 from bayes.improve import BestValue, best_values
 from bayes.inference import query
 from bayes.score import local_score, mdl_score
-from bayes.search import learn_structure
+from bayes.search import SearchParams, learn_structure
 
 __all__ = [
     "BestValue",
     "DiscreteData",
+    "SearchParams",
     "best_values",
     "learn_structure",
     "local_score",

@@ -98,7 +98,7 @@ def best_values(
     check_dag(data, dag)
     if data.n_rows == 0:
         raise ValueError("data has no rows; the CPTs cannot be fitted")
-    target_idx = check_node(data, dag, target, "target")
+    target_idx = check_node(data, target, "target")
     target_code = data.code(target, target_value)
     excluded = set(exclude) if not isinstance(exclude, str) else {exclude}
     if target not in dag:

@@ -130,7 +130,7 @@ def joint_marginal(
     return _contract(factors, keep)
 
 
-def check_node(data: DiscreteData, dag: nx.DiGraph, name: Hashable, role: str) -> int:
+def check_node(data: DiscreteData, name: Hashable, role: str) -> int:
     """Index of ``name`` as a column, or ValueError naming the role (target, evidence...)."""
     if not isinstance(name, str) or name not in data.names:
         raise ValueError(f"unknown {role} node {name!r}; the columns are {list(data.names)!r}")
@@ -179,13 +179,13 @@ def query(
     check_dag(data, dag)
     if data.n_rows == 0:
         raise ValueError("data has no rows; the CPTs cannot be fitted")
-    target_idx = check_node(data, dag, target, "target")
+    target_idx = check_node(data, target, "target")
     evidence = {} if evidence is None else evidence
     if not isinstance(evidence, Mapping):
         raise ValueError(f"evidence must be a mapping node -> value, got {type(evidence)!r}")
     coded: dict[int, int] = {}
     for name, value in evidence.items():
-        index = check_node(data, dag, name, "evidence")
+        index = check_node(data, name, "evidence")
         if index == target_idx:
             raise ValueError(f"the target {target!r} cannot also be evidence")
         coded[index] = data.code(name, value)

@@ -7,7 +7,7 @@ import networkx as nx
 import numpy as np
 import pytest
 
-from bayes import DiscreteData, learn_structure, local_score, mdl_score
+from bayes import DiscreteData, SearchParams, learn_structure, local_score, mdl_score
 
 
 @cache
@@ -176,3 +176,12 @@ def test_invalid_data_raises() -> None:
         learn_structure({"A": [0, 1]})  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="no rows"):
         learn_structure(DiscreteData.from_columns({"A": []}, states={"A": [0]}))
+
+
+def test_single_column_and_search_params() -> None:
+    data = DiscreteData.from_columns({"A": [0, 1, 1]})
+    assert list(learn_structure(data).nodes) == ["A"]
+    params = SearchParams(max_parents=1, tabu_length=0, max_iter=5)
+    assert learn_structure(data, max_parents=params.max_parents).number_of_edges() == 0
+    with pytest.raises(ValueError, match="max_parents must be None or an integer >= 0"):
+        SearchParams(max_parents=-3)
