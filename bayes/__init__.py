@@ -14,8 +14,9 @@ Examples
 from bayes.data import DiscreteData
 from bayes.improve import BestValue, best_values
 from bayes.inference import query
+from bayes.params import SearchParams
 from bayes.score import local_score, mdl_score
-from bayes.search import SearchParams, learn_structure
+from bayes.search import learn_structure
 
 __all__ = [
     "BestValue",

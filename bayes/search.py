@@ -9,7 +9,6 @@ the columns of the nodes whose parent set changed.
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
@@ -17,7 +16,7 @@ import numpy as np
 from bayes.data import DiscreteData
 from bayes.score import LocalScorer
 
-__all__ = ["SearchParams", "learn_structure"]
+__all__ = ["learn_structure"]
 
 # A move must lower the score by more than this to be applied: it ignores float noise between
 # score-equivalent structures, so the search cannot wander between them.
@@ -32,39 +31,6 @@ def _check_count(name: str, value: object, *, allow_none: bool = False) -> None:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
         allowed = "None or an integer >= 0" if allow_none else "an integer >= 0"
         raise ValueError(f"{name} must be {allowed}, got {value!r}")
-
-
-@dataclass(frozen=True)
-class SearchParams:
-    """Parameters of the structure search, validated when built (see :func:`learn_structure`).
-
-    Attributes
-    ----------
-    max_parents : int or None
-        Maximum number of parents of a node; None for no limit.
-    tabu_length : int
-        How many recent inverse moves are forbidden; 0 turns the tabu list off.
-    max_iter : int
-        Maximum number of moves applied.
-
-    Examples
-    --------
-    >>> SearchParams(max_parents=2).tabu_length
-    100
-    >>> SearchParams(max_iter=-1)
-    Traceback (most recent call last):
-    ...
-    ValueError: max_iter must be an integer >= 0, got -1
-    """
-
-    max_parents: int | None = None
-    tabu_length: int = 100
-    max_iter: int = 1_000_000
-
-    def __post_init__(self) -> None:
-        _check_count("max_parents", self.max_parents, allow_none=True)
-        _check_count("tabu_length", self.tabu_length)
-        _check_count("max_iter", self.max_iter)
 
 
 class _Search:
@@ -195,7 +161,9 @@ def learn_structure(
     """
     if not isinstance(data, DiscreteData):
         raise ValueError(f"data must be a DiscreteData, got {type(data)!r}")
-    SearchParams(max_parents=max_parents, tabu_length=tabu_length, max_iter=max_iter)
+    _check_count("max_parents", max_parents, allow_none=True)
+    _check_count("tabu_length", tabu_length)
+    _check_count("max_iter", max_iter)
     _check_count("seed", seed)
     if data.n_rows == 0:
         raise ValueError("data has no rows; the structure search needs at least one sample")

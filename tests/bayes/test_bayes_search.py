@@ -183,5 +183,7 @@ def test_single_column_and_search_params() -> None:
     assert list(learn_structure(data).nodes) == ["A"]
     params = SearchParams(max_parents=1, tabu_length=0, max_iter=5)
     assert learn_structure(data, max_parents=params.max_parents).number_of_edges() == 0
-    with pytest.raises(ValueError, match="max_parents must be None or an integer >= 0"):
+    with pytest.raises(ValueError, match="bayes.max_parents"):
         SearchParams(max_parents=-3)
+    with pytest.raises(ValueError, match="max_parents must be None or an integer >= 0"):
+        learn_structure(data, max_parents=-3)
