@@ -1,5 +1,6 @@
 """Microseconds per time step of a whole trial (both agents sensing and acting, a random CA
-policy) against a bare pymunk loop over the same two bodies, measured in one run.
+policy) against a bare pymunk loop over the same two bodies, measured in one run; and what the
+profit-sharing learner adds on top of the random policy.
 
     python benchmarks/step_speed.py [--steps N] [--repeats R]
 """
@@ -11,7 +12,8 @@ import random
 import statistics
 import time
 
-from sim import WorldParams, make_escape_strategy, run_trial
+from learning import LearningParams, ProfitSharing
+from sim import Policy, WorldParams, make_escape_strategy, run_trial
 from sim.actions import N_ACTIONS
 from sim.trial import Event
 from sim.world import World
@@ -30,15 +32,23 @@ class RandomPolicy:
         pass
 
 
-def trial_us_per_step(params: WorldParams, task: str, min_steps: int, seed: int) -> float:
+def trial_us_per_step(
+    params: WorldParams, task: str, min_steps: int, seed: int, learner: bool = False
+) -> float:
+    """Per-step time of whole trials with a random CA policy, or with the profit-sharing
+    learner (kept across trials, as in a run)."""
     steps = 0
     elapsed = 0.0
     trial = 0
+    escape = make_escape_strategy(task, params)
+    ea_rng = random.Random(seed + 1)
+    ps = ProfitSharing(LearningParams(), random.Random(seed))
     while steps < min_steps:
-        policy = RandomPolicy(random.Random(seed * 1000 + trial))
-        escape = make_escape_strategy(task, params)
+        policy: Policy = ps if learner else RandomPolicy(random.Random(seed * 1000 + trial))
         start = time.perf_counter()
-        result = run_trial(params, policy, escape, random.Random(seed * 1000 + trial + 1))
+        ps.begin_trial()
+        result = run_trial(params, policy, escape, ea_rng)
+        ps.end_trial(result.success)
         elapsed += time.perf_counter() - start
         steps += result.steps
         trial += 1
@@ -70,10 +80,14 @@ def main() -> None:
         full = statistics.median(
             trial_us_per_step(params, task, args.steps, seed) for seed in range(args.repeats)
         )
-        print(
-            f"trial loop, EA {task:<6}, random CA policy:      {full:6.2f} us/step"
-            f"   ratio {full / bare:4.2f}"
+        learned = statistics.median(
+            trial_us_per_step(params, task, args.steps, seed, learner=True)
+            for seed in range(args.repeats)
         )
+        print(f"trial loop, EA {task:<6}, random CA policy:      {full:6.2f} us/step"
+              f"   ratio to bare {full / bare:4.2f}")
+        print(f"trial loop, EA {task:<6}, profit-sharing CA:     {learned:6.2f} us/step"
+              f"   learner adds {learned / full - 1:+6.1%}")
 
 
 if __name__ == "__main__":
