@@ -41,4 +41,3 @@ __all__ = [
     "frame_steps",
     "render_trial",
 ]
-

@@ -152,6 +152,7 @@ class FrameDrawer:
         self._radius = params.radius * scale
         self._vr = params.vr * scale
         self._line = max(1, round(scale))
+        self._dot = max(2.0, 3.0 * scale)  # wall-touch marker radius
         self._arena_rect = pg.Rect(0, 0, width, width)
         self._ca_trail = [
             _blend(BACKGROUND_COLOR, CA_COLOR, 0.15 + 0.55 * (b + 1) / TRAIL_BUCKETS)
@@ -261,7 +262,7 @@ class FrameDrawer:
             self._marked = self._background.copy()
             self._marked_until = -1
         circle = self._pg.draw.circle
-        dot = max(2.0, 3.0 * self.scale)
+        dot = self._dot
         ring = max(1, round(2 * self.scale))
         for when, color, x, y in self._markers:
             if self._marked_until < when <= step:
@@ -303,10 +304,14 @@ class FrameDrawer:
         if self.options.trail:
             self._trail(self._ea, self._ea_trail, step)
             self._trail(self._ca, self._ca_trail, step)
-        for when, color, x, y in self._recent_markers(step):
-            circle(surface, color, (x, y), 2.5 * self._radius + 3 * (step - when) / 4, self._line)
         circle(surface, EA_COLOR, ea, self._radius)
         circle(surface, CA_COLOR, ca, self._radius)
+        # Fresh events on top of the bodies (a touching CA would hide its wall mark), as a
+        # growing ring that stays clear of the body centres.
+        for when, color, x, y in self._recent_markers(step):
+            if color == WALL_TOUCH_COLOR:
+                circle(surface, color, (x, y), self._dot)
+            circle(surface, color, (x, y), 2.5 * self._radius + 3 * (step - when) / 4, self._line)
         surface.set_clip(None)
 
         if self._font is not None:

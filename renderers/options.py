@@ -152,9 +152,7 @@ class VideoOptions:
             raise ValueError(f"video.overlay = {self.overlay!r}: must be true or false")
         _int("crf", self.crf, 0, 51)
         if self.preset not in PRESETS:
-            raise ValueError(
-                f"video.preset = {self.preset!r}: must be one of {', '.join(PRESETS)}"
-            )
+            raise ValueError(f"video.preset = {self.preset!r}: must be one of {', '.join(PRESETS)}")
 
 
 def _even(x: float) -> int:
