@@ -154,6 +154,8 @@ class FrameDrawer:
         self._line = max(1, round(scale))
         self._dot = max(2.0, 3.0 * scale)  # wall-touch marker radius
         self._arena_rect = pg.Rect(0, 0, width, width)
+        self._wall = max(2, round(2 * scale))
+        self._interior = self._arena_rect.inflate(-2 * self._wall, -2 * self._wall)
         self._ca_trail = [
             _blend(BACKGROUND_COLOR, CA_COLOR, 0.15 + 0.55 * (b + 1) / TRAIL_BUCKETS)
             for b in range(TRAIL_BUCKETS)
@@ -221,8 +223,7 @@ class FrameDrawer:
         width, height = self.size
         surface = self.surface.copy()
         surface.fill(BACKGROUND_COLOR)
-        wall = max(2, round(2 * self.scale))
-        pg.draw.rect(surface, WALL_COLOR, self._arena_rect, wall)
+        pg.draw.rect(surface, WALL_COLOR, self._arena_rect, self._wall)
         if self.options.overlay:
             strip = pg.Rect(0, width, width, height - width)
             surface.fill(OVERLAY_BACKGROUND, strip)
@@ -299,11 +300,14 @@ class FrameDrawer:
         surface.blit(self._marked, (0, 0))
         ca, ea = self._ca[step], self._ea[step]
 
-        surface.set_clip(self._arena_rect)
+        # Sensor circle and trails stay off the walls; the bodies may overlap them (pymunk's
+        # contacts are soft), but never the overlay strip.
+        surface.set_clip(self._interior)
         circle(surface, self._sensor_color, ca, self._vr, self._line)
         if self.options.trail:
             self._trail(self._ea, self._ea_trail, step)
             self._trail(self._ca, self._ca_trail, step)
+        surface.set_clip(self._arena_rect)
         circle(surface, EA_COLOR, ea, self._radius)
         circle(surface, CA_COLOR, ca, self._radius)
         # Fresh events on top of the bodies (a touching CA would hide its wall mark), as a
