@@ -130,8 +130,9 @@ class VideoOptions:
     crf : int
         libx264 constant rate factor, 0 (lossless) .. 51 (worst). Default 23. MP4 only.
     preset : str
-        libx264 preset, one of ``PRESETS``. Default ``"veryfast"``: about as fast as
-        ``ultrafast`` here at a third of its file size. MP4 only.
+        libx264 preset, one of ``PRESETS``. Default ``"veryfast"``: on a 2-core machine
+        about 300 frames/s end to end at 500 x 560 against about 500 for ``"ultrafast"``, at a
+        quarter of its file size (``benchmarks/render_speed.py``). MP4 only.
     """
 
     fps: float = 30.0

@@ -361,7 +361,8 @@ params = WorldParams(e_ca0=40.0)
 result = run_trial(params, Stay(), make_escape_strategy("static", params), random.Random(0),
                    record=True)
 renderers.render_trial(result.trajectory, params, {str(tmp_path / "h.mp4")!r})
-print(os.environ["SDL_VIDEODRIVER"], "pygame" in sys.modules)
+import pygame
+print(os.environ["SDL_VIDEODRIVER"], "pygame" in sys.modules, pygame.display.get_init())
 """
     env = {k: v for k, v in os.environ.items() if k not in ("SDL_VIDEODRIVER", "DISPLAY")}
     done = subprocess.run(
@@ -373,7 +374,7 @@ print(os.environ["SDL_VIDEODRIVER"], "pygame" in sys.modules)
         timeout=120,
     )
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["dummy", "True"]
+    assert done.stdout.split() == ["dummy", "True", "False"]  # no display was opened
     assert len(read_frames(tmp_path / "h.mp4")) == 41
 
 
