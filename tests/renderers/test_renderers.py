@@ -10,6 +10,7 @@ import random
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import imageio.v2 as iio
 import numpy as np
@@ -96,7 +97,8 @@ def capture() -> tuple[WorldParams, TrialResult]:
 
 
 def read_frames(path: Path) -> list[np.ndarray]:
-    with iio.get_reader(path) as reader:
+    reader: Any = iio.get_reader(path)  # imageio's stubs do not know the ffmpeg reader
+    with reader:
         return [np.asarray(frame) for frame in reader]
 
 
@@ -160,7 +162,8 @@ def test_mp4_frame_count_and_fps(
         LABEL,
         VideoOptions(fps=fps, frame_skip=skip),
     )
-    with iio.get_reader(path) as reader:
+    reader: Any = iio.get_reader(path)
+    with reader:
         meta = reader.get_meta_data()
         assert meta["codec"] == "h264"
         assert meta["pix_fmt"].startswith("yuv420p")
