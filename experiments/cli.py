@@ -86,6 +86,39 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_record(args: argparse.Namespace) -> int:
+    from experiments.record import parse_trials, record_trials
+    from renderers import VideoOptions
+
+    extra = []
+    if args.task is not None:
+        extra.append(f'experiment.task="{args.task}"')
+    if args.method is not None:
+        extra.append(f'experiment.method="{args.method}"')
+    config = _config_from(args, *extra)
+    if args.seed < 0:
+        raise UsageError(f"--seed {args.seed}: must be an integer >= 0")
+    try:
+        items = parse_trials(args.trials, config.experiment.trials)
+        options = VideoOptions(fps=args.fps, frame_skip=args.frame_skip, scale=args.scale)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    exp = config.experiment
+    passes = 2 if any(isinstance(i, str) for i in items) else 1
+    update, close = _progress(passes * exp.trials, f"{exp.task} {exp.method} s{args.seed}",
+                              args.quiet)
+    try:
+        paths = record_trials(config, args.seed, items, args.out, suffix=f".{args.format}",
+                              options=options, progress=update)
+    except ValueError as exc:  # a selector that matches no trial
+        raise UsageError(str(exc)) from None
+    finally:
+        close()
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
 def cmd_config(args: argparse.Namespace) -> int:
     if args.toml is not None:
         from experiments.store import write_atomic
@@ -127,6 +160,32 @@ def build_parser() -> argparse.ArgumentParser:
     p_run.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_config_options(p_run)
     p_run.set_defaults(func=cmd_run)
+
+    p_record = sub.add_parser(
+        "record", help="write videos of chosen trials of a run",
+        description="Replay a run's schedule headless (only the chosen trials record a "
+                    "trajectory) and write one video per chosen trial into OUT, named "
+                    "<task>-<method>-s<seed>-<config hash>-t<trial>.",
+    )
+    p_record.add_argument("--task", choices=["a", "b", "c"], help="the task (default: config)")
+    p_record.add_argument("--method", choices=["ps", "ps+bn"], help="the method")
+    p_record.add_argument("--seed", type=int, default=0, help="the run's seed (default 0)")
+    p_record.add_argument("--trials", required=True, metavar="LIST",
+                          help="trial numbers and/or selectors, comma-separated, e.g. "
+                               "1,1000,2000 or last-success (selectors: first-success, "
+                               "last-success, first-failure, last-failure, fastest-success)")
+    p_record.add_argument("--out", type=Path, default=Path("videos"),
+                          help="folder for the videos (default: videos)")
+    p_record.add_argument("--format", choices=["mp4", "gif"], default="mp4",
+                          help="video format (default mp4)")
+    p_record.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
+    p_record.add_argument("--frame-skip", type=int, default=1,
+                          help="draw every k-th step (1); first and last always drawn")
+    p_record.add_argument("--scale", type=float, default=1.0,
+                          help="pixels per world unit (1.0 gives 500 px of arena)")
+    p_record.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_config_options(p_record)
+    p_record.set_defaults(func=cmd_record)
 
     p_config = sub.add_parser("config", help="list every config key, or write the defaults",
                               description="Print every key with its default, allowed range "

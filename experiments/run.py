@@ -196,14 +196,17 @@ def run(
     *,
     record: Callable[[int], bool] | None = None,
     progress: Callable[[int], None] | None = None,
+    upto: int | None = None,
 ) -> RunResult:
-    """Run the whole schedule of ``config`` with ``seed``."""
+    """Run the schedule of ``config`` with ``seed``: all its trials, or the first ``upto``
+    (the improvement included when the run gets past ``improve_at``)."""
     runner = Runner(config, seed)
     exp = config.experiment
-    if exp.method == "ps+bn":
+    last = exp.trials if upto is None else upto
+    if exp.method == "ps+bn" and last > exp.split:
         runner.run_trials(exp.split, record=record, progress=progress)
         runner.improve()
-    runner.run_trials(exp.trials, record=record, progress=progress)
+    runner.run_trials(last, record=record, progress=progress)
     return runner.result()
 
 
