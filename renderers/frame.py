@@ -72,10 +72,12 @@ def check_trajectory(trajectory: Trajectory) -> int:
                 f"trajectory.{name} has {len(values)} entries: must have steps + 1 = "
                 f"{steps + 1} (was it recorded with run_trial(record=True)?)"
             )
-    if len(trajectory.events) != steps:
-        raise ValueError(
-            f"trajectory.events has {len(trajectory.events)} entries: must have steps = {steps}"
-        )
+    for name, per_step in (("events", trajectory.events),
+                           ("wall_touches", trajectory.wall_touches)):
+        if len(per_step) != steps:
+            raise ValueError(
+                f"trajectory.{name} has {len(per_step)} entries: must have steps = {steps}"
+            )
     return steps
 
 
@@ -179,16 +181,18 @@ class FrameDrawer:
     # -- preparation ----------------------------------------------------------------------
 
     def _find_markers(self) -> list[tuple[int, RGB, float, float]]:
-        """(step, colour, screen x, screen y) of every wall touch and capture, in step order.
+        """(step, colour, screen x, screen y) of every wall touch and capture, in step order
+        (from the trajectory's contacts, so they show even when those events earn no reward).
         A wall touch is marked at the contact point on the nearest wall(s); a capture midway
         between the bodies."""
         arena, scale = self.params.arena_size, self.scale
         markers = []
-        for step, events in enumerate(self.trajectory.events, start=1):
-            if not events:
+        last = self.trajectory.steps
+        for step, touches in enumerate(self.trajectory.wall_touches, start=1):
+            captured = step == last and self.trajectory.captured
+            if not touches and not captured:
                 continue
             cx, cy = self._ca[step]
-            touches = events.count(Event.WALL_TOUCH)
             if touches:
                 x, y = cx / scale, arena - cy / scale  # world coordinates again
                 walls = sorted(
@@ -201,7 +205,7 @@ class FrameDrawer:
                 )
                 for _, (wx, wy) in walls[:touches]:
                     markers.append((step, WALL_TOUCH_COLOR, wx * scale, (arena - wy) * scale))
-            if Event.CAPTURE in events:
+            if captured:
                 ex, ey = self._ea[step]
                 markers.append((step, CAPTURE_COLOR, (cx + ex) / 2, (cy + ey) / 2))
         return markers

@@ -48,7 +48,8 @@ class Policy(Protocol):
 class Trajectory:
     """Everything a renderer or an analysis needs, step by step. Positions and energy have
     one entry more than the steps: index 0 is the start, index t the state after step t.
-    Actions, inputs (bit masks, see ``sim.sensing.inputs_of``) and events are per step."""
+    Actions, inputs (bit masks, see ``sim.sensing.inputs_of``), reward events and wall
+    touches (new CA-wall contacts, counted whether or not they are rewarded) are per step."""
 
     ca_x: list[float] = field(default_factory=list)
     ca_y: list[float] = field(default_factory=list)
@@ -59,6 +60,8 @@ class Trajectory:
     ea_action: list[int] = field(default_factory=list)
     ca_inputs: list[int] = field(default_factory=list)
     events: list[tuple[Event, ...]] = field(default_factory=list)
+    wall_touches: list[int] = field(default_factory=list)
+    captured: bool = False
 
     @property
     def steps(self) -> int:
@@ -175,16 +178,17 @@ def run_trial(
         # 5. Events: contacts from the callbacks, detect / lose sight from visibility.
         ca_mask, ea_mask, now_visible = sensor.sense(cx, cy, ex, ey)
         captured = log.captured
+        touches = log.wall_touches
         events: tuple[Event, ...] = ()
-        if captured or log.wall_touches or now_visible != visible:
+        if captured or touches or now_visible != visible:
             if captured:
                 events += capture_events
             if now_visible and not visible:
                 events += see_events
-            if log.wall_touches:
-                wall_touches += log.wall_touches
+            if touches:
+                wall_touches += touches
                 if touch_event:
-                    events += (Event.WALL_TOUCH,) * log.wall_touches
+                    events += (Event.WALL_TOUCH,) * touches
                 log.wall_touches = 0
             if visible and not now_visible:
                 events += lose_events
@@ -203,8 +207,11 @@ def run_trial(
             trajectory.ea_action.append(ea_action if ea_moves else 0)
             trajectory.ca_inputs.append(prev_ca_mask)
             trajectory.events.append(events)
+            trajectory.wall_touches.append(touches)
         # 7. End: a capture wins even when the energy ran out in the same step.
         if captured or energy <= 0.0:
+            if trajectory is not None:
+                trajectory.captured = captured
             return TrialResult(
                 success=captured,
                 steps=step,

@@ -3,6 +3,7 @@ a capture's last frame, headless use without SDL_VIDEODRIVER, GIF, atomic writes
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import os
@@ -256,9 +257,11 @@ def test_frames_do_not_depend_on_drawing_order(
         assert mixed.frame_bytes() == fresh.frame_bytes(), step
 
 
-def test_wall_touches_and_overlay_are_drawn(short_params: WorldParams) -> None:
-    """A CA that walks into the east wall: the touch marker appears at the contact point once
-    the touch happened, the energy bar shrinks."""
+@pytest.mark.parametrize("rewarded", [True, False])
+def test_wall_touches_and_overlay_are_drawn(short_params: WorldParams, rewarded: bool) -> None:
+    """A CA that walks into the west wall: the touch marker appears at the contact point once
+    the touch happened (also when wall touches earn no reward), the energy bar shrinks."""
+    short_params = dataclasses.replace(short_params, reward_wall_touch=rewarded)
 
     class WalkWest(WalkEast):
         def select(self, inputs: tuple[int, ...]) -> int:
@@ -272,7 +275,8 @@ def test_wall_touches_and_overlay_are_drawn(short_params: WorldParams) -> None:
         record=True,
     )
     traj = trajectory_of(result)
-    touch = next(i for i, e in enumerate(traj.events, start=1) if Event.WALL_TOUCH in e)
+    touch = next(i for i, n in enumerate(traj.wall_touches, start=1) if n)
+    assert (Event.WALL_TOUCH in traj.events[touch - 1]) is rewarded
     drawer = FrameDrawer(traj, short_params, LABEL, VideoOptions(trail=0))
     before_img = pixels(drawer, touch - 1)
     after_img = pixels(drawer, touch)
