@@ -70,6 +70,13 @@ class World:
         self.space = space = pymunk.Space()
         space.gravity = (0.0, 0.0)
         space.damping = 1.0
+        # Push overlaps apart fully in the next step, with no allowed overlap: a body pressed
+        # into a wall then overlaps it by exactly its speed into the wall, which the validated
+        # speeds (< radius) keep below the radius. With pymunk's defaults (slop 0.1, 99.8%
+        # correction) the overlap settles at about 1.002 * speed + 0.1, and from a speed of
+        # about 4.89 (radius 5) the centre crosses the wall line and the body falls out.
+        space.collision_slop = 0.0
+        space.collision_bias = 0.0
         size = params.arena_size
         corners = [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)]
         self.walls: list[pymunk.Segment] = []
