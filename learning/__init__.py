@@ -1,9 +1,17 @@
 """Profit sharing for the chasing agent (paper §2, Table 1) and its sample memory for the
 Bayesian network (DESIGN §3-4). Imports sim only for the shared vocabulary."""
 
-from learning.memory import NONE, SampleMemory
+from learning.memory import NONE, SampleMemory, sample_row
 from learning.params import LearningParams, SampleRows
 from learning.profit_sharing import Pair, ProfitSharing, credit
 
-__all__ = ["NONE", "LearningParams", "Pair", "ProfitSharing", "SampleMemory", "SampleRows",
-           "credit"]
+__all__ = [
+    "NONE",
+    "LearningParams",
+    "Pair",
+    "ProfitSharing",
+    "SampleMemory",
+    "SampleRows",
+    "credit",
+    "sample_row",
+]

@@ -1,5 +1,7 @@
-"""The sample memory (DESIGN §4): at every reward event, one row of 25 state nodes (an action
-or none) and the reward node R, from which the Bayesian network is learned."""
+"""The sample memory (DESIGN §4): at every reward event, the episode as it stood and the sign
+of the reward; from it, rows of 25 state nodes (an action or none) and the reward node R, from
+which the Bayesian network is learned. Keeping the episodes lets one run give the rows of
+every row definition (the definition does not change how the agent acts)."""
 
 from __future__ import annotations
 
@@ -8,45 +10,62 @@ from collections.abc import Sequence
 from learning.params import SampleRows
 from sim import ACTION_NAMES, N_STATES, STATE_NAMES
 
-__all__ = ["NONE", "SampleMemory"]
+__all__ = ["NONE", "SampleMemory", "sample_row"]
 
 #: The value of a state node that no pair of the episode has (stored as -1).
 NONE = "none"
 
 
+def sample_row(episode: Sequence[tuple[int, int]], definition: SampleRows) -> tuple[int, ...]:
+    """The action index (-1 = none) of each of the 25 state nodes for one reward event.
+
+    >>> row = sample_row([(3, 1), (7, 2), (3, 5)], SampleRows.EPISODE_NEWEST)
+    >>> row[3], row[7], row[0]
+    (5, 2, -1)
+    """
+    row = [-1] * N_STATES
+    if definition is SampleRows.EPISODE_NEWEST:
+        for state, action in episode:  # later (newer) pairs overwrite older ones
+            row[state] = action
+    elif definition is SampleRows.EPISODE_OLDEST:
+        for state, action in reversed(episode):
+            row[state] = action
+    else:  # LAST_PAIR
+        state, action = episode[-1]
+        row[state] = action
+    return tuple(row)
+
+
 class SampleMemory:
-    """Rows of action indices (-1 = none) per state node, and R as a bool (True = positive)."""
+    """The episodes (oldest pair first) at each reward event, and R (True = positive)."""
 
     def __init__(self, rows: SampleRows = SampleRows.EPISODE_NEWEST) -> None:
         self.definition = SampleRows(rows)
-        self.actions: list[tuple[int, ...]] = []
+        self.episodes: list[tuple[tuple[int, int], ...]] = []
         self.positive: list[bool] = []
 
     def __len__(self) -> int:
-        return len(self.actions)
+        return len(self.episodes)
 
     def add(self, episode: Sequence[tuple[int, int]], *, positive: bool) -> None:
-        """Add the row of one reward event from the episode as it stands (oldest pair first)."""
-        row = [-1] * N_STATES
-        if self.definition is SampleRows.EPISODE_NEWEST:
-            for state, action in episode:  # later (newer) pairs overwrite older ones
-                row[state] = action
-        elif self.definition is SampleRows.EPISODE_OLDEST:
-            for state, action in reversed(episode):
-                row[state] = action
-        else:  # LAST_PAIR
-            state, action = episode[-1]
-            row[state] = action
-        self.actions.append(tuple(row))
+        """Keep one reward event's episode as it stands (never empty: no row from nothing)."""
+        if not episode:
+            raise ValueError("a sample needs a non-empty episode")
+        self.episodes.append(tuple(episode))
         self.positive.append(positive)
 
-    def columns(self) -> dict[str, list[str]]:
+    def rows(self, definition: SampleRows | None = None) -> list[tuple[int, ...]]:
+        """Action indices (-1 = none) per state node, one row per reward event."""
+        chosen = self.definition if definition is None else SampleRows(definition)
+        return [sample_row(e, chosen) for e in self.episodes]
+
+    def columns(self, definition: SampleRows | None = None) -> dict[str, list[str]]:
         """The rows as named columns of strings: each state node's action name or ``none``,
         and ``R`` = positive / negative."""
-        names = [NONE, *ACTION_NAMES]  # index -1 -> none
+        names = [*ACTION_NAMES, NONE]  # index -1 -> none
+        rows = self.rows(definition)
         cols: dict[str, list[str]] = {
-            state: [names[row[i] + 1] for row in self.actions]
-            for i, state in enumerate(STATE_NAMES)
+            state: [names[row[i]] for row in rows] for i, state in enumerate(STATE_NAMES)
         }
         cols["R"] = ["positive" if p else "negative" for p in self.positive]
         return cols

@@ -7,7 +7,14 @@ import random
 import pytest
 from scipy import stats
 
-from learning import LearningParams, ProfitSharing, SampleMemory, SampleRows, credit
+from learning import (
+    LearningParams,
+    ProfitSharing,
+    SampleMemory,
+    SampleRows,
+    credit,
+    sample_row,
+)
 from sim import ACTION_NAMES, N_ACTIONS, N_STATES, Event
 
 
@@ -133,13 +140,14 @@ def test_boost_adds_r_im_with_clipping() -> None:
 def test_sample_row_definitions(rows: SampleRows, expected: dict[int, int]) -> None:
     memory = SampleMemory(rows)
     memory.add([(0, 1), (7, 9), (0, 3)], positive=False)
-    row = memory.actions[0]
+    (row,) = memory.rows()
     assert len(row) == N_STATES
     assert {i: a for i, a in enumerate(row) if a >= 0} == expected
     cols = memory.columns()
     assert cols["R"] == ["negative"]
     assert cols["other_near_N"] == [ACTION_NAMES[expected[0]]]
     assert cols["wall_far_W"] == ["none"]
+    assert memory.rows(SampleRows.LAST_PAIR) == [sample_row([(0, 3)], SampleRows.LAST_PAIR)]
 
 
 @pytest.mark.parametrize(
