@@ -30,22 +30,33 @@ def sample_row(episode: Sequence[tuple[int, int]], definition: SampleRows) -> tu
     elif definition is SampleRows.EPISODE_OLDEST:
         for state, action in reversed(episode):
             row[state] = action
-    else:  # LAST_PAIR
+    elif definition is SampleRows.LAST_PAIR:
         state, action = episode[-1]
         row[state] = action
+    else:
+        raise ValueError(f"{definition.value!r} rows come from trials, not from an episode")
     return tuple(row)
 
 
 class SampleMemory:
-    """The episodes (oldest pair first) at each reward event, and R (True = positive)."""
+    """The episodes (oldest pair first) at each reward event and R (True = positive); and
+    per trial, the last action selected in each state and whether the trial succeeded."""
 
     def __init__(self, rows: SampleRows = SampleRows.EPISODE_NEWEST) -> None:
         self.definition = SampleRows(rows)
         self.episodes: list[tuple[tuple[int, int], ...]] = []
         self.positive: list[bool] = []
+        self.trials: list[tuple[int, ...]] = []
+        self.successes: list[bool] = []
 
     def __len__(self) -> int:
-        return len(self.episodes)
+        """The number of rows under the memory's own definition."""
+        return len(self.trials if self.definition is SampleRows.TRIAL else self.episodes)
+
+    def add_trial(self, last_actions: Sequence[int], *, success: bool) -> None:
+        """Keep one trial's last action per state (-1 = never selected) and its outcome."""
+        self.trials.append(tuple(last_actions))
+        self.successes.append(success)
 
     def add(self, episode: Sequence[tuple[int, int]], *, positive: bool) -> None:
         """Keep one reward event's episode as it stands (never empty: no row from nothing)."""
@@ -57,7 +68,14 @@ class SampleMemory:
     def rows(self, definition: SampleRows | None = None) -> list[tuple[int, ...]]:
         """Action indices (-1 = none) per state node, one row per reward event."""
         chosen = self.definition if definition is None else SampleRows(definition)
+        if chosen is SampleRows.TRIAL:
+            return list(self.trials)
         return [sample_row(e, chosen) for e in self.episodes]
+
+    def outcomes(self, definition: SampleRows | None = None) -> list[bool]:
+        """R of each row (True = positive) under ``definition``."""
+        chosen = self.definition if definition is None else SampleRows(definition)
+        return list(self.successes if chosen is SampleRows.TRIAL else self.positive)
 
     def columns(self, definition: SampleRows | None = None) -> dict[str, list[str]]:
         """The rows as named columns of strings: each state node's action name or ``none``,
@@ -67,7 +85,7 @@ class SampleMemory:
         cols: dict[str, list[str]] = {
             state: [names[row[i]] for row in rows] for i, state in enumerate(STATE_NAMES)
         }
-        cols["R"] = ["positive" if p else "negative" for p in self.positive]
+        cols["R"] = ["positive" if p else "negative" for p in self.outcomes(definition)]
         return cols
 
     @staticmethod

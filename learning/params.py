@@ -20,12 +20,15 @@ class SampleRows(StrEnum):
 
     - ``episode_newest``: the action of the newest episode pair with that state (default);
     - ``episode_oldest``: the action of the oldest episode pair with that state;
-    - ``last_pair``: only the newest pair of the episode (the one that earned the reward).
+    - ``last_pair``: only the newest pair of the episode (the one that earned the reward);
+    - ``trial``: one row per trial instead of per reward event: the last action the CA
+      selected in each state during the trial, and R = positive when the trial succeeded.
     """
 
     EPISODE_NEWEST = "episode_newest"
     EPISODE_OLDEST = "episode_oldest"
     LAST_PAIR = "last_pair"
+    TRIAL = "trial"
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,7 @@ class ProfitSharing:
         self.memory = SampleMemory(params.sample_rows)
         self.consecutive_successes = 0
         self.scale = 1.0
+        self.trial_actions = [-1] * N_STATES  # last action selected per state this trial
 
     # -- the sim.Policy protocol -------------------------------------------------------------
     def select(self, inputs: tuple[int, ...]) -> int:
@@ -75,6 +76,7 @@ class ProfitSharing:
         index = min(index, len(cumulative) - 1)  # guards a draw equal to the total
         state, action = inputs[index // N_ACTIONS], index % N_ACTIONS
         self.episode.append((state, action))
+        self.trial_actions[state] = action
         return action
 
     def reward(self, events: tuple[Event, ...]) -> None:
@@ -92,10 +94,13 @@ class ProfitSharing:
         """Start a trial: pairs of an earlier trial's world never share this trial's rewards."""
         self.episode.clear()
         self.scale = self.params.reward_decay**self.consecutive_successes
+        self.trial_actions = [-1] * N_STATES
 
     def end_trial(self, success: bool) -> None:
-        """Count consecutive successes for the reward scale (reset by a failure)."""
+        """Count consecutive successes for the reward scale (reset by a failure); keep the
+        trial's sample row."""
         self.consecutive_successes = self.consecutive_successes + 1 if success else 0
+        self.memory.add_trial(self.trial_actions, success=success)
 
     # -- the Bayesian-network improvement (paper eq. 5) --------------------------------------
     def boost(self, pairs: Iterable[Pair]) -> None:

@@ -170,3 +170,21 @@ def test_sample_row_definitions(rows: SampleRows, expected: dict[int, int]) -> N
 def test_invalid_learning_params_name_the_field(field: str, value: object, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         LearningParams(**{field: value})  # type: ignore[arg-type]
+
+
+def test_trial_rows_hold_the_last_action_per_state_and_the_outcome() -> None:
+    learner = ProfitSharing(LearningParams(sample_rows=SampleRows.TRIAL), random.Random(3))
+    learner.begin_trial()
+    for inputs in [(2,), (2, 19), (5,)]:
+        learner.select(inputs)
+    chosen = {state: action for state, action in learner.episode}
+    learner.end_trial(True)
+    learner.begin_trial()
+    learner.end_trial(False)
+    rows = learner.memory.rows()
+    assert len(learner.memory) == 2
+    assert {i: a for i, a in enumerate(rows[0]) if a >= 0} == chosen
+    assert rows[1] == (-1,) * N_STATES
+    assert learner.memory.columns()["R"] == ["positive", "negative"]
+    with pytest.raises(ValueError, match="from trials"):
+        sample_row([(0, 0)], SampleRows.TRIAL)
