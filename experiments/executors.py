@@ -1,0 +1,115 @@
+"""Where runs execute (DESIGN §5): in this process (``workers == 1``, debuggable), in local
+worker processes (default), or on an existing Dask cluster. All three take the same
+top-level, picklable job functions, so results never depend on the executor."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from typing import Any, TypeVar
+
+__all__ = [
+    "CLUSTER_HINT",
+    "SerialExecutor",
+    "default_workers",
+    "open_executor",
+    "run_jobs",
+]
+
+T = TypeVar("T")
+
+CLUSTER_HINT = "pip install 'pursuit-bn[cluster]'"
+
+
+def default_workers() -> int:
+    """All cores of this machine."""
+    return os.cpu_count() or 1
+
+
+class SerialExecutor(Executor):
+    """Runs each job at ``submit``, in this process (breakpoints and tracebacks just work)."""
+
+    def submit(self, fn: Callable[..., T], /, *args: Any, **kwargs: Any) -> Future[T]:
+        future: Future[T] = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:
+            if isinstance(exc, KeyboardInterrupt | SystemExit):
+                raise
+            future.set_exception(exc)
+        return future
+
+
+@contextmanager
+def open_executor(workers: int, scheduler: str | None = None) -> Iterator[Executor]:
+    """A ``concurrent.futures`` executor: the Dask cluster at ``scheduler`` when given, else
+    this process when ``workers == 1``, else ``workers`` spawned processes.
+
+    Raises ValueError for ``workers < 1`` and when ``distributed`` is missing."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"--workers {workers!r}: must be an integer >= 1")
+    if scheduler is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ValueError(f"--scheduler needs the Dask 'distributed' package: "
+                             f"{CLUSTER_HINT}") from None
+        try:
+            client = Client(scheduler, timeout="10s")
+        except OSError as exc:
+            raise ValueError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+        try:
+            yield client.get_executor(pure=False)
+        finally:
+            client.close()
+    elif workers == 1:
+        yield SerialExecutor()
+    else:
+        # "spawn": workers start clean (no forked locks or half-initialised state) and the
+        # pool is built here, never at import time.
+        pool = ProcessPoolExecutor(max_workers=workers,
+                                   mp_context=multiprocessing.get_context("spawn"))
+        try:
+            yield pool
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        else:
+            pool.shutdown(wait=True)
+
+
+def run_jobs(
+    executor: Executor,
+    fn: Callable[..., T],
+    jobs: Iterable[tuple[Any, ...]],
+    *,
+    desc: str = "runs",
+    quiet: bool = False,
+    unit: str = "job",
+) -> list[T]:
+    """Submit ``fn(*job)`` for every job and return the results in job order, with a
+    progress bar over finished jobs on stderr."""
+    from tqdm import tqdm
+
+    job_list = list(jobs)
+    bar = tqdm(total=len(job_list), desc=desc, unit=unit, file=sys.stderr, disable=quiet,
+               dynamic_ncols=True)
+    try:
+        if isinstance(executor, SerialExecutor):
+            # One job at a time, so the bar moves while the rest wait.
+            results = []
+            for job in job_list:
+                results.append(fn(*job))
+                bar.update(1)
+            return results
+        futures = [executor.submit(fn, *job) for job in job_list]
+        for future in as_completed(futures):
+            future.result()  # re-raise a failed job at once
+            bar.update(1)
+        return [f.result() for f in futures]
+    finally:
+        bar.close()
