@@ -102,6 +102,134 @@ def cmd_config(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- paper, report, sweep (batches of runs on an executor) -------------------------------
+
+
+def _add_batch_options(parser: argparse.ArgumentParser, seeds: int, trials: int) -> None:
+    from experiments.executors import default_workers
+
+    parser.add_argument("--seeds", type=int, default=seeds,
+                        help=f"seeds 0..N-1 per task and method (default {seeds})")
+    parser.add_argument("--trials", type=int, default=trials,
+                        help=f"trials per run (default {trials}; the paper: 2000)")
+    parser.add_argument("--workers", type=int, default=default_workers(),
+                        help="local worker processes (default: all cores, here "
+                             f"{default_workers()}); 1 = in this process, with a progress "
+                             "bar over trials")
+    parser.add_argument("--scheduler", metavar="ADDR",
+                        help="run on an existing Dask cluster, e.g. tcp://host:8786 "
+                             "(needs pip install 'pursuit-bn[cluster]')")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    _add_config_options(parser)
+
+
+def _check_batch(args: argparse.Namespace) -> None:
+    if args.seeds < 1:
+        raise UsageError(f"--seeds {args.seeds}: must be an integer >= 1")
+    if args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
+
+
+def cmd_paper(args: argparse.Namespace) -> int:
+    from experiments.paper import run_paper
+
+    _check_batch(args)
+    config = _config_from(args, f"experiment.trials={args.trials}")
+    try:
+        outcome = run_paper(config, args.seeds, args.out, workers=args.workers,
+                            scheduler=args.scheduler, quiet=args.quiet)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    t = outcome.timing
+    skipped = len(outcome.folders) - len(outcome.ran)
+    print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "
+          f"{t['wall_seconds']:.1f} s for the runs (trial loops {t['trial_loop_seconds']:.1f} s"
+          f" over {t['workers']} workers), report {t['report_seconds']:.1f} s")
+    print(f"wrote {args.out / 'report.md'}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from experiments.report import build_report
+
+    try:
+        written = build_report(args.dir, figures=not args.no_figures)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    print(f"wrote {len(written)} files; {args.dir / 'report.md'}")
+    return 0
+
+
+def _split_list(text: str, allowed: Sequence[str], option: str) -> list[str]:
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    bad = [t for t in items if t not in allowed]
+    if bad or not items or len(set(items)) != len(items):
+        raise UsageError(f"{option} {text!r}: give a comma-separated list of "
+                         f"{', '.join(allowed)} (each once)")
+    return items
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from experiments.config import METHODS, TASKS
+    from experiments.sweep import parse_sweeps, run_sweep, sweep_points
+
+    _check_batch(args)
+    tasks = _split_list(args.task, list(TASKS), "--task")
+    methods = _split_list(args.method, list(METHODS), "--method")
+    if not args.sweeps:
+        raise UsageError("give at least one --sweep KEY=[V1, V2, ...]")
+    try:
+        sweeps = parse_sweeps(args.sweeps, args.overrides)
+        points = sweep_points(sweeps, tasks, args.config,
+                              [*args.overrides, f"experiment.trials={args.trials}"])
+        written = run_sweep(points, methods, args.seeds, args.out, workers=args.workers,
+                            scheduler=args.scheduler, quiet=args.quiet)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    n_runs = len(points) * len(methods) * args.seeds
+    print(f"{len(points)} grid points x tasks, {n_runs} runs; wrote {written[0]} and "
+          f"{len(written) - 1} figures")
+    return 0
+
+
+def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p_paper = sub.add_parser(
+        "paper", help="the paper's experiment: tasks a, b, c x ps, ps+bn x seeds, and report",
+        description="Run tasks a, b, c with ps and ps+bn for seeds 0..N-1 (one job per task "
+                    "and seed; ps+bn forks from ps at improve_at), skip runs already "
+                    "complete in OUT, and write OUT/report.md, OUT/sets.csv, OUT/figures/.")
+    _add_batch_options(p_paper, seeds=2, trials=600)
+    p_paper.add_argument("--out", type=Path, default=Path("paper"),
+                         help="output folder (default: paper)")
+    p_paper.set_defaults(func=cmd_paper)
+
+    p_report = sub.add_parser(
+        "report", help="rebuild report.md, sets.csv and the figures from run folders",
+        description="Rebuild DIR/report.md, DIR/sets.csv and DIR/figures/ from the complete "
+                    "run folders in DIR (as `pursuit-bn paper` writes them).")
+    p_report.add_argument("dir", type=Path, metavar="DIR", help="a folder of run folders")
+    p_report.add_argument("--no-figures", action="store_true", help="tables only")
+    p_report.set_defaults(func=cmd_report)
+
+    p_sweep = sub.add_parser(
+        "sweep", help="run a grid of config values x methods x seeds, CSV and plots",
+        description="Run every combination of the --sweep values for each task, method and "
+                    "seed, skip runs already complete in OUT, and write OUT/sweep.csv (one "
+                    "row per run x set, swept keys as columns) and OUT/figures/ (success "
+                    "rate after improve_at vs each key; a heatmap when two are swept).")
+    p_sweep.add_argument("--task", default="b", help="task(s), e.g. b or a,b,c (default b)")
+    p_sweep.add_argument("--method", default="ps,ps+bn",
+                         help="method(s): ps, ps+bn or ps,ps+bn (default ps,ps+bn)")
+    p_sweep.add_argument("--sweep", action="append", default=[], dest="sweeps",
+                         metavar="KEY=TOML_ARRAY",
+                         help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; "
+                              "keys as in --set)")
+    _add_batch_options(p_sweep, seeds=2, trials=600)
+    p_sweep.add_argument("--out", type=Path, default=Path("sweep"),
+                         help="output folder (default: sweep)")
+    p_sweep.set_defaults(func=cmd_sweep)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="pursuit-bn",
@@ -132,6 +260,8 @@ def build_parser() -> argparse.ArgumentParser:
     p_config.add_argument("--toml", type=Path, metavar="FILE",
                           help="write the defaults as a TOML file to start from ('-' = stdout)")
     p_config.set_defaults(func=cmd_config)
+
+    _add_batch_parsers(sub)
     return parser
 
 

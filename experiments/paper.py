@@ -1,0 +1,89 @@
+"""The paper's experiment as one command (DESIGN §5): tasks a, b, c x methods ps, ps+bn x
+N seeds, one job per (task, seed) that runs the shared prefix once and forks, then the
+report. Complete runs on disk are skipped, so a rerun resumes an interrupted command."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from experiments.batch import clean_stray_temp, pair_job
+from experiments.config import METHODS, TASKS, Config, to_dict
+from experiments.executors import open_executor, run_jobs
+from experiments.report import build_report
+from experiments.store import write_atomic
+
+__all__ = ["TIMING_FILE", "PaperOutcome", "paper_jobs", "run_paper", "timing_summary"]
+
+TIMING_FILE = "paper_timing.json"
+#: Longest jobs first, so the last job to start is a short one (moving EAs take longer).
+TASK_ORDER = ("c", "b", "a")
+
+
+@dataclass(frozen=True)
+class PaperOutcome:
+    """What ``run_paper`` did: the run folder names, how many it ran, its timings."""
+
+    folders: list[str]
+    ran: list[str]
+    reports: list[Path]
+    timing: dict[str, Any]
+
+
+def with_task(config: Config, task: str) -> Config:
+    """``config`` with ``experiment.task`` set (validated)."""
+    return dataclasses.replace(
+        config, experiment=dataclasses.replace(config.experiment, task=task))
+
+
+def paper_jobs(base: Config, seeds: int, out: Path, *,
+               show_trials: bool = False) -> list[tuple[Any, ...]]:
+    """The ``pair_job`` arguments of every (task, seed): 3 * seeds jobs."""
+    assert set(TASK_ORDER) == set(TASKS)
+    return [(to_dict(with_task(base, task)), seed, str(out), METHODS, show_trials)
+            for seed in range(seeds) for task in TASK_ORDER]
+
+
+def timing_summary(outcomes: list[dict[str, Any]], wall: float, workers: int) -> dict[str, Any]:
+    """Wall time against the ideal: the trial loops of the runs done (a shared prefix
+    counted once) divided by the workers."""
+    loops = sum(float(o["trial_loop_seconds"]) for o in outcomes)
+    jobs = [float(o["job_seconds"]) for o in outcomes if o["ran"]]
+    ideal = loops / workers
+    return {
+        "wall_seconds": wall,
+        "workers": workers,
+        "jobs_run": len(jobs),
+        "trial_loop_seconds": loops,
+        "ideal_seconds": ideal,
+        "longest_job_seconds": max(jobs, default=0.0),
+        "overhead": wall / ideal - 1.0 if ideal > 0 else None,
+    }
+
+
+def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
+              scheduler: str | None = None, quiet: bool = False) -> PaperOutcome:
+    """Run (or resume) the paper's experiment into ``out`` and write its report."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise ValueError(f"--seeds {seeds!r}: must be an integer >= 1")
+    out = out.resolve()  # workers (Dask) may run in another folder
+    start = time.perf_counter()
+    with open_executor(workers, scheduler) as executor:
+        # The executor is open (workers and scheduler are valid) before anything is
+        # written; stray temporaries of an interrupted command are never trusted anyway.
+        out.mkdir(parents=True, exist_ok=True)
+        clean_stray_temp(out)
+        serial = workers == 1 and scheduler is None
+        jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet)
+        outcomes = run_jobs(executor, pair_job, jobs, desc="paper jobs", quiet=quiet)
+    wall_runs = time.perf_counter() - start
+    folders = [name for o in outcomes for name in o["folders"]]
+    reports = build_report(out, folders)
+    timing = timing_summary(outcomes, wall_runs, workers)
+    timing["report_seconds"] = time.perf_counter() - start - wall_runs
+    write_atomic(out / TIMING_FILE, json.dumps(timing, indent=2) + "\n")
+    return PaperOutcome(folders, [n for o in outcomes for n in o["ran"]], reports, timing)
