@@ -1,0 +1,93 @@
+"""`pursuit-bn sweep`: the grid, its validation, and a small sweep's CSV and plots."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from experiments.cli import main
+from experiments.sweep import expand_grid, parse_sweeps, sweep_points
+
+
+def test_expand_grid_is_the_product_first_key_slowest() -> None:
+    grid = expand_grid({"sim.vr": [60, 100, 140], "sim.e_run": [2, 3]})
+    assert grid == [{"sim.vr": v, "sim.e_run": e} for v in (60, 100, 140) for e in (2, 3)]
+    assert expand_grid({}) == [{}]
+    assert expand_grid({"sim.vr": []}) == []
+    assert expand_grid({"sim.ca_start": [[100, 250], [150, 250]]}) == [
+        {"sim.ca_start": [100, 250]}, {"sim.ca_start": [150, 250]}]
+
+
+def test_parse_sweeps_reads_toml_arrays() -> None:
+    assert parse_sweeps(["sim.vr=[60, 100.5]", "sim.reward_detect=[true,false]"]) == {
+        "sim.vr": [60, 100.5], "sim.reward_detect": [True, False]}
+
+
+@pytest.mark.parametrize(("texts", "fixed", "match"), [
+    (["sim.bogus=[1,2]"], [], "unknown key"),
+    (["sim.vr=100"], [], "non-empty TOML array"),
+    (["sim.vr=[]"], [], "non-empty TOML array"),
+    (["sim.vr=[1,"], [], "not a TOML value"),
+    (["sim.vr=[1,1]"], [], "repeat"),
+    (["sim.vr=[1,2]", "sim.vr=[3]"], [], "twice"),
+    (["experiment.task=[\"a\"]"], [], "--task"),
+    (["sim.vr=[1,2]"], ["sim.vr=3"], "both fixed"),
+])
+def test_parse_sweeps_rejects_bad_input(texts: list[str], fixed: list[str], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        parse_sweeps(texts, fixed)
+
+
+def test_sweep_points_validate_every_value() -> None:
+    with pytest.raises(ValueError, match=r"sweep point sim.vr=-5.*sim.vr"):
+        sweep_points({"sim.vr": [100, -5]}, ["a"])
+    points = sweep_points({"sim.vr": [100, 120]}, ["a", "b"], overrides=["sim.e_run=2"])
+    assert [(p.params["sim.vr"], p.config.experiment.task) for p in points] == [
+        (100, "a"), (100, "b"), (120, "a"), (120, "b")]
+    assert all(p.config.sim.e_run == 2.0 for p in points)
+
+
+@pytest.mark.parametrize("argv", [
+    ["--sweep", "sim.vr=[60,-1]"],
+    ["--sweep", "sim.nope=[1]"],
+    ["--sweep", "sim.vr=60"],
+    [],
+    ["--sweep", "sim.vr=[60]", "--task", "d"],
+    ["--sweep", "sim.vr=[60]", "--method", "ps,pm"],
+    ["--sweep", "sim.vr=[60]", "--seeds", "0"],
+    ["--sweep", "sim.vr=[60]", "--set", "sim.e_run=-1"],
+])
+def test_bad_sweeps_exit_2_with_one_line_and_write_nothing(
+        tmp_path: Path, argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    code = main(["sweep", "--trials", "20", "--out", str(out), "--workers", "1", "--quiet",
+                 *argv])
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "error" in err
+    assert not out.exists()
+
+
+def test_a_small_sweep_writes_a_flat_csv_and_plots(tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    argv = ["sweep", "--task", "a", "--sweep", "sim.vr=[100,140]", "--sweep",
+            "sim.e_run=[2,3]", "--seeds", "1", "--trials", "20", "--set", "sim.e_ca0=300",
+            "--workers", "1", "--quiet", "--out", str(out)]
+    assert main(argv) == 0
+    with open(out / "sweep.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 4 * 2  # 4 points x 2 methods x 1 seed x 1 set
+    assert list(rows[0])[:6] == ["run", "task", "method", "seed", "sim.vr", "sim.e_run"]
+    assert {(r["sim.vr"], r["sim.e_run"], r["method"]) for r in rows} == {
+        (v, e, m) for v in ("100", "140") for e in ("2", "3") for m in ("ps", "ps+bn")}
+    assert all(r["edges_at_r"] == "" for r in rows if r["method"] == "ps")
+    for name in ("sweep_sim.vr.png", "sweep_sim.e_run.png", "sweep_heatmap.png"):
+        assert (out / "figures" / name).stat().st_size > 0
+    runs = sorted(p.name for p in out.iterdir() if p.name[0] in "abc")
+    assert len(runs) == 8
+    # A rerun finds every run complete and rewrites the same CSV.
+    before = (out / "sweep.csv").read_bytes()
+    assert main(argv) == 0
+    assert (out / "sweep.csv").read_bytes() == before
