@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.batch import clean_stray_temp, pair_job
+from experiments.batch import clean_stray_temp, pair_job, with_method
 from experiments.config import METHODS, TASKS, Config, to_dict
 from experiments.executors import open_executor, run_jobs
 from experiments.report import build_report
@@ -70,6 +70,9 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
     """Run (or resume) the paper's experiment into ``out`` and write its report."""
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ValueError(f"--seeds {seeds!r}: must be an integer >= 1")
+    for task in TASK_ORDER:  # every run's config is valid before anything is written
+        for method in METHODS:
+            with_method(with_task(base, task), method)
     out = out.resolve()  # workers (Dask) may run in another folder
     start = time.perf_counter()
     with open_executor(workers, scheduler) as executor:
