@@ -227,6 +227,33 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_structure(args: argparse.Namespace) -> int:
+    from experiments.config import TASKS, to_dict
+    from experiments.executors import open_executor, run_jobs
+    from experiments.store import write_atomic
+    from experiments.structure import structure_csv, structure_study, summarize
+
+    _check_batch(args)
+    tasks = _split_list(args.task, list(TASKS), "--task")
+    configs = {t: _config_from(args, f"experiment.trials={args.trials}",
+                               f'experiment.task="{t}"', 'experiment.method="ps"')
+               for t in tasks}
+    jobs = [(to_dict(configs[t]), seed) for t in tasks for seed in range(args.seeds)]
+    try:
+        with open_executor(args.workers, args.scheduler) as executor:
+            results = run_jobs(executor, structure_study, jobs, desc="structure",
+                               quiet=args.quiet)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    rows = [row for result in results for row in result]
+    table = summarize(rows, paper={"a": 8, "c": 1})
+    write_atomic(args.out / "structure.csv", structure_csv(rows))
+    write_atomic(args.out / "structure.md", table)
+    print(table, end="")
+    print(f"wrote {args.out / 'structure.csv'} and {args.out / 'structure.md'}")
+    return 0
+
+
 def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p_paper = sub.add_parser(
         "paper", help="the paper's experiment: tasks a, b, c x ps, ps+bn x seeds, and report",
@@ -263,6 +290,19 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
     p_sweep.add_argument("--out", type=Path, default=Path("sweep"),
                          help="output folder (default: sweep)")
     p_sweep.set_defaults(func=cmd_sweep)
+
+    p_structure = sub.add_parser(
+        "structure", help="compare the sample-row definitions on ps data (edges at R)",
+        description="Run ps up to improve_at for each task and seed, learn the network from "
+                    "the same episodes under every sample-row definition, and write "
+                    "OUT/structure.csv and OUT/structure.md (edges at R beside the paper's "
+                    "Table 4). Nothing after improve_at is run.")
+    p_structure.add_argument("--task", default="a,c",
+                             help="task(s), e.g. a,c (default a,c: Table 4's tasks)")
+    _add_batch_options(p_structure, seeds=5, trials=2000)
+    p_structure.add_argument("--out", type=Path, default=Path("structure"),
+                             help="output folder (default: structure)")
+    p_structure.set_defaults(func=cmd_structure)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,41 @@
+"""`pursuit-bn structure`: every row definition learned from one ps prefix."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from experiments.cli import main
+from experiments.config import load_config
+from experiments.run import run
+from experiments.structure import structure_study
+from learning import SampleRows
+
+
+def test_structure_study_matches_the_ps_bn_improvement_under_each_definition() -> None:
+    overrides = ['experiment.task="c"', "experiment.trials=40"]
+    rows = structure_study(load_config(overrides=overrides), 4)
+    assert [r["sample_rows"] for r in rows] == [d.value for d in SampleRows]
+    for row in rows:
+        bn = run(load_config(overrides=[*overrides, 'experiment.method="ps+bn"',
+                                        f'learning.sample_rows="{row["sample_rows"]}"']), 4)
+        assert bn.improvement is not None
+        assert row["edges_at_r"] == bn.improvement.edges_at_r
+        assert row["n_samples"] == bn.improvement.n_samples
+        assert row["boosted"] == len(bn.improvement.boosted)
+    trial_rows = next(r for r in rows if r["sample_rows"] == "trial")
+    assert trial_rows["n_samples"] == 20  # one row per trial before improve_at
+
+
+def test_structure_command_writes_csv_and_table(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["structure", "--task", "a", "--seeds", "2", "--trials", "30", "--workers", "1",
+                 "--out", str(tmp_path), "--quiet"])
+    assert code == 0
+    with open(tmp_path / "structure.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 2 * len(SampleRows)
+    assert "edges at R (a; paper 8)" in (tmp_path / "structure.md").read_text()
+    assert "episode_newest" in capsys.readouterr().out
