@@ -92,10 +92,16 @@ class Sensor:
 
     def walls(self, x: float, y: float) -> int:
         """Mask of the walls within Vr of the point (x, y)."""
-        vr, near, mask = self._vr, self._near, 0
-        for wall, dist in enumerate((self._arena - y, self._arena - x, y, x)):
-            if dist <= vr:
-                mask |= 1 << (16 + wall if dist <= near else 20 + wall)
+        # Unrolled (N, E, S, W): this runs twice per step and most points see no wall.
+        vr, near, arena, mask = self._vr, self._near, self._arena, 0
+        if arena - y <= vr:
+            mask |= 1 << 16 if arena - y <= near else 1 << 20
+        if arena - x <= vr:
+            mask |= 1 << 17 if arena - x <= near else 1 << 21
+        if y <= vr:
+            mask |= 1 << 18 if y <= near else 1 << 22
+        if x <= vr:
+            mask |= 1 << 19 if x <= near else 1 << 23
         return mask
 
     def sense(self, cx: float, cy: float, ex: float, ey: float) -> tuple[int, int, bool]:
