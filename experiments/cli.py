@@ -36,7 +36,9 @@ def _config_from(args: argparse.Namespace, *extra: str) -> Config:
         raise UsageError(str(exc)) from None
 
 
-def _progress(total: int, desc: str, quiet: bool) -> tuple[Callable[[int], None], Callable[[], None]]:
+def _progress(
+    total: int, desc: str, quiet: bool
+) -> tuple[Callable[[int], None], Callable[[], None]]:
     from tqdm import tqdm
 
     bar = tqdm(total=total, desc=desc, unit="trial", file=sys.stderr, disable=quiet,
