@@ -8,7 +8,7 @@ from pathlib import Path
 
 from experiments.config import Config, config_hash
 from experiments.run import TrialRecord, run
-from experiments.store import package_version
+from experiments.store import result_version
 from renderers import VideoLabel, VideoOptions, render_trial
 
 __all__ = ["SELECTORS", "parse_trials", "record_trials", "resolve_trials", "video_name"]
@@ -70,7 +70,7 @@ def video_name(config: Config, seed: int, trial: int, suffix: str) -> str:
     """``<task>-<method>-s<seed>-<config hash>-t<trial>.<suffix>`` (the hash as in run
     folders, so videos of different configs never overwrite each other)."""
     exp = config.experiment
-    digest = config_hash(config, package_version())
+    digest = config_hash(config, result_version())
     return f"{exp.task}-{exp.method}-s{seed}-{digest}-t{trial:04d}{suffix}"
 
 

@@ -6,6 +6,7 @@ same (config, seed, version)."""
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import os
@@ -26,10 +27,12 @@ from sim import ACTION_NAMES, STATE_NAMES
 
 __all__ = [
     "RUN_FILE",
+    "code_fingerprint",
     "is_complete",
     "load_run_json",
     "load_trials",
     "package_version",
+    "result_version",
     "run_dir_name",
     "versions",
     "write_atomic",
@@ -48,10 +51,36 @@ def package_version() -> str:
         return "0+unknown"
 
 
+#: The code a run's numbers depend on (the rest only formats or reports them).
+_RESULT_CODE = ("sim", "learning", "bayes", "experiments/run.py", "experiments/config.py")
+
+
+@cache
+def code_fingerprint() -> str:
+    """A short hash of the source that produces a run's numbers, so a rerun after a change
+    of that code never reuses the older results (the version number alone would)."""
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for entry in _RESULT_CODE:
+        path = root / entry
+        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        for file in files:
+            digest.update(file.relative_to(root).as_posix().encode())
+            digest.update(file.read_bytes())
+    return digest.hexdigest()[:12]
+
+
+@cache
+def result_version() -> str:
+    """The package version and the code fingerprint: what run folders are keyed by."""
+    return f"{package_version()}+{code_fingerprint()}"
+
+
 @cache
 def versions() -> dict[str, str]:
     """Versions of what a result depends on (stored in run.json)."""
-    found = {"pursuit-bn": package_version(), "python": platform.python_version()}
+    found = {"pursuit-bn": package_version(), "code": code_fingerprint(),
+             "python": platform.python_version()}
     for name in ("pymunk", "numpy", "networkx"):
         try:
             found[name] = metadata.version(name)
@@ -61,9 +90,9 @@ def versions() -> dict[str, str]:
 
 
 def run_dir_name(config: Config, seed: int) -> str:
-    """``<task>-<method>-s<seed>-<hash of the resolved config and package version>``."""
+    """``<task>-<method>-s<seed>-<hash of the resolved config, package version and code>``."""
     exp = config.experiment
-    return f"{exp.task}-{exp.method}-s{seed}-{config_hash(config, package_version())}"
+    return f"{exp.task}-{exp.method}-s{seed}-{config_hash(config, result_version())}"
 
 
 def is_complete(folder: Path) -> bool:
