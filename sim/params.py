@@ -47,8 +47,9 @@ class WorldParams:
     e_tired: float = param(1.0, "energy per step staying E_tired (paper)", "> 0")
     e_wall: float = param(3.0, "extra energy per step in contact with a wall E_- (paper)", ">= 0")
     hold_limit: int = param(
-        50,
-        "select anew after this many steps with unchanged inputs; 0 = never (reconstruction)",
+        20,
+        "select anew after this many steps with unchanged inputs; 0 = never (reconstruction, "
+        "calibrated: docs/reconstruction.md)",
         "integer >= 0",
     )
     reward_capture: bool = param(True, "positive reward on capture (paper)", "true/false")
@@ -68,7 +69,10 @@ class WorldParams:
         "3 numbers >= 0, sum > 0",
     )
     flee_speed: float = param(
-        1.0, "flee EA: speed while fleeing, units per step (reconstruction)", "> 0, < radius"
+        0.25,
+        "flee EA: speed while fleeing, units per step (reconstruction, calibrated: "
+        "docs/reconstruction.md; the literal reading is the walk speed 1)",
+        "> 0, < radius",
     )
 
     def __post_init__(self) -> None:

@@ -110,13 +110,14 @@ def test_good_values_are_normalised() -> None:
 
 
 def test_params_are_frozen_and_defaults_match_the_design() -> None:
+    """DESIGN §2's values, but hold_limit and flee_speed as calibrated (docs/reconstruction.md)."""
     p = WorldParams()
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.vr = 1.0  # type: ignore[misc]
     assert (p.arena_size, p.radius, p.walk_speed, p.run_speed, p.vr) == (500, 5, 1, 2, 140)
     assert (p.ca_start, p.ea_start) == ((150, 250), (350, 250))
     assert (p.e_ca0, p.e_run, p.e_walk, p.e_tired, p.e_wall) == (2000, 3, 1, 1, 3)
-    assert p.hold_limit == 50 and p.flee_weights == (2, 1, 1)
+    assert p.hold_limit == 20 and p.flee_weights == (2, 1, 1) and p.flee_speed == 0.25
     # Every field documents its meaning and allowed range.
     for f in dataclasses.fields(WorldParams):
         assert f.metadata["doc"] and f.metadata["allowed"], f.name

@@ -129,7 +129,8 @@ def test_a_change_of_inputs_selects_and_restarts_the_hold_count(
     # Walking east at a static EA 200 away (capture at 191, see test_sim_contacts): inputs
     # nothing until the EA is within Vr after step 60, far E until within 70 after step 130.
     policy = Recorder(clock, "walk_E")
-    result = run_trial(WorldParams(), policy, Static(WorldParams()), random.Random(0))
+    params = WorldParams(hold_limit=50)
+    result = run_trial(params, policy, Static(params), random.Random(0))
     assert result.success and result.steps == 191
     assert policy.asked == [
         (1, ("nothing",)),
