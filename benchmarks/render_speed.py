@@ -20,21 +20,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from renderers import FrameDrawer, VideoLabel, VideoOptions, frame_count, render_trial
-from sim import N_ACTIONS, WorldParams, make_escape_strategy, run_trial
-from sim.trial import Event, Trajectory
-
-
-class RandomPolicy:
-    """A CA that picks uniformly among the 17 actions whenever the loop asks."""
-
-    def __init__(self, rng: random.Random) -> None:
-        self.rng = rng
-
-    def select(self, inputs: tuple[int, ...]) -> int:
-        return self.rng.randrange(N_ACTIONS)
-
-    def reward(self, events: tuple[Event, ...]) -> None:
-        pass
+from sim import RandomPolicy, WorldParams, make_escape_strategy, run_trial
+from sim.trial import Trajectory
 
 
 def recorded_trial(params: WorldParams, steps: int) -> Trajectory:

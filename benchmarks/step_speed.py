@@ -13,23 +13,8 @@ import statistics
 import time
 
 from learning import LearningParams, ProfitSharing
-from sim import Policy, WorldParams, make_escape_strategy, run_trial
-from sim.actions import N_ACTIONS
-from sim.trial import Event
+from sim import Policy, RandomPolicy, WorldParams, make_escape_strategy, run_trial
 from sim.world import World
-
-
-class RandomPolicy:
-    """A CA that picks uniformly among the 17 actions whenever the loop asks."""
-
-    def __init__(self, rng: random.Random) -> None:
-        self.rng = rng
-
-    def select(self, inputs: tuple[int, ...]) -> int:
-        return self.rng.randrange(N_ACTIONS)
-
-    def reward(self, events: tuple[Event, ...]) -> None:
-        pass
 
 
 def trial_us_per_step(

@@ -57,19 +57,25 @@ def format_sets(sets: list[dict[str, object]]) -> str:
     return "\n".join(lines)
 
 
-def cmd_run(args: argparse.Namespace) -> int:
-    from experiments.store import write_run
-
+def _single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
+    """The config of ``run`` / ``record``: --config and --set, then --task, --method and
+    ``trials`` when given; and a check of --seed."""
     extra = []
     if args.task is not None:
         extra.append(f'experiment.task="{args.task}"')
     if args.method is not None:
         extra.append(f'experiment.method="{args.method}"')
-    if args.trials is not None:
-        extra.append(f"experiment.trials={args.trials}")
-    config = _config_from(args, *extra)
+    if trials is not None:
+        extra.append(f"experiment.trials={trials}")
     if args.seed < 0:
         raise UsageError(f"--seed {args.seed}: must be an integer >= 0")
+    return _config_from(args, *extra)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from experiments.store import write_run
+
+    config = _single_run_config(args, trials=args.trials)
     exp = config.experiment
     update, close = _progress(exp.trials, f"{exp.task} {exp.method} s{args.seed}", args.quiet)
     try:
@@ -90,14 +96,7 @@ def cmd_record(args: argparse.Namespace) -> int:
     from experiments.record import parse_trials, record_trials
     from renderers import VideoOptions
 
-    extra = []
-    if args.task is not None:
-        extra.append(f'experiment.task="{args.task}"')
-    if args.method is not None:
-        extra.append(f'experiment.method="{args.method}"')
-    config = _config_from(args, *extra)
-    if args.seed < 0:
-        raise UsageError(f"--seed {args.seed}: must be an integer >= 0")
+    config = _single_run_config(args)
     try:
         items = parse_trials(args.trials, config.experiment.trials)
         options = VideoOptions(fps=args.fps, frame_skip=args.frame_skip, scale=args.scale)

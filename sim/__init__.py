@@ -6,7 +6,7 @@ from sim.actions import ACTION_NAMES, DIRECTIONS, N_ACTIONS, STAY, Gait
 from sim.escape import ESCAPE_STRATEGIES, EscapeStrategy, make_escape_strategy
 from sim.params import WorldParams
 from sim.sensing import N_STATES, NOTHING, STATE_NAMES, Sensor, inputs_of
-from sim.trial import Event, Policy, Trajectory, TrialResult, run_trial
+from sim.trial import Event, Policy, RandomPolicy, Trajectory, TrialResult, run_trial
 from sim.world import CollisionType, World
 
 __all__ = [
@@ -23,6 +23,7 @@ __all__ = [
     "Event",
     "Gait",
     "Policy",
+    "RandomPolicy",
     "Sensor",
     "Trajectory",
     "TrialResult",

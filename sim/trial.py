@@ -9,13 +9,13 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Protocol
 
-from sim.actions import action_cost, velocity_table
+from sim.actions import N_ACTIONS, action_cost, velocity_table
 from sim.escape import EscapeStrategy
 from sim.params import WorldParams
 from sim.sensing import Sensor, inputs_of
 from sim.world import World
 
-__all__ = ["Event", "Policy", "Trajectory", "TrialResult", "run_trial"]
+__all__ = ["Event", "Policy", "RandomPolicy", "Trajectory", "TrialResult", "run_trial"]
 
 
 class Event(IntEnum):
@@ -44,6 +44,20 @@ class Policy(Protocol):
         ...
 
 
+class RandomPolicy:
+    """A CA that picks uniformly among the 17 actions whenever the loop asks (benchmarks,
+    tests, a baseline)."""
+
+    def __init__(self, rng: random.Random) -> None:
+        self.rng = rng
+
+    def select(self, inputs: tuple[int, ...]) -> int:
+        return self.rng.randrange(N_ACTIONS)
+
+    def reward(self, events: tuple[Event, ...]) -> None:
+        pass
+
+
 @dataclass
 class Trajectory:
     """Everything a renderer or an analysis needs, step by step. Positions and energy have
@@ -66,6 +80,14 @@ class Trajectory:
     @property
     def steps(self) -> int:
         return len(self.ca_action)
+
+    def add_state(self, cx: float, cy: float, ex: float, ey: float, energy: float) -> None:
+        """Append both positions and the energy (the start, or the state after a step)."""
+        self.ca_x.append(cx)
+        self.ca_y.append(cy)
+        self.ea_x.append(ex)
+        self.ea_y.append(ey)
+        self.energy.append(energy)
 
 
 @dataclass(frozen=True)
@@ -132,11 +154,7 @@ def run_trial(
     history: list[tuple[int, Event]] = []
     trajectory = Trajectory() if record else None
     if trajectory is not None:
-        trajectory.ca_x.append(cx)
-        trajectory.ca_y.append(cy)
-        trajectory.ea_x.append(ex)
-        trajectory.ea_y.append(ey)
-        trajectory.energy.append(energy)
+        trajectory.add_state(cx, cy, ex, ey, energy)
 
     step = 0
     while True:
@@ -198,11 +216,7 @@ def run_trial(
             policy.reward(events)
             history.extend((step, e) for e in events)
         if trajectory is not None:
-            trajectory.ca_x.append(cx)
-            trajectory.ca_y.append(cy)
-            trajectory.ea_x.append(ex)
-            trajectory.ea_y.append(ey)
-            trajectory.energy.append(energy)
+            trajectory.add_state(cx, cy, ex, ey, energy)
             trajectory.ca_action.append(ca_action)
             trajectory.ea_action.append(ea_action if ea_moves else 0)
             trajectory.ca_inputs.append(prev_ca_mask)
