@@ -70,6 +70,11 @@ def code_fingerprint() -> str:
     return digest.hexdigest()[:12]
 
 
+# Fixed when this module is imported: a process keys all its runs by the code it loaded,
+# even if the files change while it runs.
+code_fingerprint()
+
+
 @cache
 def result_version() -> str:
     """The package version and the code fingerprint: what run folders are keyed by."""

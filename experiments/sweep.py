@@ -15,7 +15,7 @@ from experiments.batch import clean_stray_temp, pair_job, with_method
 from experiments.config import Config, _toml_value, load_config, parse_assignment, to_dict
 from experiments.executors import open_executor, run_jobs
 from experiments.results import RunData, flat_csv, load_runs, set_rows, success_rate
-from experiments.store import run_dir_name, write_atomic
+from experiments.store import write_atomic
 
 __all__ = ["SWEEP_FILE", "SweepPoint", "expand_grid", "parse_sweeps", "run_sweep",
            "sweep_points"]
@@ -109,9 +109,13 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[str], seeds: int, 
         serial = workers == 1 and scheduler is None
         jobs = [(to_dict(p.config), seed, str(out), tuple(methods), serial and not quiet)
                 for p in points for seed in range(seeds)]
-        run_jobs(executor, pair_job, jobs, desc="sweep jobs", quiet=quiet)
-    params_of = {run_dir_name(with_method(p.config, m), seed): p.params
-                 for p in points for m in methods for seed in range(seeds)}
+        outcomes = run_jobs(executor, pair_job, jobs, desc="sweep jobs", quiet=quiet)
+    # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
+    # of the process that ran them).
+    job_points = [p for p in points for _ in range(seeds)]
+    params_of = {name: point.params
+                 for point, outcome in zip(job_points, outcomes, strict=True)
+                 for name in outcome["folders"]}
     runs = load_runs(out, sorted(params_of))
     rows = set_rows(runs, {name: dict(params) for name, params in params_of.items()})
     written = [out / SWEEP_FILE]
