@@ -15,12 +15,14 @@ from experiments.batch import clean_stray_temp, pair_job, with_method
 from experiments.config import Config, _toml_value, load_config, parse_assignment, to_dict
 from experiments.executors import open_executor, run_jobs
 from experiments.results import RunData, flat_csv, load_runs, set_rows, success_rate
+from experiments.stats import format_estimate, mean_ci
 from experiments.store import write_atomic
 
-__all__ = ["SWEEP_FILE", "SweepPoint", "expand_grid", "parse_sweeps", "run_sweep",
+__all__ = ["SWEEP_FILE", "TABLE_FILE", "SweepPoint", "expand_grid", "parse_sweeps", "run_sweep",
            "sweep_points"]
 
 SWEEP_FILE = "sweep.csv"
+TABLE_FILE = "sweep.md"
 #: Keys that have their own options (--task, --method) instead of --sweep.
 NOT_SWEPT = ("experiment.task", "experiment.method")
 
@@ -94,6 +96,40 @@ def _metric(run: RunData) -> float | None:
     return success_rate(run.after())
 
 
+def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
+    """A Markdown table per task: one line per method and grid point, with the success rate of
+    each set (mean over seeds), the mean steps of successful trials over all sets (mean over
+    the seeds that have one, with a 95% CI) and the number of seeds."""
+    groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault((row["task"], row["method"], *(_toml_value(row[k]) for k in keys)),
+                          []).append(row)
+    n_sets = max((int(r["set"]) for r in rows), default=0)
+    lines: list[str] = []
+    for task in sorted({g[0] for g in groups}):
+        header = ["method", *keys, *(f"set {i}" for i in range(1, n_sets + 1)),
+                  "steps (success)", "seeds"]
+        lines += [f"\n**task {task}**\n", "| " + " | ".join(header) + " |",
+                  "|" + "---|" * len(header)]
+        for group, members in sorted(groups.items()):
+            if group[0] != task:
+                continue
+            rates = []
+            for i in range(1, n_sets + 1):
+                values = [float(r["success_rate"]) for r in members if int(r["set"]) == i]
+                rates.append(f"{sum(values) / len(values):.2f}" if values else "")
+            per_seed: dict[Any, list[float]] = {}
+            for r in members:
+                if r["mean_steps_success"] is not None:
+                    per_seed.setdefault(r["seed"], []).append(float(r["mean_steps_success"]))
+            steps = mean_ci([sum(v) / len(v) for v in per_seed.values()])
+            seeds = len({r["seed"] for r in members})
+            lines.append("| " + " | ".join([str(group[1]), *group[2:], *rates,
+                                             format_estimate(steps, 0, show_n=False),
+                                             str(seeds)]) + " |")
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
 def run_sweep(points: Sequence[SweepPoint], methods: Sequence[str], seeds: int, out: Path,
               *, workers: int, scheduler: str | None = None,
               quiet: bool = False) -> list[Path]:
@@ -118,8 +154,9 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[str], seeds: int, 
                  for name in outcome["folders"]}
     runs = load_runs(out, sorted(params_of))
     rows = set_rows(runs, {name: dict(params) for name, params in params_of.items()})
-    written = [out / SWEEP_FILE]
+    written = [out / SWEEP_FILE, out / TABLE_FILE]
     write_atomic(written[0], flat_csv(rows))
+    write_atomic(written[1], sweep_table(rows, list(points[0].params)))
     from experiments.sweep_plots import sweep_figures
 
     written += sweep_figures(runs, params_of, list(points[0].params), out / "figures",

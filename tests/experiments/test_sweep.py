@@ -91,3 +91,20 @@ def test_a_small_sweep_writes_a_flat_csv_and_plots(tmp_path: Path) -> None:
     before = (out / "sweep.csv").read_bytes()
     assert main(argv) == 0
     assert (out / "sweep.csv").read_bytes() == before
+
+
+def test_sweep_table_averages_sets_over_seeds_and_leaves_no_success_empty() -> None:
+    from experiments.sweep import sweep_table
+
+    def row(seed: int, value: int, set_: int, rate: float, steps: float | None) -> dict:
+        return {"task": "a", "method": "ps", "seed": seed, "sim.vr": value, "set": set_,
+                "success_rate": rate, "mean_steps_success": steps}
+
+    rows = [row(0, 60, 1, 0.0, None), row(0, 60, 2, 0.5, 300.0),
+            row(1, 60, 1, 0.2, 100.0), row(1, 60, 2, 0.3, 200.0),
+            row(0, 140, 1, 0.0, None), row(0, 140, 2, 0.0, None)]
+    table = sweep_table(rows, ["sim.vr"])
+    lines = table.splitlines()
+    assert lines[0] == "**task a**"
+    assert "| ps | 60 | 0.10 | 0.40 | 225 ± " in table  # seeds' means 300 and 150
+    assert "| ps | 140 | 0.00 | 0.00 |  | 1 |" in table
