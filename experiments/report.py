@@ -140,7 +140,7 @@ def _config_section(run: RunData) -> list[str]:
             if isinstance(default, tuple):
                 default = list(default)
             changed = "" if default is None or default == value else f" (default {default})"
-            mark = "**yes**" if "(reconstruction)" in doc else ""
+            mark = "**yes**" if "(reconstruction" in doc else ""
             rows.append([f"`{name}.{f.name}`", f"`{_show(value)}`{changed}", mark,
                          doc.replace("|", "/")])
     return _table(["key", "value", "reconstruction", "meaning"], rows)
@@ -199,10 +199,11 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = ()) -> str:
                   *_success_table(runs, task, split)]
     if figures:
         lines += ["", "## Figures", ""]
-        lines += [f"- [{name}](figures/{name})" for name in figures]
+        for name in figures:
+            lines += [f"![{name}](figures/{name})", ""]
     lines += ["", "## Config used", "",
               "All runs share this config (apart from task and method); keys marked "
-              "reconstruction are choices the paper leaves open (DESIGN.md).", "",
+              "reconstruction are choices the paper leaves open (docs/reconstruction.md).", "",
               *_config_section(first), "",
               "Per-run files: one folder per run (trials.csv, run.json, strengths*.csv, "
               f"timing.json); every run × set in {SETS_FILE}."]
