@@ -101,9 +101,14 @@ def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
     each set (mean over seeds), the mean steps of successful trials over all sets (mean over
     the seeds that have one, with a 95% CI) and the number of seeds."""
     groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
+    order: dict[tuple[Any, ...], tuple[Any, ...]] = {}
     for row in rows:
-        groups.setdefault((row["task"], row["method"], *(_toml_value(row[k]) for k in keys)),
-                          []).append(row)
+        group = (row["task"], row["method"], *(_toml_value(row[k]) for k in keys))
+        groups.setdefault(group, []).append(row)
+        # Numbers sort as numbers (20 before 100), anything else by its text.
+        order[group] = (row["method"], *((0, v, "") if isinstance(v, int | float)
+                                         and not isinstance(v, bool) else (1, 0, str(v))
+                                         for v in (row[k] for k in keys)))
     n_sets = max((int(r["set"]) for r in rows), default=0)
     lines: list[str] = []
     for task in sorted({g[0] for g in groups}):
@@ -111,9 +116,8 @@ def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
                   "steps (success)", "seeds"]
         lines += [f"\n**task {task}**\n", "| " + " | ".join(header) + " |",
                   "|" + "---|" * len(header)]
-        for group, members in sorted(groups.items()):
-            if group[0] != task:
-                continue
+        for group in sorted((g for g in groups if g[0] == task), key=order.__getitem__):
+            members = groups[group]
             rates = []
             for i in range(1, n_sets + 1):
                 values = [float(r["success_rate"]) for r in members if int(r["set"]) == i]
