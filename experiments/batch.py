@@ -1,6 +1,7 @@
 """Jobs for the executors: one seed of one config, run for one or both methods. With both,
-the shared prefix (trials 1..improve_at) is run once and forked, which gives the same files
-as two separate runs (DESIGN §5). Jobs skip runs already complete on disk (resume)."""
+the shared prefix (trials 1..improve_at) is run once (stage 1) and each method continues
+from it in a job of its own (stage 2, in parallel), which gives the same files as two
+separate runs (DESIGN §5). Jobs skip runs already complete on disk (resume)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import dataclasses
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +17,8 @@ from experiments.config import METHODS, Config, build_config
 from experiments.run import Runner, run
 from experiments.store import is_complete, run_dir_name, write_run
 
-__all__ = ["JobOutcome", "clean_stray_temp", "pair_job", "with_method"]
+__all__ = ["JobOutcome", "clean_stray_temp", "continue_job", "pair_job", "run_pairs",
+           "with_method"]
 
 #: What a job returns: the run folder names (in method order), the names it actually ran,
 #: the job's wall time and its trial-loop seconds counting the shared prefix once.
@@ -50,38 +53,30 @@ def pair_job(
     methods: Sequence[str] = METHODS,
     show_trials: bool = False,
 ) -> JobOutcome:
-    """Run ``config`` with ``seed`` for each of ``methods`` into ``out`` and return a
-    JobOutcome. Runs whose folder is complete are skipped. A top-level function, so a
-    process pool or a Dask worker can take it."""
+    """Stage 1 of a (config, seed) pair: run into ``out`` whatever of ``methods`` is not
+    complete there. When both ps and ps+bn are to run, only their shared prefix (trials
+    1..improve_at) runs here and the outcome carries the Runner under ``"prefix"``: stage 2
+    (``continue_job``, one job per method, in parallel) finishes them. A top-level function
+    of plain arguments, so a process pool or a Dask worker can take it."""
     start = time.perf_counter()
     base = _as_config(config)
     out = Path(out)
     configs = {m: with_method(base, m) for m in methods}
     names = {m: run_dir_name(c, seed) for m, c in configs.items()}
     todo = [m for m in methods if not is_complete(out / names[m])]
-    loop_seconds = 0.0
+    outcome: JobOutcome = {"folders": [names[m] for m in methods], "ran": [],
+                           "job_seconds": 0.0, "trial_loop_seconds": 0.0, "prefix": None}
     exp = base.experiment
     if set(todo) == {"ps", "ps+bn"}:
         split = configs["ps+bn"].experiment.split
-        update, close = _trial_bar(split + 2 * (exp.trials - split),
-                                   f"{exp.task} ps|ps+bn s{seed}", show_trials)
+        update, close = _trial_bar(split, f"{exp.task} ps|ps+bn s{seed} prefix", show_trials)
         try:
             runner = Runner(configs["ps"], seed)
             runner.run_trials(split, progress=update)
-            prefix = runner.trial_seconds
-            twin = runner.fork(configs["ps+bn"])
-            twin.improve()
-            runner.run_trials(exp.trials, progress=update)
-            twin.run_trials(exp.trials, progress=update)
         finally:
             close()
-        twin_result = twin.result()
-        # The twin's trial loop includes the prefix it inherited; say so, so that sums of
-        # trial_loop_seconds can count it once.
-        twin_result.timing["shared_prefix_seconds"] = prefix
-        write_run(runner.result(), out)
-        write_run(twin_result, out)
-        loop_seconds = runner.trial_seconds + twin.trial_seconds - prefix
+        outcome["prefix"] = runner
+        outcome["trial_loop_seconds"] = runner.trial_seconds
     else:
         for method in todo:
             update, close = _trial_bar(exp.trials, f"{exp.task} {method} s{seed}", show_trials)
@@ -90,13 +85,82 @@ def pair_job(
             finally:
                 close()
             write_run(result, out)
-            loop_seconds += result.timing["trial_loop_seconds"]
-    return {
-        "folders": [names[m] for m in methods],
-        "ran": [names[m] for m in todo],
-        "job_seconds": time.perf_counter() - start,
-        "trial_loop_seconds": loop_seconds,
-    }
+            outcome["ran"].append(names[method])
+            outcome["trial_loop_seconds"] += result.timing["trial_loop_seconds"]
+    outcome["job_seconds"] = time.perf_counter() - start
+    return outcome
+
+
+def continue_job(prefix: Runner, method: str, out: str | Path,
+                 show_trials: bool = False) -> JobOutcome:
+    """Stage 2: finish one method from a shared prefix (ps+bn applies the improvement
+    first) and write its run; the same files as a separate run of that method."""
+    start = time.perf_counter()
+    done = prefix.trial_seconds
+    config = with_method(prefix.config, method)
+    runner = prefix.fork(config)  # never the prefix itself: a serial executor shares it
+    if method == "ps+bn":
+        runner.improve()
+    exp = config.experiment
+    update, close = _trial_bar(exp.trials - runner.done, f"{exp.task} {method} s{runner.seed}",
+                               show_trials)
+    try:
+        runner.run_trials(exp.trials, progress=update)
+    finally:
+        close()
+    result = runner.result()
+    # Its trial loop includes the prefix it inherited; say so, so that sums of
+    # trial_loop_seconds can count it once.
+    result.timing["shared_prefix_seconds"] = done
+    folder = write_run(result, Path(out))
+    return {"folders": [folder.name], "ran": [folder.name],
+            "job_seconds": time.perf_counter() - start,
+            "trial_loop_seconds": runner.trial_seconds - done, "prefix": None}
+
+
+def run_pairs(executor: Executor, jobs: Sequence[tuple[Any, ...]], *, desc: str,
+              quiet: bool = False) -> list[JobOutcome]:
+    """Run ``pair_job(*job)`` for every job and each prefix's continuations as soon as it is
+    done (so two continuations use two workers); returns one merged outcome per job, in job
+    order, with a progress bar over runs."""
+    from tqdm import tqdm
+
+    total = sum(len(job[3]) if len(job) > 3 else len(METHODS) for job in jobs)
+    bar = tqdm(total=total, desc=desc, unit="run", file=sys.stderr, disable=quiet,
+               dynamic_ncols=True)
+    merged: list[JobOutcome] = [{} for _ in jobs]
+    pending: dict[Future[JobOutcome], int] = {}
+    try:
+        for index, job in enumerate(jobs):
+            pending[executor.submit(pair_job, *job)] = index
+        while pending:
+            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            for future in finished:
+                index = pending.pop(future)
+                outcome = future.result()  # re-raise a failed job at once
+                prefix = outcome.pop("prefix")
+                first_stage = not merged[index]
+                merged[index] = _merge(merged[index], outcome)
+                if prefix is None:  # all of this job's runs, or one continuation, are done
+                    bar.update(len(outcome["folders"]) if first_stage else 1)
+                    continue
+                show = len(jobs[index]) > 4 and bool(jobs[index][4])
+                for method in ("ps", "ps+bn"):
+                    pending[executor.submit(continue_job, prefix, method, jobs[index][2],
+                                            show)] = index
+        return merged
+    finally:
+        bar.close()
+
+
+def _merge(total: JobOutcome, part: JobOutcome) -> JobOutcome:
+    """Add a stage's outcome to its job's: the job's folder names come from stage 1."""
+    if not total:
+        return {**part, "ran": list(part["ran"])}
+    total["ran"] = total["ran"] + part["ran"]
+    total["job_seconds"] += part["job_seconds"]
+    total["trial_loop_seconds"] += part["trial_loop_seconds"]
+    return total
 
 
 def clean_stray_temp(out: Path) -> list[Path]:
