@@ -42,7 +42,7 @@ class SampleMemory:
     """The episodes (oldest pair first) at each reward event and R (True = positive); and
     per trial, the last action selected in each state and whether the trial succeeded."""
 
-    def __init__(self, rows: SampleRows = SampleRows.EPISODE_NEWEST) -> None:
+    def __init__(self, rows: SampleRows = SampleRows.TRIAL) -> None:
         self.definition = SampleRows(rows)
         self.episodes: list[tuple[tuple[int, int], ...]] = []
         self.positive: list[bool] = []

@@ -49,8 +49,9 @@ class LearningParams:
         "> 0, <= 1",
     )
     sample_rows: SampleRows = param(
-        SampleRows.EPISODE_NEWEST,
-        "how a reward event becomes a BN sample row (reconstruction): "
+        SampleRows.TRIAL,
+        "what becomes a BN sample row (reconstruction, calibrated on Table 4: "
+        "docs/reconstruction.md; DESIGN's default is episode_newest): "
         + ", ".join(r.value for r in SampleRows),
         ", ".join(r.value for r in SampleRows),
     )
