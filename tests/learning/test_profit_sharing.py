@@ -78,7 +78,7 @@ def test_reward_sums_same_step_events_and_empties_the_episode() -> None:
     assert learner.strengths[2][3] == pytest.approx(205.0)
     assert learner.strengths[0][1] == pytest.approx(204.5)
     assert len(learner.episode) == 0
-    assert len(learner.memory) == 1 and learner.memory.positive == [True]
+    assert len(learner.memory.episodes) == 1 and learner.memory.positive == [True]
 
 
 def test_a_zero_sum_reward_updates_nothing_but_still_empties_the_episode() -> None:
@@ -87,13 +87,13 @@ def test_a_zero_sum_reward_updates_nothing_but_still_empties_the_episode() -> No
     learner.reward((Event.DETECT, Event.WALL_TOUCH))
     assert learner.strengths[4][4] == 200.0
     assert len(learner.episode) == 0
-    assert len(learner.memory) == 0
+    assert len(learner.memory.episodes) == 0
 
 
 def test_no_sample_row_from_an_empty_episode() -> None:
     learner = ProfitSharing(LearningParams(), random.Random(0))
     learner.reward((Event.LOSE_SIGHT,))
-    assert len(learner.memory) == 0
+    assert len(learner.memory.episodes) == 0
     assert all(v == 200.0 for row in learner.strengths for v in row)
 
 
