@@ -256,9 +256,10 @@ def cmd_structure(args: argparse.Namespace) -> int:
 def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p_paper = sub.add_parser(
         "paper", help="the paper's experiment: tasks a, b, c x ps, ps+bn x seeds, and report",
-        description="Run tasks a, b, c with ps and ps+bn for seeds 0..N-1 (one job per task "
-                    "and seed; ps+bn forks from ps at improve_at), skip runs already "
-                    "complete in OUT, and write OUT/report.md, OUT/sets.csv, OUT/figures/.")
+        description="Run tasks a, b, c with ps and ps+bn for seeds 0..N-1 (per task and "
+                    "seed the shared prefix runs once, then ps and ps+bn continue as two "
+                    "jobs), skip runs already complete in OUT, and write OUT/report.md, "
+                    "OUT/sets.csv, OUT/figures/.")
     _add_batch_options(p_paper, seeds=2, trials=600)
     p_paper.add_argument("--out", type=Path, default=Path("paper"),
                          help="output folder (default: paper)")

@@ -1,5 +1,5 @@
 """The paper's experiment as one command (DESIGN §5): tasks a, b, c x methods ps, ps+bn x
-N seeds, one job per (task, seed) that runs the shared prefix once and forks, then the
+N seeds, per (task, seed) the shared prefix once and then ps and ps+bn as two jobs, then the
 report. Complete runs on disk are skipped, so a rerun resumes an interrupted command."""
 
 from __future__ import annotations
