@@ -77,11 +77,14 @@ def test_the_improvement_boosts_exactly_the_argmax_pairs() -> None:
 
 
 @pytest.mark.slow
-def test_a_short_run_on_task_a_improves() -> None:
-    config = _config("experiment.trials=600")
-    for seed in (0, 1):
-        sets = set_summary(run(config, seed).records)
-        assert sets[-1]["success_rate"] > sets[0]["success_rate"], (seed, sets)
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_calibrated_defaults_still_learn_task_a(seed: int) -> None:
+    """At the calibrated defaults every one of 10 seeds reached >= 0.56 in set 6 of task (a)
+    (docs/reconstruction.md); a change that breaks learning fails here."""
+    sets = set_summary(run(_config("experiment.trials=600"), seed).records)
+    rates = [s["success_rate"] for s in sets]
+    assert rates[-1] >= 0.45, rates
+    assert rates[-1] > rates[0] + 0.3, rates
 
 
 def test_set_summary_leaves_sets_without_success_empty() -> None:
