@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import sys
 import time
+from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from pathlib import Path
@@ -17,8 +18,15 @@ from experiments.config import METHODS, Config, build_config
 from experiments.run import Runner, run
 from experiments.store import is_complete, run_dir_name, write_run
 
-__all__ = ["JobOutcome", "clean_stray_temp", "continue_job", "pair_job", "run_pairs",
-           "with_method"]
+__all__ = [
+    "JobOutcome",
+    "clean_stray_temp",
+    "continue_job",
+    "pair_job",
+    "run_pairs",
+    "slots_for",
+    "with_method",
+]
 
 #: What a job returns: the run folder names (in method order), the names it actually ran,
 #: the job's wall time and its trial-loop seconds counting the shared prefix once.
@@ -118,22 +126,42 @@ def continue_job(prefix: Runner, method: str, out: str | Path,
             "trial_loop_seconds": runner.trial_seconds - done, "prefix": None}
 
 
+def slots_for(workers: int, scheduler: str | None) -> int:
+    """Jobs to keep in flight: the local workers; on a Dask cluster (whose size the scheduler
+    knows, not us) no limit."""
+    return workers if scheduler is None else 1 << 30
+
+
 def run_pairs(executor: Executor, jobs: Sequence[tuple[Any, ...]], *, desc: str,
-              quiet: bool = False) -> list[JobOutcome]:
-    """Run ``pair_job(*job)`` for every job and each prefix's continuations as soon as it is
-    done (so two continuations use two workers); returns one merged outcome per job, in job
-    order, with a progress bar over runs."""
+              slots: int, quiet: bool = False) -> list[JobOutcome]:
+    """Run ``pair_job(*job)`` for every job, and each prefix's two continuations as soon as it
+    is done; returns one merged outcome per job, in job order, with a progress bar over runs.
+
+    At most ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
+    finished, and so written to disk, as early as they can be (an interrupted command loses
+    at most the jobs in flight), and no prefixes pile up in memory."""
     from tqdm import tqdm
 
+    if slots < 1:
+        raise ValueError(f"slots = {slots!r}: must be >= 1")
     total = sum(len(job[3]) if len(job) > 3 else len(METHODS) for job in jobs)
     bar = tqdm(total=total, desc=desc, unit="run", file=sys.stderr, disable=quiet,
                dynamic_ncols=True)
     merged: list[JobOutcome] = [{} for _ in jobs]
+    waiting = deque(range(len(jobs)))  # stage-1 jobs not yet submitted
+    ready: deque[tuple[int, Runner, str]] = deque()  # continuations not yet submitted
     pending: dict[Future[JobOutcome], int] = {}
     try:
-        for index, job in enumerate(jobs):
-            pending[executor.submit(pair_job, *job)] = index
-        while pending:
+        while waiting or ready or pending:
+            while len(pending) < slots and (ready or waiting):
+                if ready:
+                    index, prefix, method = ready.popleft()
+                    show = len(jobs[index]) > 4 and bool(jobs[index][4])
+                    future = executor.submit(continue_job, prefix, method, jobs[index][2], show)
+                else:
+                    index = waiting.popleft()
+                    future = executor.submit(pair_job, *jobs[index])
+                pending[future] = index
             finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
             for future in finished:
                 index = pending.pop(future)
@@ -143,11 +171,8 @@ def run_pairs(executor: Executor, jobs: Sequence[tuple[Any, ...]], *, desc: str,
                 merged[index] = _merge(merged[index], outcome)
                 if prefix is None:  # all of this job's runs, or one continuation, are done
                     bar.update(len(outcome["folders"]) if first_stage else 1)
-                    continue
-                show = len(jobs[index]) > 4 and bool(jobs[index][4])
-                for method in ("ps", "ps+bn"):
-                    pending[executor.submit(continue_job, prefix, method, jobs[index][2],
-                                            show)] = index
+                else:
+                    ready.extend((index, prefix, method) for method in ("ps", "ps+bn"))
         return merged
     finally:
         bar.close()

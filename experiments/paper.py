@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.batch import clean_stray_temp, run_pairs, with_method
+from experiments.batch import clean_stray_temp, run_pairs, slots_for, with_method
 from experiments.config import METHODS, TASKS, Config, to_dict
 from experiments.executors import open_executor
 from experiments.report import build_report
@@ -82,7 +82,8 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
         clean_stray_temp(out)
         serial = workers == 1 and scheduler is None
         jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet)
-        outcomes = run_pairs(executor, jobs, desc="paper runs", quiet=quiet)
+        outcomes = run_pairs(executor, jobs, desc="paper runs", slots=slots_for(workers, scheduler),
+                             quiet=quiet)
     wall_runs = time.perf_counter() - start
     folders = [name for o in outcomes for name in o["folders"]]
     reports = build_report(out, folders)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.batch import clean_stray_temp, run_pairs, with_method
+from experiments.batch import clean_stray_temp, run_pairs, slots_for, with_method
 from experiments.config import Config, _toml_value, load_config, parse_assignment, to_dict
 from experiments.executors import open_executor
 from experiments.results import RunData, flat_csv, load_runs, set_rows, success_rate
@@ -149,7 +149,8 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[str], seeds: int, 
         serial = workers == 1 and scheduler is None
         jobs = [(to_dict(p.config), seed, str(out), tuple(methods), serial and not quiet)
                 for p in points for seed in range(seeds)]
-        outcomes = run_pairs(executor, jobs, desc="sweep runs", quiet=quiet)
+        outcomes = run_pairs(executor, jobs, desc="sweep runs", slots=slots_for(workers, scheduler),
+                             quiet=quiet)
     # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
     # of the process that ran them).
     job_points = [p for p in points for _ in range(seeds)]
