@@ -195,3 +195,24 @@ def test_report_rebuilds_the_same_files(serial: Path, tmp_path: Path,
     assert (copy / "sets.csv").read_bytes() == (serial / "sets.csv").read_bytes()
     assert main(["report", str(tmp_path / "empty")]) == 2
     assert "no complete run folders" in capsys.readouterr().err
+
+
+def test_run_pairs_runs_continuations_before_more_prefixes(tmp_path: Path) -> None:
+    """With one slot, each (task, seed) is finished (both runs on disk) before the next
+    prefix starts, so an interrupted command loses at most the job in flight."""
+    from experiments.batch import run_pairs
+    from experiments.config import to_dict
+    from experiments.executors import SerialExecutor
+
+    order: list[str] = []
+
+    class Recording(SerialExecutor):
+        def submit(self, fn, /, *args, **kwargs):  # type: ignore[no-untyped-def]
+            order.append(fn.__name__)
+            return super().submit(fn, *args, **kwargs)
+
+    config = to_dict(load_config(overrides=["experiment.trials=4"]))
+    jobs = [(config, seed, str(tmp_path), ("ps", "ps+bn")) for seed in (0, 1)]
+    outcomes = run_pairs(Recording(), jobs, desc="t", slots=1, quiet=True)
+    assert order == ["pair_job", "continue_job", "continue_job"] * 2
+    assert [len(o["ran"]) for o in outcomes] == [2, 2]
