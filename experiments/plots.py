@@ -5,8 +5,6 @@ often each edge at R appears over seeds, and the strength table as heatmaps."""
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,6 +15,7 @@ import numpy as np
 from experiments.results import RunData
 from experiments.run import SET_SIZE, set_summary
 from experiments.stats import mean_ci
+from experiments.store import atomic_path
 
 __all__ = ["new_figure", "paper_figures", "save_figure"]
 
@@ -38,15 +37,8 @@ def new_figure(width: float = 6.4, height: float = 4.0) -> Any:
 
 def save_figure(fig: Any, path: Path) -> Path:
     """Save as PNG via a temporary file and a rename (never a half-written image)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", metadata={"Software": None})
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     return path
 
 

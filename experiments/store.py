@@ -13,6 +13,8 @@ import os
 import platform
 import shutil
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, fields
 from functools import cache
 from importlib import metadata
@@ -27,6 +29,7 @@ from sim import ACTION_NAMES, STATE_NAMES
 
 __all__ = [
     "RUN_FILE",
+    "atomic_path",
     "code_fingerprint",
     "is_complete",
     "load_run_json",
@@ -105,17 +108,27 @@ def is_complete(folder: Path) -> bool:
     return (folder / RUN_FILE).is_file()
 
 
-def write_atomic(path: Path, text: str) -> None:
-    """Write a file via a temporary file in the same folder and a rename."""
+@contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """A temporary file beside ``path`` to write; renamed onto ``path`` (readable by all, as a
+    plain file would be) only when the block ends without an error, removed otherwise."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    tmp = Path(name)
     try:
-        with os.fdopen(fd, "w", newline="") as handle:
-            handle.write(text)
+        yield tmp
+        tmp.chmod(0o644)  # mkstemp makes it private to the user
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write a text file via a temporary file in the same folder and a rename."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def _csv(header: list[str], rows: list[list[Any]]) -> str:

@@ -58,6 +58,7 @@ def test_config_lists_keys_and_writes_a_loadable_toml(tmp_path: Path,
     path = tmp_path / "defaults.toml"
     assert main(["config", "--toml", str(path)]) == 0
     assert tomllib.loads(path.read_text())["sim"]["vr"] == 140.0
+    assert path.stat().st_mode & 0o777 == 0o644  # not left private like its temporary file
 
 
 def test_console_script_help() -> None:
