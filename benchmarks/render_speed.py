@@ -36,17 +36,7 @@ def recorded_trial(params: WorldParams, steps: int) -> Trajectory:
         )
         traj = result.trajectory
         if traj is not None and result.steps >= steps:
-            return Trajectory(
-                ca_x=traj.ca_x[: steps + 1],
-                ca_y=traj.ca_y[: steps + 1],
-                ea_x=traj.ea_x[: steps + 1],
-                ea_y=traj.ea_y[: steps + 1],
-                energy=traj.energy[: steps + 1],
-                ca_action=traj.ca_action[:steps],
-                ea_action=traj.ea_action[:steps],
-                ca_inputs=traj.ca_inputs[:steps],
-                events=traj.events[:steps],
-            )
+            return traj.head(steps)
     raise RuntimeError(f"no random trial of {steps} steps found")
 
 

@@ -81,6 +81,15 @@ class Trajectory:
     def steps(self) -> int:
         return len(self.ca_action)
 
+    def head(self, steps: int) -> Trajectory:
+        """The first ``steps`` steps of this trajectory (its start state included)."""
+        per_state = {f: getattr(self, f)[: steps + 1]
+                     for f in ("ca_x", "ca_y", "ea_x", "ea_y", "energy")}
+        per_step = {f: getattr(self, f)[:steps] for f in
+                    ("ca_action", "ea_action", "ca_inputs", "events", "wall_touches")}
+        return Trajectory(**per_state, **per_step,
+                          captured=self.captured and steps >= self.steps)
+
     def add_state(self, cx: float, cy: float, ex: float, ey: float, energy: float) -> None:
         """Append both positions and the energy (the start, or the state after a step)."""
         self.ca_x.append(cx)

@@ -84,3 +84,14 @@ def test_static_ea_ignores_its_rng() -> None:
     a, _ = rollout("static", 1, 2)
     b, _ = rollout("static", 1, 5)
     assert a == b
+
+
+def test_trajectory_head_keeps_the_first_steps_of_every_list() -> None:
+    result, _ = rollout("random", 3, 4)
+    traj = result.trajectory
+    assert traj is not None and traj.steps > 10
+    head = traj.head(10)
+    assert head.steps == 10 and len(head.ca_x) == len(head.energy) == 11
+    assert head.wall_touches == traj.wall_touches[:10] and head.events == traj.events[:10]
+    assert head.captured is False
+    assert traj.head(traj.steps) == traj
