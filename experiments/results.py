@@ -107,18 +107,26 @@ def base_config_key(config: Mapping[str, Mapping[str, Any]]) -> str:
 
 
 def check_one_config(runs: Sequence[RunData], out: Path) -> None:
-    """ValueError when the runs differ in anything but task, method and seed."""
+    """ValueError when the runs differ in anything but task, method and seed, or when two
+    runs share task, method and seed (e.g. folders left by older code)."""
     keys = {base_config_key(r.config) for r in runs}
-    if len(keys) <= 1:
-        return
-    first = runs[0].config
-    differ = sorted({
-        f"{section}.{key}"
-        for r in runs for section, table in r.config.items() for key, value in table.items()
-        if key not in ("task", "method") and first[section].get(key) != value
-    })
-    raise ValueError(f"{out} holds runs of {len(keys)} different configs (they differ in "
-                     f"{', '.join(differ)}); give each config its own --out folder")
+    if len(keys) > 1:
+        first = runs[0].config
+        differ = sorted({
+            f"{section}.{key}"
+            for r in runs for section, table in r.config.items()
+            for key, value in table.items()
+            if key not in ("task", "method") and first[section].get(key) != value
+        })
+        raise ValueError(f"{out} holds runs of {len(keys)} different configs (they differ "
+                         f"in {', '.join(differ)}); give each config its own --out folder")
+    seen: dict[tuple[str, str, int], str] = {}
+    for r in runs:
+        twin = seen.setdefault((r.task, r.method, r.seed), r.name)
+        if twin != r.name:
+            raise ValueError(f"{out} holds two runs of task {r.task}, {r.method}, seed "
+                             f"{r.seed}: {twin} and {r.name} (from different code "
+                             "versions?); give each its own --out folder")
 
 
 def success_rate(records: Sequence[TrialRecord]) -> float | None:

@@ -216,3 +216,19 @@ def test_run_pairs_runs_continuations_before_more_prefixes(tmp_path: Path) -> No
     outcomes = run_pairs(Recording(), jobs, desc="t", slots=1, quiet=True)
     assert order == ["pair_job", "continue_job", "continue_job"] * 2
     assert [len(o["ran"]) for o in outcomes] == [2, 2]
+
+
+def test_report_refuses_mixed_configs_and_twin_runs(tmp_path: Path,
+                                                    capsys: pytest.CaptureFixture[str]) -> None:
+    import shutil
+
+    for vr in (100, 120):
+        assert main(["run", "--trials", "3", "--set", f"sim.vr={vr}", "--out", str(tmp_path),
+                     "--quiet"]) == 0
+    assert main(["report", str(tmp_path), "--no-figures"]) == 2
+    assert "different configs" in capsys.readouterr().err
+    first = sorted(p for p in tmp_path.iterdir() if p.is_dir())[0]
+    shutil.rmtree(sorted(p for p in tmp_path.iterdir() if p.is_dir())[1])
+    shutil.copytree(first, tmp_path / (first.name[:-10] + "0123456789"))  # as older code
+    assert main(["report", str(tmp_path), "--no-figures"]) == 2
+    assert "two runs of task a, ps, seed 0" in capsys.readouterr().err
