@@ -11,11 +11,12 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
+import networkx as nx
 import numpy as np
 
-from bayes import DiscreteData, best_values, learn_structure
+from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
-from learning import NONE, ProfitSharing
+from learning import NONE, ProfitSharing, SampleMemory
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
 
 __all__ = [
@@ -23,6 +24,7 @@ __all__ = [
     "RunResult",
     "Runner",
     "TrialRecord",
+    "learn_network",
     "run",
     "set_summary",
 ]
@@ -79,6 +81,22 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
         random.Random(int(ea.generate_state(2, np.uint64).view(np.uint64)[0])),
         int(search.generate_state(1)[0]),
     )
+
+
+def learn_network(
+    columns: dict[str, list[str]], search: SearchParams, seed: int
+) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
+    """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
+    every node adjacent to R."""
+    data = DiscreteData.from_columns(columns, states=SampleMemory.states())
+    dag = learn_structure(
+        data,
+        max_parents=search.max_parents or None,  # 0 = no limit
+        tabu_length=search.tabu_length,
+        max_iter=search.max_iter,
+        seed=seed,
+    )
+    return data, dag, best_values(dag, data, "R", "positive", exclude=(NONE,))
 
 
 class Runner:
@@ -145,18 +163,9 @@ class Runner:
         learner = self.learner
         before = learner.strength_array()
         columns = learner.memory.columns()
-        data = DiscreteData.from_columns(columns, states=learner.memory.states())
-        search = self.config.bayes
-        dag = learn_structure(
-            data,
-            max_parents=search.max_parents or None,
-            tabu_length=search.tabu_length,
-            max_iter=search.max_iter,
-            seed=self.search_seed,
-        )
+        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
-        best = best_values(dag, data, "R", "positive", exclude=(NONE,))
         pairs = [(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best]
         learner.boost(pairs)
         self.improvement = Improvement(

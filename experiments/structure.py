@@ -5,14 +5,13 @@ the ps+bn effect)."""
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
-from bayes import DiscreteData, best_values, learn_structure
+from experiments.batch import with_method
 from experiments.config import Config, build_config
-from experiments.run import Runner
+from experiments.run import Runner, learn_network
 from experiments.stats import format_estimate, mean_ci
-from learning import NONE, SampleMemory, SampleRows
+from learning import SampleRows
 
 __all__ = ["structure_csv", "structure_study", "summarize"]
 
@@ -24,20 +23,13 @@ def structure_study(config: Config | dict[str, Any], seed: int) -> list[dict[str
     function of plain arguments, so an executor can take it."""
     if not isinstance(config, Config):
         config = build_config(config)
-    ps = dataclasses.replace(config, experiment=dataclasses.replace(
-        config.experiment, method="ps"))
-    runner = Runner(ps, seed)
+    runner = Runner(with_method(config, "ps"), seed)
     runner.run_trials(config.experiment.split)
     memory = runner.learner.memory
-    search = config.bayes
     rows = []
     for definition in SampleRows:
-        data = DiscreteData.from_columns(memory.columns(definition),
-                                         states=SampleMemory.states())
-        dag = learn_structure(data, max_parents=search.max_parents or None,
-                              tabu_length=search.tabu_length, max_iter=search.max_iter,
-                              seed=runner.search_seed)
-        best = best_values(dag, data, "R", "positive", exclude=(NONE,))
+        data, dag, best = learn_network(memory.columns(definition), config.bayes,
+                                        runner.search_seed)
         rows.append({
             "task": config.experiment.task,
             "seed": seed,
