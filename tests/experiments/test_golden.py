@@ -1,0 +1,97 @@
+"""Golden output: a small ``paper`` run under a pinned config gives the same data files as
+when the digests were recorded. A change that alters results on purpose updates
+``tests/golden/digests.json`` in the same commit (``python tests/experiments/test_golden.py``)
+and says why.
+
+Digests are keyed by task/method/seed, not by folder name (which carries the code
+fingerprint); ``run.json`` is digested without its ``versions`` block, and ``sets.csv`` with
+the run folders' names cut to ``<task>-<method>-s<seed>``. Figures carry matplotlib's version,
+so they get a structural check instead."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+GOLDEN = ROOT / "tests" / "golden"
+DATA_FILES = ("trials.csv", "strengths.csv", "strengths_before.csv", "strengths_after.csv",
+              "samples.csv")
+SEEDS = 2
+_HASHED_NAME = re.compile(r"\b([abc]-[^,\s]+?-s\d+)-[0-9a-f]{10}\b")
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def run_key(folder: Path) -> str:
+    """``<task>-<method>-s<seed>`` of a run folder (its name without the hash)."""
+    return _HASHED_NAME.sub(r"\1", folder.name)
+
+
+def digests(out: Path) -> dict[str, dict[str, str]]:
+    """sha256 of every data file of every run folder in ``out`` and of its sets.csv."""
+    found: dict[str, dict[str, str]] = {}
+    for folder in sorted(p for p in out.iterdir() if p.is_dir() and p.name[0] in "abc"):
+        files = {name: _sha((folder / name).read_bytes()) for name in DATA_FILES
+                 if (folder / name).exists()}
+        info = json.loads((folder / "run.json").read_text())
+        info.pop("versions")
+        files["run.json"] = _sha(json.dumps(info, indent=2, sort_keys=True).encode())
+        found[run_key(folder)] = files
+    sets = _HASHED_NAME.sub(r"\1", (out / "sets.csv").read_text())
+    found["paper"] = {"sets.csv": _sha(sets.encode())}
+    return found
+
+
+def run_golden(out: Path) -> None:
+    from experiments.cli import main
+
+    code = main(["paper", "--config", str(GOLDEN / "golden.toml"), "--seeds", str(SEEDS),
+                 "--workers", "1", "--quiet", "--out", str(out)])
+    assert code == 0
+
+
+@pytest.fixture(scope="module")
+def golden_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("golden")
+    run_golden(out)
+    return out
+
+
+def test_data_files_match_the_recorded_digests(golden_run: Path) -> None:
+    expected = json.loads((GOLDEN / "digests.json").read_text())
+    found = digests(golden_run)
+    assert sorted(found) == sorted(expected)
+    for key in expected:
+        assert found[key] == expected[key], key
+
+
+def test_figures_are_images_of_their_size_and_not_blank(golden_run: Path) -> None:
+    import numpy as np
+    from PIL import Image
+
+    figures = sorted((golden_run / "figures").glob("*.png"))
+    assert len(figures) >= 6
+    for path in figures:
+        with Image.open(path) as image:
+            assert image.width >= 300 and image.height >= 300, path.name
+            pixels = np.asarray(image.convert("L"))
+        assert pixels.std() > 5.0, path.name  # not one flat colour
+
+
+if __name__ == "__main__":  # regenerate the digests: python tests/experiments/test_golden.py
+    import tempfile
+
+    sys.path.insert(0, str(ROOT))
+    with tempfile.TemporaryDirectory() as tmp:
+        run_golden(Path(tmp))
+        text = json.dumps(digests(Path(tmp)), indent=2, sort_keys=True) + "\n"
+    (GOLDEN / "digests.json").write_text(text)
+    print(f"wrote {GOLDEN / 'digests.json'}")
