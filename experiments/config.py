@@ -1,51 +1,54 @@
 """A run's configuration: the packages' parameter dataclasses composed into sections
-(``sim``, ``learning``, ``bayes``, ``experiment``; DESIGN §5b), read from TOML files and
-``--set KEY=VALUE`` overrides, and written back as TOML or JSON."""
+(``sim``, ``learning``, ``bayes``, ``experiment``; DESIGN §5b), built from TOML files,
+``--set KEY=VALUE`` overrides and typed values, and written back as TOML or JSON. Values stay
+typed end to end: overrides are applied to the parsed tables, never written as TOML text."""
 
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import hashlib
 import json
 import tomllib
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 from typing import Any
 
 from bayes.params import SearchParams
+from experiments.methods import PS, MethodSpec, Task
 from learning import LearningParams
 from sim import WorldParams
 from sim.params import param
 from sim.validation import check_int
 
 __all__ = [
-    "METHODS",
-    "TASKS",
+    "SECTIONS",
     "Config",
     "ExperimentParams",
     "config_hash",
     "describe_keys",
+    "known_keys",
     "load_config",
     "parse_assignment",
+    "plain",
     "to_dict",
     "to_toml",
+    "toml_value",
+    "with_method",
+    "with_task",
 ]
-
-#: Task name -> the EA strategy it uses (paper §3).
-TASKS: dict[str, str] = {"a": "static", "b": "flee", "c": "random"}
-#: ps = the paper's PM (profit sharing only); ps+bn = PM1 (plus the BN improvement).
-METHODS: tuple[str, ...] = ("ps", "ps+bn")
 
 
 @dataclass(frozen=True)
 class ExperimentParams:
     """What a run does: which task, which method, how many trials."""
 
-    task: str = param("a", "a = static EA, b = fleeing EA, c = random EA (paper)", "a, b, c")
-    method: str = param("ps", "ps = profit sharing (PM), ps+bn = with the BN (PM1)",
-                        "ps, ps+bn")
+    task: Task = param(Task.A, "a = static EA, b = fleeing EA, c = random EA (paper)",
+                       "a, b, c")
+    method: MethodSpec = param(PS, "ps = profit sharing (PM), ps+bn = with the BN (PM1)",
+                               "ps, ps+bn")
     trials: int = param(2000, "trials per run (paper: 2000)", "integer >= 1")
     improve_at: int | None = param(
         None, "the BN improvement after this trial; default trials // 2 (paper: 1000)",
@@ -53,26 +56,22 @@ class ExperimentParams:
     )
 
     def __post_init__(self) -> None:
-        if self.task not in TASKS:
-            raise ValueError(f"experiment.task = {self.task!r}: must be one of "
-                             f"{', '.join(TASKS)}")
-        if self.method not in METHODS:
-            raise ValueError(f"experiment.method = {self.method!r}: must be one of "
-                             f"{', '.join(METHODS)}")
+        set_ = object.__setattr__
+        set_(self, "task", Task.parse(self.task))
+        set_(self, "method", MethodSpec.parse(self.method))
         check_int("experiment.trials", self.trials, low=1)
         if self.improve_at is None:
-            object.__setattr__(self, "improve_at", self.trials // 2)
-        low = 1 if self.method == "ps+bn" else 0
-        high = self.trials - 1 if self.method == "ps+bn" else self.trials
-        if self.method == "ps+bn" and self.trials < 2:
-            raise ValueError(f"experiment.trials = {self.trials}: ps+bn needs at least 2 "
-                             "trials (the improvement happens between two)")
+            set_(self, "improve_at", self.trials // 2)
+        if self.method.bn and self.trials < 2:
+            raise ValueError(f"experiment.trials = {self.trials}: {self.method} needs at least "
+                             "2 trials (the improvement happens between two)")
+        low, high = (1, self.trials - 1) if self.method.bn else (0, self.trials)
         check_int("experiment.improve_at", self.improve_at, low=low, high=high)
 
     @property
     def escape(self) -> str:
         """The EA strategy of the task."""
-        return TASKS[self.task]
+        return self.task.escape
 
     @property
     def split(self) -> int:
@@ -99,48 +98,81 @@ SECTIONS: dict[str, type[Any]] = {
 }
 
 
-def _plain(value: Any) -> Any:
+def with_task(config: Config, task: Task | str) -> Config:
+    """``config`` with ``experiment.task`` set (validated)."""
+    return dataclasses.replace(
+        config, experiment=dataclasses.replace(config.experiment, task=Task.parse(task)))
+
+
+def with_method(config: Config, method: MethodSpec | str) -> Config:
+    """``config`` with ``experiment.method`` set (validated)."""
+    return dataclasses.replace(
+        config, experiment=dataclasses.replace(config.experiment,
+                                               method=MethodSpec.parse(method)))
+
+
+def plain(value: Any) -> Any:
+    """A config value as a plain JSON/TOML value (enums and methods by name, lists)."""
     if isinstance(value, Enum):
         return value.value
-    if isinstance(value, tuple):
-        return [_plain(v) for v in value]
+    if isinstance(value, MethodSpec):
+        return value.name
+    if isinstance(value, tuple | list):
+        return [plain(v) for v in value]
     return value
 
 
 def to_dict(config: Config) -> dict[str, dict[str, Any]]:
-    """The resolved config as plain sections of JSON/TOML values."""
+    """The resolved config as plain sections of JSON values (None where a key is unset)."""
     return {
-        name: {f.name: _plain(getattr(getattr(config, name), f.name))
+        name: {f.name: plain(getattr(getattr(config, name), f.name))
                for f in dataclasses.fields(cls)}
         for name, cls in SECTIONS.items()
     }
 
 
 def config_hash(config: Config, version: str) -> str:
-    """A short hash of the resolved config and the package version (names run folders)."""
+    """A short hash of the resolved config and ``version`` (names run folders)."""
     blob = json.dumps({"config": to_dict(config), "version": version}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:10]
 
 
-def _known_keys() -> list[str]:
+def known_keys() -> list[str]:
+    """Every dotted config key, section by section."""
     return [f"{s}.{f.name}" for s, cls in SECTIONS.items() for f in dataclasses.fields(cls)]
 
 
-def _toml_value(value: Any) -> str:
+def _unknown_key(key: str, source: str = "") -> ValueError:
+    close = difflib.get_close_matches(key, known_keys(), n=1, cutoff=0.6)
+    if not close:  # "vr" -> "sim.vr": match on the part after the section too
+        short = {k.partition(".")[2]: k for k in known_keys()}
+        close = [short[m] for m in difflib.get_close_matches(key.rpartition(".")[2], short,
+                                                            n=1, cutoff=0.8)]
+    hint = f"did you mean {close[0]}?" if close else "`pursuit-bn config` lists every key"
+    return ValueError(f"{source}unknown key {key!r}; {hint}")
+
+
+def toml_value(value: Any) -> str:
+    """A plain value as TOML text (for writing config files).
+
+    >>> toml_value([150.0, 250]), toml_value("b"), toml_value(True)
+    ('[150.0, 250]', '"b"', 'true')
+    """
     if isinstance(value, bool):
         return "true" if value else "false"
-    if isinstance(value, (int, float)):
+    if isinstance(value, int | float):
         return repr(value)
     if isinstance(value, str):
         return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
     raise TypeError(f"cannot write {value!r} as TOML")
 
 
 def to_toml(config: Config | None = None, *, comments: bool = True) -> str:
     """The config as a TOML document (defaults when ``config`` is None), one key per line,
-    each with its meaning and allowed range as a comment."""
+    each with its meaning and allowed range as a comment. An unset key (None; TOML has no
+    null) is written as a comment."""
     defaults = config is None
     values = to_dict(config or Config())
     lines = ["# pursuit-bn configuration; `pursuit-bn config` explains every key."]
@@ -149,37 +181,39 @@ def to_toml(config: Config | None = None, *, comments: bool = True) -> str:
         for f in dataclasses.fields(cls):
             if comments:
                 lines.append(f"# {f.metadata['doc']} (allowed: {f.metadata['allowed']})")
-            line = f"{f.name} = {_toml_value(values[name][f.name])}"
-            if defaults and (name, f.name) == ("experiment", "improve_at"):
-                line = "# " + line + "  (unset: trials // 2)"
-            lines.append(line)
+            value = values[name][f.name]
+            if value is None:
+                lines.append(f"# {f.name} =  (unset)")
+            elif defaults and (name, f.name) == ("experiment", "improve_at"):
+                lines.append(f"# {f.name} = {toml_value(value)}  (unset: trials // 2)")
+            else:
+                lines.append(f"{f.name} = {toml_value(value)}")
     return "\n".join(lines) + "\n"
 
 
-def parse_assignment(text: str) -> tuple[str, str, Any]:
-    """Split ``section.key=TOML_VALUE`` into (section, key, value); ValueError says what is
-    wrong.
+def parse_assignment(text: str) -> tuple[str, Any]:
+    """Split ``section.key=TOML_VALUE`` into (key, value); exactly one TOML value. A
+    ValueError says what is wrong.
 
-    >>> parse_assignment('sim.vr=100')
-    ('sim', 'vr', 100)
-    >>> parse_assignment('experiment.task="b"')
-    ('experiment', 'task', 'b')
+    >>> parse_assignment('sim.vr=100'), parse_assignment('experiment.task="b"')
+    (('sim.vr', 100), ('experiment.task', 'b'))
     """
     key, sep, raw = text.partition("=")
     key = key.strip()
     if not sep:
         raise ValueError(f"{text!r}: expected KEY=VALUE, e.g. sim.vr=100")
-    section, _, field_name = key.partition(".")
-    if key not in _known_keys():
-        raise ValueError(f"unknown key {key!r}: known keys are {', '.join(_known_keys())}")
+    if key not in known_keys():
+        raise _unknown_key(key)
     try:
-        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+        document = tomllib.loads(f"v = {raw.strip()}")
     except tomllib.TOMLDecodeError:
+        document = {}
+    if list(document) != ["v"]:
         raise ValueError(
-            f"{key} = {raw.strip()!r} is not a TOML value (numbers as 100, booleans as "
+            f"{key} = {raw.strip()!r} is not one TOML value (numbers as 100, booleans as "
             'true, strings in quotes as "b", lists as [150, 250])'
-        ) from None
-    return section, field_name, value
+        )
+    return key, document["v"]
 
 
 def _merge(raw: dict[str, dict[str, Any]], data: Mapping[str, Any], source: str) -> None:
@@ -190,34 +224,65 @@ def _merge(raw: dict[str, dict[str, Any]], data: Mapping[str, Any], source: str)
         if not isinstance(table, Mapping):
             raise ValueError(f"{source}: {section} must be a table [{section}]")
         for key, value in table.items():
-            if f"{section}.{key}" not in _known_keys():
-                raise ValueError(f"{source}: unknown key {section}.{key}; known keys are "
-                                 f"{', '.join(_known_keys())}")
-            raw[section][key] = value
+            if f"{section}.{key}" not in known_keys():
+                raise _unknown_key(f"{section}.{key}", f"{source}: ")
+            if value is not None:  # None = unset: the key keeps its default
+                raw[section][key] = value
+
+
+def _nest(values: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    nested: dict[str, dict[str, Any]] = {}
+    for key, value in values.items():
+        if key not in known_keys():
+            raise _unknown_key(key)
+        section, _, name = key.partition(".")
+        nested.setdefault(section, {})[name] = plain(value)
+    return nested
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """A TOML file's tables; ValueError naming the file when it cannot be read or parsed."""
+    try:
+        return tomllib.loads(Path(path).read_bytes().decode("utf-8"))
+    except OSError as exc:
+        raise ValueError(f"cannot read config file {path}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"config file {path} is not UTF-8 text ({exc.reason} at byte "
+                         f"{exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
 
 
 def load_config(
     path: Path | None = None,
-    overrides: Iterable[str] = (),
+    overrides: Sequence[str] = (),
     *,
     base: Mapping[str, Mapping[str, Any]] | None = None,
+    defaults: Mapping[str, Any] | None = None,
+    options: Mapping[str, tuple[str, Any]] | None = None,
 ) -> Config:
-    """Build a validated Config: defaults, then ``base`` (e.g. a run.json's config), then the
-    TOML file at ``path``, then each ``KEY=VALUE`` override in order."""
+    """Build a validated Config. Later sources win: the packages' defaults, a command's
+    ``defaults`` (dotted key -> value), ``base`` (e.g. a run.json's config), the TOML file at
+    ``path``, then each ``KEY=VALUE`` override in order, then the command's explicit
+    ``options`` (dotted key -> (option text, value), e.g. ``{"experiment.trials":
+    ("--trials 100", 100)}``). An option and an override that set one key to different
+    values are refused: neither silently loses."""
     raw: dict[str, dict[str, Any]] = {name: {} for name in SECTIONS}
+    _merge(raw, _nest(defaults or {}), "defaults")
     if base is not None:
         _merge(raw, base, "base config")
     if path is not None:
-        try:
-            data = tomllib.loads(Path(path).read_text())
-        except OSError as exc:
-            raise ValueError(f"cannot read config file {path}: {exc.strerror}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
-        _merge(raw, data, str(path))
+        _merge(raw, read_toml(path), str(path))
+    assigned: dict[str, Any] = {}
     for text in overrides:
-        section, key, value = parse_assignment(text)
-        raw[section][key] = value
+        key, value = parse_assignment(text)
+        assigned[key] = value
+        _merge(raw, _nest({key: value}), "--set")
+    for key, (option, value) in (options or {}).items():
+        if key in assigned and assigned[key] != plain(value):
+            raise ValueError(f"{option} and --set {key}={toml_value(assigned[key])} disagree; "
+                             "give one of them")
+        _merge(raw, _nest({key: value}), option)
     return build_config(raw)
 
 
@@ -233,7 +298,9 @@ def describe_keys() -> list[tuple[str, str, str, str]]:
     for name, cls in SECTIONS.items():
         for f in dataclasses.fields(cls):
             value = defaults[name][f.name]
-            shown = "trials // 2" if (name, f.name) == ("experiment", "improve_at") else \
-                _toml_value(value)
+            if (name, f.name) == ("experiment", "improve_at"):
+                shown = "trials // 2"
+            else:
+                shown = "unset" if value is None else toml_value(value)
             rows.append((f"{name}.{f.name}", shown, f.metadata["allowed"], f.metadata["doc"]))
     return rows

@@ -10,10 +10,14 @@ from collections.abc import Sequence
 from learning.params import SampleRows
 from sim import ACTION_NAMES, N_STATES, STATE_NAMES
 
-__all__ = ["NONE", "SampleMemory", "sample_row"]
+__all__ = ["NEGATIVE", "NONE", "POSITIVE", "REWARD_NODE", "SampleMemory", "sample_row"]
 
 #: The value of a state node that no pair of the episode has (stored as -1).
 NONE = "none"
+#: The reward node of every sample row, and its two values.
+REWARD_NODE = "R"
+POSITIVE = "positive"
+NEGATIVE = "negative"
 
 
 def sample_row(episode: Sequence[tuple[int, int]], definition: SampleRows) -> tuple[int, ...]:
@@ -85,12 +89,12 @@ class SampleMemory:
         cols: dict[str, list[str]] = {
             state: [names[row[i]] for row in rows] for i, state in enumerate(STATE_NAMES)
         }
-        cols["R"] = ["positive" if p else "negative" for p in self.outcomes(definition)]
+        cols[REWARD_NODE] = [POSITIVE if p else NEGATIVE for p in self.outcomes(definition)]
         return cols
 
     @staticmethod
     def states() -> dict[str, list[str]]:
         """Each column's declared values: 17 actions + none for a state node, two for R."""
         declared: dict[str, list[str]] = {s: [*ACTION_NAMES, NONE] for s in STATE_NAMES}
-        declared["R"] = ["negative", "positive"]
+        declared[REWARD_NODE] = [NEGATIVE, POSITIVE]
         return declared

@@ -7,11 +7,19 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from experiments.config import Config, config_hash
-from experiments.run import TrialRecord, run
-from experiments.store import result_version
+from experiments.progress import trial_bar
+from experiments.provenance import result_version
+from experiments.runner import TrialRecord, run
 from renderers import VideoLabel, VideoOptions, render_trial
 
-__all__ = ["SELECTORS", "parse_trials", "record_trials", "resolve_trials", "video_name"]
+__all__ = ["SELECTORS", "parse_trials", "record_command", "record_trials", "resolve_trials",
+           "video_name"]
+
+
+def _fastest_success(records: Sequence[TrialRecord]) -> int | None:
+    wins = [r for r in records if r.success]
+    return min(wins, key=lambda r: (r.steps, r.trial)).trial if wins else None
+
 
 #: Trials chosen by outcome, resolved after a first pass over the whole run.
 SELECTORS: dict[str, Callable[[Sequence[TrialRecord]], int | None]] = {
@@ -19,13 +27,8 @@ SELECTORS: dict[str, Callable[[Sequence[TrialRecord]], int | None]] = {
     "last-success": lambda rs: next((r.trial for r in reversed(rs) if r.success), None),
     "first-failure": lambda rs: next((r.trial for r in rs if not r.success), None),
     "last-failure": lambda rs: next((r.trial for r in reversed(rs) if not r.success), None),
-    "fastest-success": lambda rs: _fastest_success(rs),
+    "fastest-success": _fastest_success,
 }
-
-
-def _fastest_success(records: Sequence[TrialRecord]) -> int | None:
-    wins = [r for r in records if r.success]
-    return min(wins, key=lambda r: (r.steps, r.trial)).trial if wins else None
 
 
 def parse_trials(text: str, trials: int) -> list[int | str]:
@@ -71,7 +74,7 @@ def video_name(config: Config, seed: int, trial: int, suffix: str) -> str:
     folders, so videos of different configs never overwrite each other)."""
     exp = config.experiment
     digest = config_hash(config, result_version())
-    return f"{exp.task}-{exp.method}-s{seed}-{digest}-t{trial:04d}{suffix}"
+    return f"{exp.task}-{exp.method.folder_name}-s{seed}-{digest}-t{trial:04d}{suffix}"
 
 
 def record_trials(
@@ -86,18 +89,35 @@ def record_trials(
 ) -> list[Path]:
     """Run the schedule up to the last chosen trial and write one video per chosen trial."""
     if any(isinstance(item, str) for item in items):
-        outcomes = run(config, seed, progress=progress).records
-        chosen = resolve_trials(items, outcomes)
+        chosen = resolve_trials(items, run(config, seed, progress=progress).records)
     else:
         chosen = resolve_trials(items, [])
     wanted = set(chosen)
     result = run(config, seed, record=wanted.__contains__, upto=max(chosen), progress=progress)
     video_options = options if options is not None else VideoOptions()
-    written = []
     exp = config.experiment
+    written = []
     for trial in chosen:
-        label = VideoLabel(task=exp.task, method=exp.method, seed=seed, trial=trial)
+        label = VideoLabel(task=str(exp.task), method=str(exp.method), seed=seed, trial=trial)
         path = out / video_name(config, seed, trial, suffix)
         written.append(render_trial(result.trajectories[trial], config.sim, path, label,
                                     video_options))
     return written
+
+
+def record_command(config: Config, seed: int, trials: str, out: Path, *, suffix: str,
+                   options: VideoOptions, quiet: bool = False) -> list[Path]:
+    """Parse the trial list, record the videos into ``out`` and print their paths."""
+    items = parse_trials(trials, config.experiment.trials)
+    exp = config.experiment
+    passes = 2 if any(isinstance(i, str) for i in items) else 1
+    update, close = trial_bar(passes * exp.trials, f"{exp.task} {exp.method} s{seed}",
+                              not quiet)
+    try:
+        paths = record_trials(config, seed, items, out, suffix=suffix, options=options,
+                              progress=update)
+    finally:
+        close()
+    for path in paths:
+        print(f"wrote {path}")
+    return paths

@@ -1,35 +1,34 @@
 """A run: one task, one method, one seed, ``trials`` trials with the learner kept across them
-and a fresh world each trial (DESIGN §5). For ``ps+bn`` the Bayesian-network improvement is
-applied once after trial ``improve_at``. Everything random comes from the seed."""
+and a fresh world each trial (DESIGN §5). With the BN improvement it is applied once after
+trial ``improve_at``. Everything random comes from the seed."""
 
 from __future__ import annotations
 
 import copy
 import random
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 import networkx as nx
 import numpy as np
 
 from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
-from learning import NONE, ProfitSharing, SampleMemory
+from learning import NONE, POSITIVE, REWARD_NODE, ProfitSharing, SampleMemory
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
+from sim.validation import check_int
 
 __all__ = [
+    "BoostedPair",
     "Improvement",
     "RunResult",
     "Runner",
     "TrialRecord",
     "learn_network",
     "run",
-    "set_summary",
+    "seed_streams",
 ]
-
-SET_SIZE = 100  # trials per set (the paper's unit of its curves)
 
 
 @dataclass(frozen=True)
@@ -45,23 +44,38 @@ class TrialRecord:
     negative_rewards: int
 
 
+@dataclass(frozen=True)
+class BoostedPair:
+    """One pair the improvement boosted: eq. 4's best action of a node adjacent to R, with
+    p(R = positive | node = action) and the number of samples it rests on."""
+
+    state: str
+    action: str
+    probability: float
+    n_samples: int
+
+
 @dataclass
 class Improvement:
     """What the BN improvement learned and did (paper eqs. 4-5)."""
 
     n_samples: int
     edges: list[tuple[str, str]]
-    edges_at_r: int
-    boosted: list[dict[str, Any]]
+    boosted: list[BoostedPair]
     strengths_before: np.ndarray
     strengths_after: np.ndarray
     samples: dict[str, list[str]]
     search_seconds: float
 
+    @property
+    def edges_at_r(self) -> int:
+        """Edges with R at either end: the paper's "number of stochastic relations"."""
+        return sum(1 for u, v in self.edges if REWARD_NODE in (u, v))
+
 
 @dataclass
 class RunResult:
-    """Everything a run produced; ``experiments.store`` writes it to disk."""
+    """Everything a run produced; ``experiments.rundir`` writes it to disk."""
 
     config: Config
     seed: int
@@ -96,7 +110,7 @@ def learn_network(
         max_iter=search.max_iter,
         seed=seed,
     )
-    return data, dag, best_values(dag, data, "R", "positive", exclude=(NONE,))
+    return data, dag, best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
 
 
 class Runner:
@@ -104,8 +118,7 @@ class Runner:
     point (``fork``) so ps and ps+bn share the trials before ``improve_at``."""
 
     def __init__(self, config: Config, seed: int) -> None:
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ValueError(f"seed = {seed!r}: must be an integer >= 0")
+        check_int("seed", seed, low=0)
         self.config = config
         self.seed = seed
         ca_rng, self.ea_rng, self.search_seed = seed_streams(seed)
@@ -118,6 +131,7 @@ class Runner:
 
     @property
     def done(self) -> int:
+        """Trials run so far."""
         return len(self.records)
 
     def fork(self, config: Config) -> Runner:
@@ -134,6 +148,7 @@ class Runner:
         progress: Callable[[int], None] | None = None,
     ) -> None:
         """Run trials ``done + 1 .. upto``; ``record(trial)`` says which keep a trajectory."""
+        check_int("upto", upto, low=self.done, high=self.config.experiment.trials)
         params, learner, escape, ea_rng = self.config.sim, self.learner, self.escape, self.ea_rng
         start = time.perf_counter()
         for trial in range(self.done + 1, upto + 1):
@@ -166,17 +181,12 @@ class Runner:
         data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
-        pairs = [(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best]
-        learner.boost(pairs)
+        learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
         self.improvement = Improvement(
             n_samples=data.n_rows,
             edges=[(str(u), str(v)) for u, v in edges],
-            edges_at_r=sum(1 for u, v in edges if "R" in (u, v)),
-            boosted=[
-                {"state": b.node, "action": b.value, "probability": float(b.probability),
-                 "n_samples": int(b.n_samples)}
-                for b in best
-            ],
+            boosted=[BoostedPair(str(b.node), str(b.value), float(b.probability),
+                                 int(b.n_samples)) for b in best],
             strengths_before=before,
             strengths_after=learner.strength_array(),
             samples=columns,
@@ -185,6 +195,7 @@ class Runner:
         return self.improvement
 
     def result(self) -> RunResult:
+        """What the run produced so far."""
         return RunResult(
             config=self.config,
             seed=self.seed,
@@ -209,29 +220,11 @@ def run(
 ) -> RunResult:
     """Run the schedule of ``config`` with ``seed``: all its trials, or the first ``upto``
     (the improvement included when the run gets past ``improve_at``)."""
-    runner = Runner(config, seed)
     exp = config.experiment
-    last = exp.trials if upto is None else upto
-    if exp.method == "ps+bn" and last > exp.split:
+    last = exp.trials if upto is None else check_int("upto", upto, low=1, high=exp.trials)
+    runner = Runner(config, seed)
+    if exp.method.bn and last > exp.split:
         runner.run_trials(exp.split, record=record, progress=progress)
         runner.improve()
     runner.run_trials(last, record=record, progress=progress)
     return runner.result()
-
-
-def set_summary(records: Iterable[TrialRecord], set_size: int = SET_SIZE) -> list[dict[str, Any]]:
-    """Per set of ``set_size`` trials: success rate, mean steps of the successful trials
-    (None when there is none: an empty cell, never 0) and mean steps of all trials."""
-    rows = list(records)
-    sets = []
-    for start in range(0, len(rows), set_size):
-        chunk = rows[start:start + set_size]
-        wins = [r.steps for r in chunk if r.success]
-        sets.append({
-            "set": start // set_size + 1,
-            "trials": len(chunk),
-            "success_rate": len(wins) / len(chunk),
-            "mean_steps_success": sum(wins) / len(wins) if wins else None,
-            "mean_steps_all": sum(r.steps for r in chunk) / len(chunk),
-        })
-    return sets

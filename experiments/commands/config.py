@@ -1,0 +1,28 @@
+"""``pursuit-bn config``: every key with its default, allowed range and meaning, or the
+defaults written as a TOML file to start from."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from experiments.atomic import write_atomic
+from experiments.config import describe_keys, to_toml
+
+__all__ = ["config_command"]
+
+
+def config_command(toml: Path | None) -> None:
+    """List the keys, or write the defaults as TOML to ``toml`` (``-`` = stdout)."""
+    if toml is not None:
+        text = to_toml()
+        if str(toml) == "-":
+            sys.stdout.write(text)
+        else:
+            write_atomic(toml, text)
+            print(f"wrote {toml}")
+        return
+    rows = describe_keys()
+    width = max(len(r[0]) for r in rows)
+    for key, default, allowed, meaning in rows:
+        print(f"{key:<{width}}  = {default:<22} [{allowed}]\n{'':<{width}}    {meaning}")

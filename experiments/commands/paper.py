@@ -1,0 +1,103 @@
+"""``pursuit-bn paper``: the paper's experiment as one command (DESIGN §5): tasks a, b, c x
+methods ps, ps+bn x N seeds, per (task, seed) the shared prefix once and then ps and ps+bn
+as two jobs, then the report. Complete runs on disk are skipped, so a rerun resumes an
+interrupted command."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from experiments.atomic import write_atomic
+from experiments.commands.report import REPORT_FILE, build_report
+from experiments.config import Config, with_method, with_task
+from experiments.executors import open_executor
+from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
+from experiments.methods import PAPER_METHODS, Task
+from experiments.workspace import clean_stray_temp
+
+__all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",
+           "timing_summary"]
+
+TIMING_FILE = "paper_timing.json"
+#: Longest jobs first, so the last job to start is a short one (moving EAs take longer).
+TASK_ORDER = (Task.C, Task.B, Task.A)
+
+
+@dataclass(frozen=True)
+class PaperOutcome:
+    """What ``run_paper`` did: the run folder names, those it ran, its timings."""
+
+    folders: list[str]
+    ran: list[str]
+    reports: list[Path]
+    timing: dict[str, Any]
+
+
+def paper_jobs(base: Config, seeds: int, out: Path, *, show_trials: bool = False) -> list[Job]:
+    """One job per (task, seed): 3 * seeds jobs."""
+    return [Job(with_task(base, task), seed, out, PAPER_METHODS, show_trials)
+            for seed in range(seeds) for task in TASK_ORDER]
+
+
+def timing_summary(outcomes: Sequence[JobOutcome], wall: float,
+                   workers: int) -> dict[str, Any]:
+    """Wall time against the ideal: the trial loops of the runs done (a shared prefix
+    counted once) divided by the workers."""
+    loops = sum(o.trial_loop_seconds for o in outcomes)
+    jobs = [o.job_seconds for o in outcomes if o.ran]
+    ideal = loops / workers
+    return {
+        "wall_seconds": wall,
+        "workers": workers,
+        "jobs_run": len(jobs),
+        "trial_loop_seconds": loops,
+        "ideal_seconds": ideal,
+        "longest_job_seconds": max(jobs, default=0.0),
+        "overhead": wall / ideal - 1.0 if ideal > 0 else None,
+    }
+
+
+def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
+              scheduler: str | None = None, quiet: bool = False) -> PaperOutcome:
+    """Run (or resume) the paper's experiment into ``out`` and write its report."""
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        raise ValueError(f"--seeds {seeds!r}: must be an integer >= 1")
+    for task in TASK_ORDER:  # every run's config is valid before anything is written
+        for method in PAPER_METHODS:
+            with_method(with_task(base, task), method)
+    out = out.resolve()  # workers (Dask) may run in another folder
+    start = time.perf_counter()
+    with open_executor(workers, scheduler) as executor:
+        # The executor is open (workers and scheduler are valid) before anything is
+        # written; stray temporaries of an interrupted command are never trusted anyway.
+        out.mkdir(parents=True, exist_ok=True)
+        clean_stray_temp(out)
+        serial = workers == 1 and scheduler is None
+        jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet)
+        outcomes = run_pairs(executor, jobs, desc="paper runs",
+                             slots=slots_for(workers, scheduler), quiet=quiet)
+    wall_runs = time.perf_counter() - start
+    folders = [name for o in outcomes for name in o.folders]
+    reports = build_report(out, folders)
+    timing = timing_summary(outcomes, wall_runs, workers)
+    timing["report_seconds"] = time.perf_counter() - start - wall_runs
+    write_atomic(out / TIMING_FILE, json.dumps(timing, indent=2) + "\n")
+    return PaperOutcome(folders, [n for o in outcomes for n in o.ran], reports, timing)
+
+
+def paper_command(base: Config, seeds: int, out: Path, *, workers: int,
+                  scheduler: str | None = None, quiet: bool = False) -> PaperOutcome:
+    """``run_paper`` and a summary on the terminal."""
+    outcome = run_paper(base, seeds, out, workers=workers, scheduler=scheduler, quiet=quiet)
+    t = outcome.timing
+    skipped = len(outcome.folders) - len(outcome.ran)
+    print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "
+          f"{t['wall_seconds']:.1f} s for the runs (trial loops {t['trial_loop_seconds']:.1f} s"
+          f" over {t['workers']} workers), report {t['report_seconds']:.1f} s")
+    print(f"wrote {out / REPORT_FILE}")
+    return outcome

@@ -1,0 +1,205 @@
+"""``pursuit-bn sweep``: the grid of every combination of the swept values (``expand_grid``,
+a pure function), run for each task, method and seed like the paper's jobs; a flat CSV with
+the swept keys as columns, a Markdown table, and plots of the success rate after
+``improve_at`` against each swept key (and a heatmap when two are swept)."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from experiments.atomic import write_atomic
+from experiments.commands.report import set_rows
+from experiments.config import Config, load_config, parse_assignment, toml_value, with_method
+from experiments.executors import open_executor
+from experiments.jobs import Job, run_pairs, slots_for
+from experiments.methods import MethodSpec, Task
+from experiments.metrics import after, success_rate
+from experiments.rundir import RunData, load_runs
+from experiments.stats import format_estimate, mean_ci
+from experiments.tables import csv_text, markdown_table
+from experiments.workspace import clean_stray_temp
+
+__all__ = ["SWEEP_FILE", "TABLE_FILE", "SweepPoint", "expand_grid", "parse_sweeps",
+           "run_sweep", "sweep_command", "sweep_points", "sweep_table"]
+
+SWEEP_FILE = "sweep.csv"
+TABLE_FILE = "sweep.md"
+#: Keys that have their own options (--task, --method) instead of --sweep.
+NOT_SWEPT = ("experiment.task", "experiment.method")
+
+
+def expand_grid(sweeps: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
+    """Every combination of the values, the first key varying slowest.
+
+    >>> expand_grid({"sim.vr": [60, 100], "sim.e_run": [2, 3]})
+    [{'sim.vr': 60, 'sim.e_run': 2}, {'sim.vr': 60, 'sim.e_run': 3}, \
+{'sim.vr': 100, 'sim.e_run': 2}, {'sim.vr': 100, 'sim.e_run': 3}]
+    >>> expand_grid({})
+    [{}]
+    """
+    keys = list(sweeps)
+    return [dict(zip(keys, combo, strict=True))
+            for combo in itertools.product(*(list(sweeps[k]) for k in keys))]
+
+
+def _same_value_key(value: Any) -> Any:
+    """A key under which values the config treats as equal coincide (100 and 100.0), while
+    a boolean stays apart from 1."""
+    if isinstance(value, bool):
+        return ("bool", value)
+    if isinstance(value, int | float):
+        return ("number", float(value))
+    if isinstance(value, list):
+        return ("list", tuple(_same_value_key(v) for v in value))
+    return ("text", value)
+
+
+def parse_sweeps(texts: Sequence[str], fixed: Sequence[str] = ()) -> dict[str, list[Any]]:
+    """``KEY=TOML_ARRAY`` texts as {key: values}; ValueError names what is wrong. ``fixed``
+    holds the ``--set`` texts (a key cannot be both fixed and swept)."""
+    fixed_keys = {t.partition("=")[0].strip() for t in fixed}
+    sweeps: dict[str, list[Any]] = {}
+    for text in texts:
+        key, values = parse_assignment(text)
+        if key in NOT_SWEPT:
+            raise ValueError(f"--sweep {key}: use --{key.split('.')[1]} a,b to run several")
+        if not isinstance(values, list) or not values:
+            raise ValueError(f"--sweep {text!r}: the values must be a non-empty TOML array, "
+                             f"e.g. {key}=[60, 100, 140]")
+        if key in sweeps:
+            raise ValueError(f"--sweep {key} is given twice")
+        if key in fixed_keys:
+            raise ValueError(f"{key} is both fixed by --set and swept by --sweep")
+        if len({_same_value_key(v) for v in values}) != len(values):
+            raise ValueError(f"--sweep {key}: the values repeat")
+        sweeps[key] = values
+    return sweeps
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One grid point for one task: the swept values and the validated config."""
+
+    params: dict[str, Any]
+    config: Config
+
+
+def sweep_points(sweeps: Mapping[str, Sequence[Any]], tasks: Sequence[Task | str],
+                 config_path: Path | None = None, overrides: Sequence[str] = (),
+                 defaults: Mapping[str, Any] | None = None,
+                 options: Mapping[str, tuple[str, Any]] | None = None) -> list[SweepPoint]:
+    """The validated config of every grid point x task (ValueError on a bad value, before
+    anything runs)."""
+    points = []
+    for params in expand_grid(sweeps):
+        for task in tasks:
+            swept = {k: (f"--sweep {k}", v) for k, v in params.items()}
+            try:
+                config = load_config(config_path, overrides, defaults=defaults, options={
+                    **(options or {}), **swept, "experiment.task": ("--task", Task.parse(task))})
+            except ValueError as exc:
+                shown = ", ".join(f"{k}={toml_value(v)}" for k, v in params.items())
+                raise ValueError(f"sweep point {shown}: {exc}") from None
+            points.append(SweepPoint(params, config))
+    return points
+
+
+def _order(value: Any) -> tuple[int, float, str]:
+    """Numbers sort as numbers (20 before 100), anything else by its text."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return (0, float(value), "")
+    return (1, 0.0, toml_value(value) if isinstance(value, list) else str(value))
+
+
+def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
+    """A Markdown table per task: one line per method and grid point, with the success rate of
+    each set (mean over seeds), the mean steps of successful trials over all sets (mean over
+    the seeds that have one, with a 95% CI) and the number of seeds."""
+    groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
+    for row in rows:
+        group = (str(row["task"]), str(row["method"]),
+                 *(_same_value_key(row[k]) for k in keys))
+        groups.setdefault(group, []).append(row)
+    n_sets = max((int(r["set"]) for r in rows), default=0)
+    lines: list[str] = []
+    for task in sorted({g[0] for g in groups}):
+        header = ["method", *keys, *(f"set {i}" for i in range(1, n_sets + 1)),
+                  "steps (success)", "seeds"]
+        table = []
+        ordered = sorted((g for g in groups if g[0] == task), key=lambda g: (
+            g[1], *(_order(groups[g][0][k]) for k in keys)))
+        for group in ordered:
+            members = groups[group]
+            rates = []
+            for i in range(1, n_sets + 1):
+                values = [float(r["success_rate"]) for r in members if int(r["set"]) == i]
+                rates.append(f"{sum(values) / len(values):.2f}" if values else "")
+            per_seed: dict[Any, list[float]] = {}
+            for r in members:
+                if r["mean_steps_success"] is not None:
+                    per_seed.setdefault(r["seed"], []).append(float(r["mean_steps_success"]))
+            steps = mean_ci([sum(v) / len(v) for v in per_seed.values()])
+            shown = [toml_value(members[0][k]) if isinstance(members[0][k], list)
+                     else str(members[0][k]) for k in keys]
+            table.append([group[1], *shown, *rates, format_estimate(steps, 0, show_n=False),
+                          str(len({r["seed"] for r in members}))])
+        lines += ["", f"**task {task}**", "", *markdown_table(header, table)]
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _success_after(run: RunData) -> float | None:
+    return success_rate(after(run.records, run.split))
+
+
+def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
+              out: Path, *, workers: int, scheduler: str | None = None,
+              quiet: bool = False) -> list[Path]:
+    """Run (or resume) every point x method x seed into ``out``; write sweep.csv, sweep.md
+    and the plots; return the files written."""
+    for point in points:  # validate every (point, method) before anything runs
+        for method in methods:
+            with_method(point.config, method)
+    out = out.resolve()
+    with open_executor(workers, scheduler) as executor:
+        out.mkdir(parents=True, exist_ok=True)
+        clean_stray_temp(out)
+        serial = workers == 1 and scheduler is None
+        jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
+                for p in points for seed in range(seeds)]
+        outcomes = run_pairs(executor, jobs, desc="sweep runs",
+                             slots=slots_for(workers, scheduler), quiet=quiet)
+    # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
+    # of the process that ran them).
+    params_of = {name: job_point.params
+                 for job_point, outcome in zip([p for p in points for _ in range(seeds)],
+                                               outcomes, strict=True)
+                 for name in outcome.folders}
+    runs = load_runs(out, sorted(params_of))
+    keys = list(points[0].params)
+    header, rows = set_rows(runs, {n: dict(p) for n, p in params_of.items()})
+    written = [out / SWEEP_FILE, out / TABLE_FILE]
+    write_atomic(written[0], csv_text(header, rows))
+    write_atomic(written[1], sweep_table([dict(zip(header, r, strict=True)) for r in rows],
+                                         keys))
+    from experiments.figures import sweep_figures
+
+    written += sweep_figures(runs, params_of, keys, out / "figures", _success_after,
+                             "success rate after improve_at")
+    return written
+
+
+def sweep_command(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
+                  out: Path, *, workers: int, scheduler: str | None = None,
+                  quiet: bool = False) -> list[Path]:
+    """``run_sweep`` and a summary on the terminal."""
+    written = run_sweep(points, methods, seeds, out, workers=workers, scheduler=scheduler,
+                        quiet=quiet)
+    figures = [p for p in written if p.suffix == ".png"]
+    print(f"{len(points)} grid points x tasks, {len(points) * len(methods) * seeds} runs; "
+          f"wrote {written[0]}, {written[1]} and {len(figures)} "
+          f"figure{'s' if len(figures) != 1 else ''}")
+    return written

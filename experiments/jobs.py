@@ -1,0 +1,184 @@
+"""Jobs for the executors: one seed of one config, run for one or more methods. When a
+learner runs both with and without the improvement, their shared prefix (trials
+1..improve_at) runs once (stage 1) and each method continues from it in a job of its own
+(stage 2, in parallel), which gives the same files as separate runs (DESIGN §5). Jobs skip
+runs already complete on disk (resume)."""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from collections import deque
+from collections.abc import Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from experiments.config import Config, with_method
+from experiments.methods import PAPER_METHODS, MethodSpec
+from experiments.progress import trial_bar
+from experiments.rundir import is_complete, run_dir_name, write_run
+from experiments.runner import Runner, run
+
+__all__ = ["Job", "JobOutcome", "continue_job", "pair_job", "run_pairs", "slots_for"]
+
+
+@dataclass(frozen=True)
+class Job:
+    """Run ``config`` with ``seed`` for each of ``methods`` into ``out``."""
+
+    config: Config
+    seed: int
+    out: Path
+    methods: tuple[MethodSpec, ...] = PAPER_METHODS
+    show_trials: bool = False  # a progress bar over trials (serial runs only)
+
+
+@dataclass
+class JobOutcome:
+    """What a job did: the run folder names (in method order), the names it actually ran,
+    its wall time and its trial-loop seconds (a shared prefix counted once). ``prefix`` is
+    stage 1's Runner when continuations are still to run."""
+
+    folders: list[str]
+    ran: list[str] = field(default_factory=list)
+    job_seconds: float = 0.0
+    trial_loop_seconds: float = 0.0
+    prefix: Runner | None = None
+    continuations: tuple[MethodSpec, ...] = ()
+
+    def add(self, part: JobOutcome) -> None:
+        """Add a continuation's outcome (the job's folder names come from stage 1)."""
+        self.ran += part.ran
+        self.job_seconds += part.job_seconds
+        self.trial_loop_seconds += part.trial_loop_seconds
+
+
+def _paired(todo: Sequence[MethodSpec]) -> tuple[MethodSpec, ...]:
+    """The methods of ``todo`` that share a prefix: one learner with and without the BN."""
+    for method in todo:
+        twin = method.with_bn(not method.bn)
+        if not method.bn and twin in todo:
+            return (method, twin)
+    return ()
+
+
+def pair_job(job: Job) -> JobOutcome:
+    """Stage 1 of a job: run into ``job.out`` whatever of its methods is not complete there.
+    A learner to run with and without the improvement runs only its shared prefix here, and
+    the outcome carries the Runner: stage 2 (``continue_job``, one job per method, in
+    parallel) finishes them. A top-level function, so a process pool or a Dask worker can
+    take it."""
+    start = time.perf_counter()
+    configs = {m: with_method(job.config, m) for m in job.methods}
+    names = {m: run_dir_name(c, job.seed) for m, c in configs.items()}
+    todo = [m for m in job.methods if not is_complete(job.out / names[m])]
+    outcome = JobOutcome(folders=[names[m] for m in job.methods])
+    task = job.config.experiment.task
+    paired = _paired(todo)
+    if paired:
+        plain = configs[paired[0]]
+        split = configs[paired[1]].experiment.split
+        update, close = trial_bar(split, f"{task} {paired[0]}|{paired[1]} s{job.seed} prefix",
+                                   job.show_trials)
+        try:
+            runner = Runner(plain, job.seed)
+            runner.run_trials(split, progress=update)
+        finally:
+            close()
+        outcome.prefix, outcome.continuations = runner, paired
+        outcome.trial_loop_seconds = runner.trial_seconds
+    for method in (m for m in todo if m not in paired):
+        update, close = trial_bar(configs[method].experiment.trials,
+                                   f"{task} {method} s{job.seed}", job.show_trials)
+        try:
+            result = run(configs[method], job.seed, progress=update)
+        finally:
+            close()
+        write_run(result, job.out)
+        outcome.ran.append(names[method])
+        outcome.trial_loop_seconds += result.timing["trial_loop_seconds"]
+    outcome.job_seconds = time.perf_counter() - start
+    return outcome
+
+
+def continue_job(prefix: Runner, method: MethodSpec, out: Path,
+                 show_trials: bool = False) -> JobOutcome:
+    """Stage 2: finish one method from a shared prefix (with the BN, the improvement first)
+    and write its run; the same files as a separate run of that method."""
+    start = time.perf_counter()
+    done = prefix.trial_seconds
+    config = with_method(prefix.config, method)
+    runner = prefix.fork(config)  # never the prefix itself: a serial executor shares it
+    if method.bn:
+        runner.improve()
+    exp = config.experiment
+    update, close = trial_bar(exp.trials - runner.done, f"{exp.task} {method} s{runner.seed}",
+                               show_trials)
+    try:
+        runner.run_trials(exp.trials, progress=update)
+    finally:
+        close()
+    result = runner.result()
+    # Its trial loop includes the prefix it inherited; say so, so that sums of
+    # trial_loop_seconds can count it once.
+    result.timing["shared_prefix_seconds"] = done
+    folder = write_run(result, out)
+    return JobOutcome(folders=[folder.name], ran=[folder.name],
+                      job_seconds=time.perf_counter() - start,
+                      trial_loop_seconds=runner.trial_seconds - done)
+
+
+def slots_for(workers: int, scheduler: str | None) -> int:
+    """Jobs to keep in flight: the local workers; on a Dask cluster (whose size the scheduler
+    knows, not us) no limit."""
+    return workers if scheduler is None else 1 << 30
+
+
+def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
+              quiet: bool = False) -> list[JobOutcome]:
+    """Run ``pair_job(job)`` for every job, and each prefix's continuations as soon as it is
+    done; returns one merged outcome per job, in job order, with a progress bar over runs.
+
+    At most ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
+    finished, and so written to disk, as early as they can be (an interrupted command loses
+    at most the jobs in flight), and no prefixes pile up in memory."""
+    from tqdm import tqdm
+
+    if slots < 1:
+        raise ValueError(f"slots = {slots!r}: must be >= 1")
+    bar = tqdm(total=sum(len(job.methods) for job in jobs), desc=desc, unit="run",
+               file=sys.stderr, disable=quiet, dynamic_ncols=True)
+    merged: list[JobOutcome | None] = [None] * len(jobs)
+    waiting = deque(range(len(jobs)))  # stage-1 jobs not yet submitted
+    ready: deque[tuple[int, Runner, MethodSpec]] = deque()  # continuations not yet submitted
+    pending: dict[Future[JobOutcome], int] = {}
+    try:
+        while waiting or ready or pending:
+            while len(pending) < slots and (ready or waiting):
+                if ready:
+                    index, prefix, method = ready.popleft()
+                    job = jobs[index]
+                    future = executor.submit(continue_job, prefix, method, job.out,
+                                             job.show_trials)
+                else:
+                    index = waiting.popleft()
+                    future = executor.submit(pair_job, jobs[index])
+                pending[future] = index
+            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            for future in finished:
+                index = pending.pop(future)
+                outcome = future.result()  # re-raise a failed job at once
+                total = merged[index]
+                if total is None:  # stage 1: all but its continuations are done
+                    merged[index] = dataclasses.replace(outcome, prefix=None, continuations=())
+                    bar.update(len(outcome.folders) - len(outcome.continuations))
+                else:
+                    total.add(outcome)
+                    bar.update(1)
+                if outcome.prefix is not None:
+                    ready.extend((index, outcome.prefix, m) for m in outcome.continuations)
+        return [m for m in merged if m is not None]
+    finally:
+        bar.close()
