@@ -11,15 +11,17 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
+from experiments.cli_options import (
+    BATCH_TRIALS,
+    add_batch_options,
+    add_run_options,
+)
 from experiments.config import Config, load_config, with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 
 __all__ = ["build_parser", "main"]
 
 T = TypeVar("T")
-#: Trials when neither --trials nor a config sets them: a quick look by default (the
-#: paper's 2000 for ``structure``, whose point is Table 4).
-BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000}
 
 
 class UsageError(Exception):
@@ -157,47 +159,6 @@ def cmd_structure(args: argparse.Namespace) -> None:
 
 # -- the parser -------------------------------------------------------------------------------
 
-def _add_config_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, metavar="FILE.toml",
-                        help="a TOML config file (see `pursuit-bn config --toml`)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        dest="overrides",
-                        help="override one key with a TOML value, e.g. --set sim.vr=100 "
-                             "(repeatable; keys as in run.json's config; an option such as "
-                             "--trials that disagrees with it is refused)")
-
-
-def _add_run_options(parser: argparse.ArgumentParser, what: str) -> None:
-    parser.add_argument("--task", choices=[t.value for t in Task],
-                        help="a = static EA, b = fleeing EA, c = random EA (default: config)")
-    parser.add_argument("--method", choices=[m.name for m in PAPER_METHODS],
-                        help="ps = profit sharing (PM), ps+bn = with the BN (PM1)")
-    parser.add_argument("--seed", type=int, default=0, help="the run's seed (default 0)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    _add_config_options(parser)
-
-
-def _add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int) -> None:
-    from experiments.executors import default_workers
-
-    parser.add_argument("--seeds", type=int, default=seeds,
-                        help=f"seeds 0..N-1 per task and method (default {seeds})")
-    parser.add_argument("--trials", type=int,
-                        help=f"trials per run (default: the config's, else "
-                             f"{BATCH_TRIALS[command]}; the paper: 2000)")
-    parser.add_argument("--workers", type=int, default=default_workers(),
-                        help="local worker processes (default: all cores, here "
-                             f"{default_workers()}); 1 = in this process, with a progress "
-                             "bar over trials")
-    parser.add_argument("--scheduler", metavar="ADDR",
-                        help="run on an existing Dask cluster, e.g. tcp://host:8786 "
-                             "(needs pip install 'pursuit-bn[cluster]')")
-    parser.add_argument("--quiet", action="store_true", help="no progress bars")
-    parser.add_argument("--out", type=Path, default=Path(command),
-                        help=f"output folder (default: {command})")
-    _add_config_options(parser)
-
-
 def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("run", help="run one task / method / seed and write its files",
                        description="Run one schedule (task, method, seed) and write "
@@ -206,7 +167,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
     p.add_argument("--trials", type=int, help="number of trials (default: config, 2000)")
     p.add_argument("--out", type=Path, default=Path("results"),
                    help="folder for the run folder (default: results)")
-    _add_run_options(p, "run")
+    add_run_options(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("record", help="write videos of chosen trials of a run",
@@ -227,7 +188,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
                    help="draw every k-th step (1); first and last always drawn")
     p.add_argument("--scale", type=float, default=1.0,
                    help="pixels per world unit (1.0 gives 500 px of arena)")
-    _add_run_options(p, "record")
+    add_run_options(p)
     p.set_defaults(func=cmd_record)
 
     p = sub.add_parser("config", help="list every config key, or write the defaults",
@@ -245,7 +206,7 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")
-    _add_batch_options(p, "paper", seeds=2)
+    add_batch_options(p, "paper", seeds=2)
     p.set_defaults(func=cmd_paper)
 
     p = sub.add_parser(
@@ -270,7 +231,7 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                    metavar="KEY=TOML_ARRAY",
                    help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; keys as "
                         "in --set)")
-    _add_batch_options(p, "sweep", seeds=2)
+    add_batch_options(p, "sweep", seeds=2)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser(
@@ -281,7 +242,7 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "Table 4). Nothing after improve_at is run.")
     p.add_argument("--task", default="a,c",
                    help="task(s), e.g. a,c (default a,c: Table 4's tasks)")
-    _add_batch_options(p, "structure", seeds=5)
+    add_batch_options(p, "structure", seeds=5)
     p.set_defaults(func=cmd_structure)
 
 

@@ -23,22 +23,9 @@ from sim import WorldParams
 from sim.params import param
 from sim.validation import check_int
 
-__all__ = [
-    "SECTIONS",
-    "Config",
-    "ExperimentParams",
-    "config_hash",
-    "describe_keys",
-    "known_keys",
-    "load_config",
-    "parse_assignment",
-    "plain",
-    "to_dict",
-    "to_toml",
-    "toml_value",
-    "with_method",
-    "with_task",
-]
+__all__ = ["SECTIONS", "Config", "ExperimentParams", "config_hash", "describe_keys",
+           "known_keys", "load_config", "parse_assignment", "plain", "read_toml", "to_dict",
+           "to_toml", "toml_value", "with_method", "with_task"]
 
 
 @dataclass(frozen=True)
@@ -207,12 +194,13 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     try:
         document = tomllib.loads(f"v = {raw.strip()}")
     except tomllib.TOMLDecodeError:
-        document = {}
-    if list(document) != ["v"]:
         raise ValueError(
-            f"{key} = {raw.strip()!r} is not one TOML value (numbers as 100, booleans as "
+            f"{key} = {raw.strip()!r} is not a TOML value (numbers as 100, booleans as "
             'true, strings in quotes as "b", lists as [150, 250])'
-        )
+        ) from None
+    if list(document) != ["v"]:  # e.g. "100\n[sim]\nradius = 1": never drop the rest
+        raise ValueError(f"{key} = {raw.strip()!r} holds more than one TOML value; give "
+                         "exactly one")
     return key, document["v"]
 
 

@@ -40,8 +40,8 @@ def test_default_toml_leaves_improve_at_to_follow_the_trials(tmp_path: Path) -> 
 
 
 def test_parse_assignment_reads_toml_values() -> None:
-    assert parse_assignment("sim.flee_weights=[3, 1, 1]") == ("sim", "flee_weights", [3, 1, 1])
-    assert parse_assignment("sim.reward_capture=true") == ("sim", "reward_capture", True)
+    assert parse_assignment("sim.flee_weights=[3, 1, 1]") == ("sim.flee_weights", [3, 1, 1])
+    assert parse_assignment("sim.reward_capture=true") == ("sim.reward_capture", True)
 
 
 @pytest.mark.parametrize(
@@ -76,15 +76,32 @@ def test_improve_at_must_lie_inside_the_run_for_ps_bn() -> None:
 def test_unknown_keys_in_a_file_are_refused(tmp_path: Path) -> None:
     path = tmp_path / "c.toml"
     path.write_text("[sim]\nvrr = 3\n")
-    with pytest.raises(ValueError, match="unknown key sim.vrr"):
+    with pytest.raises(ValueError, match=r"unknown key 'sim.vrr'; did you mean sim.vr\?"):
         load_config(path)
     path.write_text("[simulation]\nvr = 3\n")
     with pytest.raises(ValueError, match="unknown section"):
         load_config(path)
 
 
+#: Every key, written out by hand (a key added or lost must show up here).
+KEYS = {
+    "sim": ["arena_size", "radius", "walk_speed", "run_speed", "vr", "near_fraction",
+            "ca_start", "ea_start", "e_ca0", "e_run", "e_walk", "e_tired", "e_wall",
+            "hold_limit", "reward_capture", "reward_detect", "reward_wall_touch",
+            "reward_lose_sight", "flee_weights", "flee_speed"],
+    "learning": ["s_min", "s_max", "s0", "gamma", "c", "positive_reward", "negative_reward",
+                 "r_im", "reward_decay", "sample_rows"],
+    "bayes": ["max_parents", "tabu_length", "max_iter"],
+    "experiment": ["task", "method", "trials", "improve_at"],
+}
+
+
 def test_every_key_is_described() -> None:
-    rows = describe_keys()
-    keys = [r[0] for r in rows]
-    assert len(keys) == len(set(keys)) == sum(len(v) for v in to_dict(Config()).values())
-    assert all(meaning and allowed for _, _, allowed, meaning in rows)
+    rows = {key: (default, allowed, meaning) for key, default, allowed, meaning in
+            describe_keys()}
+    assert list(rows) == [f"{s}.{k}" for s, keys in KEYS.items() for k in keys]
+    assert all(meaning and allowed for _, allowed, meaning in rows.values())
+    assert rows["sim.vr"][:2] == ("140.0", "> 0")
+    assert rows["sim.ca_start"][0] == "[150.0, 250.0]"
+    assert rows["experiment.improve_at"][0] == "trials // 2"
+    assert rows["learning.sample_rows"][0] == '"trial"'

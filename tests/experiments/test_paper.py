@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import csv
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -16,12 +15,8 @@ from pathlib import Path
 import pytest
 
 from experiments.cli import main
+from experiments.commands.paper import run_paper
 from experiments.config import load_config
-from experiments.paper import run_paper
-from experiments.results import mean_steps_success, success_rate
-from experiments.run import set_summary
-from experiments.stats import format_estimate, mean_ci
-from experiments.store import load_trials
 
 ROOT = Path(__file__).resolve().parents[2]
 # Small and quick: short trials (little energy) and few of them.
@@ -146,39 +141,52 @@ def test_a_killed_paper_command_resumes_to_the_same_result(serial: Path,
     assert _snapshot(tmp_path) == _snapshot(serial)
 
 
-def test_the_flat_csv_and_the_report_match_the_trials(serial: Path, tmp_path: Path) -> None:
-    with open(serial / "sets.csv", newline="") as handle:
-        rows = list(csv.DictReader(handle))
-    assert len(rows) == 3 * 2 * SEEDS * 2  # runs x sets
-    for row in rows:
-        records = load_trials(serial / row["run"])
-        s = set_summary(records)[int(row["set"]) - 1]
-        assert float(row["success_rate"]) == s["success_rate"]
-        assert float(row["mean_steps_all"]) == s["mean_steps_all"]
-        cell = row["mean_steps_success"]
-        assert (cell == "") == (s["mean_steps_success"] is None)
-        if cell:
-            assert float(cell) == s["mean_steps_success"]
-        assert (row["edges_at_r"] == "") == (row["method"] == "ps")
-    report = (serial / "report.md").read_text()
-    for task in "abc":
-        for method, column in (("ps", 2), ("ps+bn", 4)):
-            folders = sorted(serial.glob(f"{task}-{method}-s*"))
-            for half, label in ((0, "set 1 (trials 1–100)"), (1, "set 2 (trials 101–200)")):
-                values = [mean_steps_success([r for r in load_trials(f)
-                                              if (r.trial > 100) == bool(half)])
-                          for f in folders]
-                line = next(ln for ln in report.splitlines()
-                            if ln.startswith(f"| ({task}) | {label} |"))
-                assert line.split(" | ")[column] == format_estimate(mean_ci(values))
-        ps = [success_rate(load_trials(f)[100:]) for f in sorted(serial.glob(f"{task}-ps-s*"))]
-        bn = [success_rate(load_trials(f)[100:])
-              for f in sorted(serial.glob(f"{task}-ps+bn-s*"))]
-        line = next(ln for ln in report.splitlines()
-                    if ln.startswith(f"| ({task}) | {SEEDS} |"))
-        mean = float(re.split(r" \| ", line)[2])
-        expected = mean_ci([b - a for a, b in zip(ps, bn, strict=True)]).mean
-        assert expected is not None and mean == pytest.approx(expected, abs=5e-5)
+def _synthetic_runs() -> list:  # type: ignore[type-arg]
+    """Two seeds x ps, ps+bn of 4 trials split at 2, with numbers worked out by hand."""
+    from experiments.config import with_method
+    from experiments.rundir import BnSummary, RunData
+    from experiments.runner import TrialRecord
+
+    base = load_config(overrides=["experiment.trials=4"])
+    plan = {  # (method, seed): (success, steps) of trials 1..4
+        ("ps", 0): [(1, 10), (0, 50), (1, 30), (1, 40)],
+        ("ps", 1): [(1, 20), (1, 40), (0, 50), (0, 50)],
+        ("ps+bn", 0): [(1, 10), (0, 50), (1, 20), (0, 50)],
+        ("ps+bn", 1): [(1, 20), (1, 40), (1, 10), (1, 30)],
+    }
+    bn = BnSummary(2, [("other_near_N", "R"), ("R", "wall_far_S"), ("nothing", "wall_far_N")],
+                   [])
+    return [RunData(f"a-{m}-s{seed}-0123456789", with_method(base, m), seed,
+                    [TrialRecord(t, bool(ok), steps, 0.0, 0, 0, 0)
+                     for t, (ok, steps) in enumerate(trials, start=1)],
+                    bn if m == "ps+bn" else None)
+            for (m, seed), trials in plan.items()]
+
+
+def test_the_report_and_the_flat_csv_of_hand_worked_runs() -> None:
+    from experiments.commands.report import render_report, sets_csv
+
+    runs = _synthetic_runs()
+    lines = render_report(runs).splitlines()
+    # Table 2, per seed the mean steps of the successful trials of a half, then over seeds:
+    # ps (10, 30) and (35, none), ps+bn (10, 30) and (20, 20); t(0.975, 1) = 12.7062.
+    assert "| (a) | trials 1–2 | 20.00 ± 127.06 (n=2) | 492.93 | 20.00 ± 127.06 (n=2) | " \
+           "494.05 |" in lines
+    assert "| (a) | trials 3–4 | 35.00 (n=1 of 2) | 475.95 | 20.00 ± 0.00 (n=2) | 473.20 |" \
+        in lines
+    # Table 4: two of the three edges touch R, in both seeds.
+    assert "| edges at R, ours | 2.00 ± 0.00 (n=2) |" in lines
+    # Paired: success after improve_at, ps 1.0 and 0.0, ps+bn 0.5 and 1.0.
+    assert "| (a) | 2 | +0.2500 | [-9.2797, +9.7797] | 1 | — |" in lines
+    assert "- task (a): s0 -0.500, s1 +1.000" in lines
+    # One set of 4 trials: success 0.75 and 0.5 for ps, 0.5 and 1.0 for ps+bn.
+    assert "| 1 | 0.625 ± 1.588 (n=2) | 0.750 ± 3.177 (n=2) |" in lines
+    rows = list(csv.DictReader(sets_csv(runs).splitlines()))
+    assert rows[0] == {"run": "a-ps-s0-0123456789", "task": "a", "method": "ps", "seed": "0",
+                       "set": "1", "trials": "4", "success_rate": "0.75",
+                       "mean_steps_success": repr(80 / 3), "mean_steps_all": "32.5",
+                       "edges_at_r": ""}
+    assert [r["edges_at_r"] for r in rows] == ["", "", "2", "2"]
 
 
 def test_report_rebuilds_the_same_files(serial: Path, tmp_path: Path,
@@ -200,9 +208,8 @@ def test_report_rebuilds_the_same_files(serial: Path, tmp_path: Path,
 def test_run_pairs_runs_continuations_before_more_prefixes(tmp_path: Path) -> None:
     """With one slot, each (task, seed) is finished (both runs on disk) before the next
     prefix starts, so an interrupted command loses at most the job in flight."""
-    from experiments.batch import run_pairs
-    from experiments.config import to_dict
     from experiments.executors import SerialExecutor
+    from experiments.jobs import Job, run_pairs
 
     order: list[str] = []
 
@@ -211,11 +218,11 @@ def test_run_pairs_runs_continuations_before_more_prefixes(tmp_path: Path) -> No
             order.append(fn.__name__)
             return super().submit(fn, *args, **kwargs)
 
-    config = to_dict(load_config(overrides=["experiment.trials=4"]))
-    jobs = [(config, seed, str(tmp_path), ("ps", "ps+bn")) for seed in (0, 1)]
+    config = load_config(overrides=["experiment.trials=4"])
+    jobs = [Job(config, seed, tmp_path) for seed in (0, 1)]
     outcomes = run_pairs(Recording(), jobs, desc="t", slots=1, quiet=True)
     assert order == ["pair_job", "continue_job", "continue_job"] * 2
-    assert [len(o["ran"]) for o in outcomes] == [2, 2]
+    assert [len(o.ran) for o in outcomes] == [2, 2]
 
 
 def test_report_refuses_mixed_configs_and_twin_runs(tmp_path: Path,

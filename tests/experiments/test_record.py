@@ -8,9 +8,9 @@ import imageio.v2 as imageio
 import pytest
 
 from experiments.cli import main
+from experiments.commands.record import parse_trials, resolve_trials
 from experiments.config import load_config
-from experiments.record import parse_trials, resolve_trials
-from experiments.run import TrialRecord, run
+from experiments.runner import TrialRecord, run
 from renderers import frame_count
 
 

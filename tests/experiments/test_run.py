@@ -6,12 +6,12 @@ from pathlib import Path
 
 import pytest
 
-from bayes import DiscreteData, best_values, learn_structure
 from experiments.config import load_config
-from experiments.run import Runner, run, set_summary
-from experiments.store import write_run
-from learning import NONE
-from sim import ACTION_NAMES, STATE_NAMES
+from experiments.metrics import SetSummary, set_summary
+from experiments.rundir import write_run
+from experiments.runner import Runner, run
+from learning import SampleMemory, SampleRows
+from sim import ACTION_NAMES, N_STATES, STATE_NAMES
 
 
 def _config(*overrides: str):  # type: ignore[no-untyped-def]
@@ -55,25 +55,33 @@ def test_fork_continues_exactly_like_a_fresh_run() -> None:
     assert (twin.learner.strength_array() == fresh.strengths).all()
 
 
-def test_the_improvement_boosts_exactly_the_argmax_pairs() -> None:
-    config = _config('experiment.method="ps+bn"', "experiment.trials=120")
+def planted_memory(n: int = 200) -> SampleMemory:
+    """Rows where state 3 decides the outcome: action 5 always wins, action 2 always loses,
+    and every other state is never selected (none). MDL must link state 3 to R: with 200
+    rows the likelihood gains 200 ln 2 = 138.6 nats for 17 more parameters, a penalty of
+    17/2 ln 200 = 45.0; constant columns gain nothing."""
+    memory = SampleMemory(SampleRows.TRIAL)
+    for i in range(n):
+        row = [-1] * N_STATES
+        row[3] = 5 if i % 2 == 0 else 2
+        memory.add_trial(row, success=i % 2 == 0)
+        memory.add([(3, row[3])], positive=i % 2 == 0)
+    return memory
+
+
+def test_the_improvement_boosts_the_planted_pair_by_r_im() -> None:
+    config = _config('experiment.method="ps+bn"', "experiment.trials=4")
     runner = Runner(config, 3)
-    runner.run_trials(60)
-    memory = runner.learner.memory
-    data = DiscreteData.from_columns(memory.columns(), states=memory.states())
-    dag = learn_structure(data, tabu_length=config.bayes.tabu_length, seed=runner.search_seed)
-    expected = best_values(dag, data, "R", "positive", exclude=(NONE,))
+    runner.learner.memory = planted_memory()
     improvement = runner.improve()
-    boosted = {(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in expected}
+    assert improvement.n_samples == 200
+    assert improvement.edges_at_r == 1 and len(improvement.edges) == 1
+    assert [(b.state, b.action, b.probability) for b in improvement.boosted] == [
+        (STATE_NAMES[3], ACTION_NAMES[5], 1.0)]
     delta = improvement.strengths_after - improvement.strengths_before
-    changed = {(int(s), int(a)) for s, a in zip(*delta.nonzero(), strict=True)}
-    assert changed == boosted
-    for s, a in boosted:
-        after = improvement.strengths_after[s, a]
-        assert after == min(config.learning.s_max,
-                            improvement.strengths_before[s, a] + config.learning.r_im)
-    assert improvement.edges_at_r == len([e for e in improvement.edges if "R" in e])
-    assert improvement.n_samples == len(memory)
+    assert delta[3, 5] == config.learning.r_im == 100.0
+    delta[3, 5] = 0.0
+    assert not delta.any()
 
 
 @pytest.mark.slow
@@ -82,7 +90,7 @@ def test_the_calibrated_defaults_still_learn_task_a(seed: int) -> None:
     """At the calibrated defaults every one of 10 seeds reached >= 0.56 in set 6 of task (a)
     (docs/reconstruction.md); a change that breaks learning fails here."""
     sets = set_summary(run(_config("experiment.trials=600"), seed).records)
-    rates = [s["success_rate"] for s in sets]
+    rates = [s.success_rate for s in sets]
     assert rates[-1] >= 0.45, rates
     assert rates[-1] > rates[0] + 0.3, rates
 
@@ -90,8 +98,8 @@ def test_the_calibrated_defaults_still_learn_task_a(seed: int) -> None:
 def test_set_summary_leaves_sets_without_success_empty() -> None:
     config = _config("experiment.trials=3", "sim.e_ca0=5", "sim.e_run=1")  # 5 steps, no win
     sets = set_summary(run(config, 0).records)
-    assert sets == [{"set": 1, "trials": 3, "success_rate": 0.0, "mean_steps_success": None,
-                     "mean_steps_all": 5.0}]
+    assert sets == [SetSummary(set=1, trials=3, success_rate=0.0, mean_steps_success=None,
+                               mean_steps_all=5.0)]
 
 
 def test_a_negative_seed_is_refused() -> None:

@@ -8,25 +8,38 @@ from pathlib import Path
 import pytest
 
 from experiments.cli import main
+from experiments.commands.structure import structure_study
 from experiments.config import load_config
-from experiments.run import run
-from experiments.structure import structure_study
+from experiments.runner import run
 from learning import SampleRows
 
 
 def test_structure_study_matches_the_ps_bn_improvement_under_each_definition() -> None:
     overrides = ['experiment.task="c"', "experiment.trials=40"]
     rows = structure_study(load_config(overrides=overrides), 4)
-    assert [r["sample_rows"] for r in rows] == [d.value for d in SampleRows]
+    assert [r.sample_rows for r in rows] == [d.value for d in SampleRows]
     for row in rows:
         bn = run(load_config(overrides=[*overrides, 'experiment.method="ps+bn"',
-                                        f'learning.sample_rows="{row["sample_rows"]}"']), 4)
+                                        f'learning.sample_rows="{row.sample_rows}"']), 4)
         assert bn.improvement is not None
-        assert row["edges_at_r"] == bn.improvement.edges_at_r
-        assert row["n_samples"] == bn.improvement.n_samples
-        assert row["boosted"] == len(bn.improvement.boosted)
-    trial_rows = next(r for r in rows if r["sample_rows"] == "trial")
-    assert trial_rows["n_samples"] == 20  # one row per trial before improve_at
+        assert row.edges_at_r == bn.improvement.edges_at_r
+        assert row.n_samples == bn.improvement.n_samples
+        assert row.boosted == len(bn.improvement.boosted)
+    trial_rows = next(r for r in rows if r.sample_rows == "trial")
+    assert trial_rows.n_samples == 20  # one row per trial before improve_at
+
+
+def test_every_definition_finds_the_planted_relation() -> None:
+    """The planted memory (tests/experiments/test_run.py) gives the same rows under every
+    definition: 200 samples, one edge at R, state 3's winning action boosted with p = 1."""
+    from test_run import planted_memory
+
+    from experiments.commands.structure import memory_study
+
+    rows = memory_study(planted_memory(), load_config(), 0, search_seed=1)
+    assert [(r.sample_rows, r.n_samples, r.edges, r.edges_at_r, r.boosted,
+             r.boosted_on_le2_samples, r.boosted_p1) for r in rows] == [
+        (d.value, 200, 1, 1, 1, 0, 1) for d in SampleRows]
 
 
 def test_structure_command_writes_csv_and_table(tmp_path: Path,
