@@ -21,7 +21,7 @@ from experiments.methods import PS, MethodSpec, Task
 from learning import LearningParams
 from sim import WorldParams
 from sim.params import param
-from sim.validation import check_int
+from sim.validation import check_bool, check_int
 
 __all__ = ["SECTIONS", "Config", "ExperimentParams", "config_hash", "describe_keys",
            "known_keys", "load_config", "parse_assignment", "plain", "read_toml", "to_dict",
@@ -41,11 +41,17 @@ class ExperimentParams:
         None, "the BN improvement after this trial; default trials // 2 (paper: 1000)",
         "1..trials-1",
     )
+    shadow_bn: bool = param(
+        True, "without the BN: still learn the network at improve_at, but never apply it "
+        "(run.json's shadow_bn block and samples.csv: what the BN would have boosted)",
+        "true/false",
+    )
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "task", Task.parse(self.task))
         set_(self, "method", MethodSpec.parse(self.method))
+        check_bool("experiment.shadow_bn", self.shadow_bn)
         check_int("experiment.trials", self.trials, low=1)
         if self.improve_at is None:
             set_(self, "improve_at", self.trials // 2)

@@ -105,19 +105,18 @@ def pair_job(job: Job) -> JobOutcome:
 
 def continue_job(prefix: Runner, method: MethodSpec, out: Path,
                  show_trials: bool = False) -> JobOutcome:
-    """Stage 2: finish one method from a shared prefix (with the BN, the improvement first)
-    and write its run; the same files as a separate run of that method."""
+    """Stage 2: finish one method from a shared prefix (with the BN, the improvement first;
+    without it, the shadow network) and write its run; the same files as a separate run of
+    that method."""
     start = time.perf_counter()
     done = prefix.trial_seconds
     config = with_method(prefix.config, method)
     runner = prefix.fork(config)  # never the prefix itself: a serial executor shares it
-    if method.bn:
-        runner.improve()
     exp = config.experiment
     update, close = trial_bar(exp.trials - runner.done, f"{exp.task} {method} s{runner.seed}",
                                show_trials)
     try:
-        runner.run_trials(exp.trials, progress=update)
+        runner.advance(exp.trials, progress=update)  # the improvement (or shadow) first
     finally:
         close()
     result = runner.result()

@@ -86,7 +86,9 @@ def run_json(result: RunResult) -> dict[str, Any]:
     }
     imp = result.improvement
     if imp is not None:
-        data["bn"] = {
+        # A shadow network (a run without the BN) goes under its own key, so that nothing
+        # that reads "bn" can take it for an improvement that was applied.
+        data["bn" if imp.applied else "shadow_bn"] = {
             "n_samples": imp.n_samples,
             "edges": [list(e) for e in imp.edges],
             "edges_at_r": imp.edges_at_r,
@@ -103,10 +105,12 @@ def write_run(result: RunResult, out: Path) -> Path:
         "strengths.csv": strengths_csv(result.strengths),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
-    if result.improvement is not None:
-        files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
-        files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
-        files["samples.csv"] = samples_csv(result.improvement.samples)
+    imp = result.improvement
+    if imp is not None:
+        if imp.applied:
+            files["strengths_before.csv"] = strengths_csv(imp.strengths_before)
+            files["strengths_after.csv"] = strengths_csv(imp.strengths_after)
+        files["samples.csv"] = samples_csv(imp.samples)
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     with atomic_folder(final) as tmp:
@@ -131,13 +135,16 @@ class BnSummary:
 
 @dataclass(frozen=True)
 class RunData:
-    """One complete run folder read back: its name, config, seed, trials and network."""
+    """One complete run folder read back: its name, config, seed, trials and network
+    (``bn``: the improvement applied; ``shadow_bn``: the network a run without the BN
+    learned at improve_at and never applied, which tables never count as the BN's)."""
 
     name: str
     config: Config
     seed: int
     records: list[TrialRecord]
     bn: BnSummary | None
+    shadow_bn: BnSummary | None = None
 
     @property
     def task(self) -> Task:
@@ -181,16 +188,21 @@ def load_trials(folder: Path) -> list[TrialRecord]:
         ]
 
 
+def _bn_summary(block: dict[str, Any] | None) -> BnSummary | None:
+    if block is None:
+        return None
+    return BnSummary(int(block["n_samples"]), [(str(u), str(v)) for u, v in block["edges"]],
+                     list(block["boosted"]))
+
+
 def load_run(folder: Path) -> RunData:
     """Read a complete run folder; ValueError naming the folder when it cannot be read."""
     try:
         info = json.loads((folder / RUN_FILE).read_text())
         config = build_config(info["config"])
-        bn = info.get("bn")
-        summary = None if bn is None else BnSummary(
-            int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
-            list(bn["boosted"]))
-        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), summary)
+        bn, shadow = (_bn_summary(info.get(key)) for key in ("bn", "shadow_bn"))
+        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), bn,
+                       shadow)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"run folder {folder} cannot be read: {exc}") from None
 

@@ -57,7 +57,9 @@ class BoostedPair:
 
 @dataclass
 class Improvement:
-    """What the BN improvement learned and did (paper eqs. 4-5)."""
+    """What the BN improvement learned and did (paper eqs. 4-5). ``applied`` is False for a
+    shadow network: learned by a run without the BN, never boosted (its strengths after are
+    its strengths before)."""
 
     n_samples: int
     edges: list[tuple[str, str]]
@@ -66,6 +68,7 @@ class Improvement:
     strengths_after: np.ndarray
     samples: dict[str, list[str]]
     search_seconds: float
+    applied: bool = True
 
     @property
     def edges_at_r(self) -> int:
@@ -171,9 +174,10 @@ class Runner:
                 progress(1)
         self.trial_seconds += time.perf_counter() - start
 
-    def improve(self) -> Improvement:
+    def improve(self, *, apply: bool = True) -> Improvement:
         """Learn the network from the sample memory and boost the best action of every node
-        adjacent to R (paper eqs. 4-5)."""
+        adjacent to R (paper eqs. 4-5); with ``apply=False`` only learn it (a shadow
+        network: the strengths and every later trial stay as without it)."""
         start = time.perf_counter()
         learner = self.learner
         before = learner.strength_array()
@@ -181,7 +185,9 @@ class Runner:
         data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
-        learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
+        if apply:
+            learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value))
+                           for b in best])
         self.improvement = Improvement(
             n_samples=data.n_rows,
             edges=[(str(u), str(v)) for u, v in edges],
@@ -191,8 +197,28 @@ class Runner:
             strengths_after=learner.strength_array(),
             samples=columns,
             search_seconds=time.perf_counter() - start,
+            applied=apply,
         )
         return self.improvement
+
+    def advance(
+        self,
+        upto: int,
+        *,
+        record: Callable[[int], bool] | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> None:
+        """Run trials ``done + 1 .. upto`` as the schedule says: after trial ``improve_at``
+        the improvement (with the BN), or the shadow network (without it, when
+        ``experiment.shadow_bn``), before going on. Any split of a run into ``advance`` calls
+        gives the same run."""
+        exp = self.config.experiment
+        learns = exp.method.bn or exp.shadow_bn
+        if learns and self.improvement is None and self.done <= exp.split < upto \
+                and exp.split > 0:
+            self.run_trials(exp.split, record=record, progress=progress)
+            self.improve(apply=exp.method.bn)
+        self.run_trials(upto, record=record, progress=progress)
 
     def result(self) -> RunResult:
         """What the run produced so far."""
@@ -219,12 +245,10 @@ def run(
     upto: int | None = None,
 ) -> RunResult:
     """Run the schedule of ``config`` with ``seed``: all its trials, or the first ``upto``
-    (the improvement included when the run gets past ``improve_at``)."""
+    (the improvement, or the shadow network, included when the run gets past
+    ``improve_at``)."""
     exp = config.experiment
     last = exp.trials if upto is None else check_int("upto", upto, low=1, high=exp.trials)
     runner = Runner(config, seed)
-    if exp.method.bn and last > exp.split:
-        runner.run_trials(exp.split, record=record, progress=progress)
-        runner.improve()
-    runner.run_trials(last, record=record, progress=progress)
+    runner.advance(last, record=record, progress=progress)
     return runner.result()

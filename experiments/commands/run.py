@@ -39,7 +39,8 @@ def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False) ->
     print(format_sets(set_summary(result.records)))
     if result.improvement is not None:
         imp = result.improvement
+        did = "boosted" if imp.applied else "it would boost (shadow network, not applied)"
         print(f"BN after trial {exp.split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
-              f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs boosted")
+              f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs {did}")
     print(f"wrote {folder}")
     return folder

@@ -92,7 +92,7 @@ KEYS = {
     "learning": ["s_min", "s_max", "s0", "gamma", "c", "positive_reward", "negative_reward",
                  "r_im", "reward_decay", "sample_rows"],
     "bayes": ["max_parents", "tabu_length", "max_iter"],
-    "experiment": ["task", "method", "trials", "improve_at"],
+    "experiment": ["task", "method", "trials", "improve_at", "shadow_bn"],
 }
 
 

@@ -39,8 +39,8 @@ def test_ps_and_ps_bn_are_identical_up_to_improve_at() -> None:
     bn = run(_config('experiment.task="b"', 'experiment.method="ps+bn"',
                      "experiment.trials=40"), 2)
     assert ps.records[:20] == bn.records[:20]
-    assert bn.improvement is not None
-    assert ps.improvement is None
+    assert bn.improvement is not None and bn.improvement.applied
+    assert ps.improvement is not None and not ps.improvement.applied  # the shadow network
 
 
 def test_fork_continues_exactly_like_a_fresh_run() -> None:
