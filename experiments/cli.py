@@ -16,6 +16,7 @@ from experiments.cli_options import (
     add_batch_options,
     add_run_options,
 )
+from experiments.cli_tune import add_tune_parser
 from experiments.config import Config, load_config, with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 
@@ -256,6 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_run_parsers(sub)
     _add_batch_parsers(sub)
+    add_tune_parser(sub)
     return parser
 
 

@@ -11,8 +11,9 @@ from experiments.methods import PAPER_METHODS, Task
 __all__ = ["BATCH_TRIALS", "add_batch_options", "add_config_options", "add_run_options"]
 
 #: Trials when neither --trials nor a config sets them: a quick look by default (the
-#: paper's 2000 for ``structure``, whose point is Table 4).
-BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000}
+#: paper's 2000 for ``structure``, whose point is Table 4; ``tune --objective paper-pm``
+#: uses 2000 too).
+BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000, "tune": 600}
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:

@@ -1,0 +1,198 @@
+"""``pursuit-bn tune``: search config keys for an objective with Optuna. Everything the user
+gave (space file, objective, tasks, config) is checked before anything runs; the study, its
+points' run folders and its outputs live in one folder, so a killed tune resumes."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from experiments.atomic import write_atomic
+from experiments.config import Config, load_config, parse_assignment, to_dict
+from experiments.executors import open_executor
+from experiments.methods import Task
+from experiments.objectives import OBJECTIVE_DOCS, Objective, make_objective
+from experiments.provenance import result_version
+from experiments.tune_figures import TUNE_FIGURES, tune_figures
+from experiments.tune_loop import StudyLoop
+from experiments.tune_output import StudySummary, best_toml, points_csv, ranked, tune_md
+from experiments.tune_points import POINTS, Plan, advance_job, slots_of
+from experiments.tune_space import SearchSpace, read_space
+from experiments.tune_study import (
+    PRUNE_AFTER_POINTS,
+    first_prunable_set,
+    folder_lock,
+    open_study,
+    recover_running,
+)
+from experiments.workspace import clean_stray_temp
+
+__all__ = ["TuneSetup", "prepare_tune", "run_tune", "tune_command"]
+
+
+@dataclass(frozen=True)
+class TuneSetup:
+    """A checked tune: the space, objective, what each point runs, the fixed config."""
+
+    space: SearchSpace
+    objective: Objective
+    plan: Plan
+    base: Config
+    objective_name: str
+
+    def setup(self) -> dict[str, Any]:
+        """What a resumed study must share (stored in the study)."""
+        config = to_dict(self.base)
+        del config["experiment"]["task"]
+        return {"objective": self.objective_name, "weights": self.space.objective,
+                "space": [d.as_plain() for d in self.space.dimensions],
+                "tasks": [str(t) for t in self.plan.tasks], "seeds": list(self.plan.seeds),
+                "config": config, "version": result_version()}
+
+
+def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
+                 tasks: Sequence[Task] | None, out: Path, *, config_path: Path | None = None,
+                 overrides: Sequence[str] = (), defaults: Mapping[str, Any] | None = None,
+                 options: Mapping[str, tuple[str, Any]] | None = None) -> TuneSetup:
+    """Check everything and return the setup; ValueError (one line) for anything wrong.
+    ``defaults`` and ``options`` are load_config's (e.g. --trials and --method)."""
+    fixed = {parse_assignment(t)[0] for t in overrides}
+
+    def build(values: Mapping[str, Any], task: Task) -> Config:
+        given = {k: (f"space {k}", v) for k, v in values.items()}
+        try:
+            return load_config(config_path, overrides, defaults=defaults, options={
+                **(options or {}), **given, "experiment.task": ("--task", task)})
+        except ValueError as exc:
+            shown = ", ".join(f"{k}={v!r}" for k, v in values.items())
+            raise ValueError(f"point {shown}: {exc}" if values else str(exc)) from None
+
+    base = load_config(config_path, overrides, defaults=defaults, options=options)
+    first = tasks[0] if tasks else base.experiment.task
+
+    def check(key: str, value: Any) -> None:
+        if key in fixed:
+            raise ValueError(f"{key} is both fixed by --set and searched")
+        build({key: value}, first)
+
+    space = read_space(space_path, check)
+    objective = make_objective(objective_name, space.objective)
+    chosen = tuple(tasks) if tasks else (objective.tasks or (base.experiment.task,))
+    for task in chosen:
+        objective.check(build({}, task))
+    plan = Plan(chosen, tuple(seeds), build, out)
+    return TuneSetup(space, objective, plan, base, objective_name)
+
+
+def _reference_edges_c(tune: TuneSetup, executor: Any) -> float | None:
+    """paper-pm's ē_c when task (b) runs without (c): the shadow networks of task (c) under
+    the fixed config, on the same seeds (run once, kept as a point of their own)."""
+    tasks = tune.plan.tasks
+    if tune.objective_name != "paper-pm" or Task.B not in tasks or Task.C in tasks:
+        return None
+    point = tune.plan.point({}, tasks=(Task.C,))
+    slots = slots_of(point, tune.plan.seeds)
+    futures = [executor.submit(advance_job, s.config, s.seed, None,
+                               s.config.experiment.trials, point.folder)
+               for s in slots if s.data is None]
+    for future in futures:
+        future.result()
+    runs = slots_of(point, tune.plan.seeds)
+    edges = [s.data.shadow_bn.edges_at_r for s in runs if s.data and s.data.shadow_bn]
+    return math.fsum(edges) / len(edges) if edges else None
+
+
+def _in_flight(workers: int, scheduler: str | None, runs_per_point: int) -> int:
+    """Points in flight: one with one local worker (a seed then gives the same points);
+    else enough to keep every worker busy while a point waits for its slowest run."""
+    if workers == 1 and scheduler is None:
+        return 1
+    return -(-workers // runs_per_point) + 1
+
+
+def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
+             scheduler: str | None = None, prune: bool = True, figures: bool = True,
+             quiet: bool = False) -> dict[str, Any]:
+    """Run (or resume) the study to ``budget`` points and write its outputs; returns the
+    session's figures (runs computed and reused, seconds)."""
+    from tqdm import tqdm
+
+    start = time.perf_counter()
+    out = tune.plan.out
+    with folder_lock(out):
+        for folder in sorted((out / POINTS).glob("*")):
+            clean_stray_temp(folder)  # run folders an interrupted tune left half-written
+        study = open_study(out, tune.objective.direction, tune.setup(), seed=seed,
+                           prune=prune, n_sets=tune.plan.n_sets)
+        recovered = recover_running(study, tune.space.keys)
+        with open_executor(workers, scheduler) as executor:
+            edges_c = _reference_edges_c(tune, executor)
+            objective = make_objective(tune.objective_name, tune.space.objective, edges_c)
+            runs_per_point = len(tune.plan.tasks) * len(tune.plan.seeds)
+            loop = StudyLoop(study, tune.space, objective, tune.plan, executor,
+                             in_flight=_in_flight(workers, scheduler, runs_per_point),
+                             prune=prune)
+            bar = tqdm(total=budget, initial=min(loop.done, budget), desc="tune points",
+                       unit="point", file=sys.stderr, disable=quiet, dynamic_ncols=True)
+            loop.on_told = lambda: bar.update(max(0, min(loop.done, budget) - bar.n))
+            try:
+                loop.run(budget)
+            finally:
+                bar.close()
+        wall = time.perf_counter() - start
+        written = _write_outputs(tune, study, objective, budget, prune)
+        figure_start = time.perf_counter()
+        if figures:
+            written += tune_figures(study, tune.space.keys, out / TUNE_FIGURES,
+                                   tune.objective_name)
+        timing = {"wall_seconds": wall, "figures_seconds": time.perf_counter() - figure_start,
+                  "trial_loop_seconds": loop.loop_seconds, "runs_computed": loop.computed,
+                  "runs_reused": loop.reused, "recovered_trials": recovered,
+                  "workers": workers, "points_in_flight": loop.in_flight}
+        write_atomic(out / "timing.json", json.dumps(timing, indent=2) + "\n")
+    return {**timing, "written": [str(p) for p in written], "done": loop.done}
+
+
+def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: int,
+                   prune: bool) -> list[Path]:
+    out = tune.plan.out
+    trials = study.get_trials(deepcopy=False)
+    n_sets = tune.plan.n_sets
+    pruning = ("off" if not prune else "not for this objective" if not objective.partial
+               else f"the median rule after each set of 100 trials, from set "
+                    f"{first_prunable_set(n_sets)} on, once {PRUNE_AFTER_POINTS} points are "
+                    "complete")
+    doc = OBJECTIVE_DOCS.get(tune.objective_name, OBJECTIVE_DOCS["user"])
+    summary = StudySummary(objective, doc, tune.space, tuple(str(t) for t in tune.plan.tasks),
+                           tune.plan.seeds, tune.base, budget, pruning)
+    written = [out / "points.csv", out / "tune.md"]
+    write_atomic(written[0], points_csv(trials, tune.space))
+    write_atomic(written[1], tune_md(trials, summary))
+    best = ranked(trials, objective.direction)
+    if best:
+        values = tune.space.values(best[0].params)
+        config = tune.plan.build(values, tune.plan.tasks[0])
+        header = [f"pursuit-bn tune: the study's best point (trial {best[0].number}, "
+                  f"point {best[0].user_attrs['point']})",
+                  f"objective {tune.objective_name} = {best[0].value!r} ({objective.direction})",
+                  "run it: pursuit-bn run --config best.toml --task TASK --seed SEED"]
+        written.append(out / "best.toml")
+        write_atomic(written[-1], best_toml(config, tune.space.keys, header))
+    return written
+
+
+def tune_command(tune: TuneSetup, budget: int, **options: Any) -> dict[str, Any]:
+    """``run_tune`` and a summary on the terminal."""
+    info = run_tune(tune, budget, **options)
+    print(f"{info['done']} of {budget} points; {info['runs_computed']} runs computed, "
+          f"{info['runs_reused']} reused; wall {info['wall_seconds']:.1f} s (trial loops "
+          f"{info['trial_loop_seconds']:.1f} s over {info['workers']} workers)")
+    print(f"wrote {', '.join(Path(p).name for p in info['written'][:3])} and "
+          f"{sum(p.endswith('.png') for p in info['written'])} figures in {tune.plan.out}")
+    return info

@@ -1,0 +1,128 @@
+"""The Optuna study of ``pursuit-bn tune``, kept in its output folder so that a killed tune
+resumes: a journal file (Optuna's ``JournalFileBackend``), one tune at a time per folder, the
+study's setup recorded and checked on every resume, and trials left running by a kill marked
+failed and proposed again."""
+
+from __future__ import annotations
+
+import fcntl
+import json
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+__all__ = ["JOURNAL_FILE", "PRUNE_AFTER_POINTS", "counts_toward_budget", "first_prunable_set",
+           "folder_lock", "open_study", "recover_running"]
+
+JOURNAL_FILE = "study.journal"
+LOCK_FILE = ".tune.lock"
+STUDY_NAME = "tune"
+#: The setup attribute of the study: what must be the same for a rerun to resume it.
+SETUP_ATTR = "setup"
+#: Complete points before the pruner compares with their median.
+PRUNE_AFTER_POINTS = 5
+
+
+@contextmanager
+def folder_lock(out: Path) -> Iterator[None]:
+    """Hold ``out`` for this tune (an advisory lock on ``out/.tune.lock``); a ValueError when
+    another tune holds it, so that no two commands run one study's trials."""
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / LOCK_FILE, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(f"{out}: another tune is running in this folder") from None
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def first_prunable_set(n_sets: int) -> int:
+    """The first set after which a point may be pruned: a quarter of the way, and never
+    after the first set alone (its success rate is mostly luck).
+
+    >>> first_prunable_set(6), first_prunable_set(20)
+    (2, 5)
+    """
+    return max(2, -(-n_sets // 4))
+
+
+def _repair(journal: Path) -> None:
+    """A kill in the middle of an append can leave a last line without its newline, which
+    Optuna would read together with the next append, and the journal's lock link. Under the
+    folder lock nobody else writes: cut the line, drop the link."""
+    if journal.exists():
+        data = journal.read_bytes()
+        if data and not data.endswith(b"\n"):
+            with open(journal, "r+b") as handle:
+                handle.truncate(data.rfind(b"\n") + 1)
+    link = journal.with_name(journal.name + ".lock")
+    if link.is_symlink() or link.exists():
+        link.unlink()
+
+
+def _differences(stored: Mapping[str, Any], setup: Mapping[str, Any]) -> list[str]:
+    return sorted(k for k in set(stored) | set(setup)
+                  if json.dumps(stored.get(k), sort_keys=True)
+                  != json.dumps(setup.get(k), sort_keys=True))
+
+
+def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, seed: int,
+               prune: bool, n_sets: int) -> Any:
+    """Create the study in ``out`` or load it (call under ``folder_lock``). ``setup`` (plain
+    JSON: objective, space, tasks, seeds, trials, config, code version) must equal the
+    stored one: ValueError naming what differs. The sampler is TPE seeded with ``seed``;
+    the pruner the median rule from set ``first_prunable_set`` on, once
+    ``PRUNE_AFTER_POINTS`` points are complete; or none."""
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    journal = out / JOURNAL_FILE
+    _repair(journal)
+    pruner: optuna.pruners.BasePruner = (
+        optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER_POINTS,
+                                    n_warmup_steps=first_prunable_set(n_sets))
+        if prune else optuna.pruners.NopPruner())
+    study = optuna.create_study(
+        storage=JournalStorage(JournalFileBackend(str(journal))), study_name=STUDY_NAME,
+        direction=direction, sampler=optuna.samplers.TPESampler(seed=seed), pruner=pruner,
+        load_if_exists=True)
+    plain = json.loads(json.dumps(setup))
+    stored = study.user_attrs.get(SETUP_ATTR)
+    if stored is None:
+        study.set_user_attr(SETUP_ATTR, plain)
+    elif stored != plain:
+        differ = ", ".join(_differences(stored, plain))
+        raise ValueError(f"{out} holds a study with another {differ}; give a new --out, or "
+                         "the options it was started with")
+    return study
+
+
+def recover_running(study: Any, keys: Iterable[str]) -> list[int]:
+    """Trials a killed tune left running: each is marked failed and, when its point was
+    fully proposed (a parameter for each of ``keys``), the point is queued to be proposed
+    again. Returns their numbers."""
+    from optuna.trial import TrialState
+
+    keys = set(keys)
+    found = []
+    for trial in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        study.tell(trial.number, state=TrialState.FAIL)
+        if set(trial.params) == keys:
+            study.enqueue_trial(dict(trial.params), user_attrs={"retry_of": trial.number})
+        found.append(trial.number)
+    return found
+
+
+def counts_toward_budget(trial: Any) -> bool:
+    """Complete and pruned points count, and points whose config was refused (they were
+    evaluated: the answer is no); failures of a killed run do not."""
+    from optuna.trial import TrialState
+
+    return bool(trial.state in (TrialState.COMPLETE, TrialState.PRUNED)
+                or (trial.state == TrialState.FAIL and "invalid" in trial.user_attrs))
