@@ -207,10 +207,12 @@ def read_space(path: Path, check: Callable[[str, Any], None]) -> SearchSpace:
         raise ValueError(f"{path}: no key to search; add a table such as [sim.vr] with "
                          "choices = [100.0, 140.0]")
     for dim in dims:
-        tried = dim.choices if dim.kind == "choices" else (dim.low, dim.high)
-        for value in tried:
+        tried = ([("choice", c) for c in dim.choices] if dim.kind == "choices"
+                 else [("low", dim.low), ("high", dim.high)])
+        for what, value in tried:
             try:
                 check(dim.key, value)
             except ValueError as exc:
-                raise ValueError(f"{path}: [{dim.key}] {toml_value(value)}: {exc}") from None
+                raise ValueError(f"{path}: [{dim.key}] {what} {toml_value(value)}: "
+                                 f"{exc}") from None
     return SearchSpace(tuple(dims), objective)

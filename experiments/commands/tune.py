@@ -64,11 +64,14 @@ def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
     ``defaults`` and ``options`` are load_config's (e.g. --trials and --method)."""
     fixed = {parse_assignment(t)[0] for t in overrides}
 
-    def build(values: Mapping[str, Any], task: Task) -> Config:
+    def raw(values: Mapping[str, Any], task: Task) -> Config:
         given = {k: (f"space {k}", v) for k, v in values.items()}
+        return load_config(config_path, overrides, defaults=defaults, options={
+            **(options or {}), **given, "experiment.task": ("--task", task)})
+
+    def build(values: Mapping[str, Any], task: Task) -> Config:
         try:
-            return load_config(config_path, overrides, defaults=defaults, options={
-                **(options or {}), **given, "experiment.task": ("--task", task)})
+            return raw(values, task)
         except ValueError as exc:
             shown = ", ".join(f"{k}={v!r}" for k, v in values.items())
             raise ValueError(f"point {shown}: {exc}" if values else str(exc)) from None
@@ -79,7 +82,7 @@ def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
     def check(key: str, value: Any) -> None:
         if key in fixed:
             raise ValueError(f"{key} is both fixed by --set and searched")
-        build({key: value}, first)
+        raw({key: value}, first)
 
     space = read_space(space_path, check)
     objective = make_objective(objective_name, space.objective)

@@ -1,0 +1,205 @@
+"""`pursuit-bn tune`: a planted objective finds the better value, best.toml reruns the point,
+a seed proposes the same points, a bad space file is refused before anything runs, pruned
+points leave no run folders, and a killed study resumes without computing a run twice. Every
+study here is ps only, with short trials (little energy)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from experiments.cli import main
+from experiments.tune_study import JOURNAL_FILE, folder_lock
+
+ROOT = Path(__file__).resolve().parents[2]
+#: Energy decides success at these sizes: 150 hardly ever catches the static EA, 600 often.
+PLANTED = "[sim.e_ca0]\nchoices = [150.0, 600.0]\n"
+NEAR = ["--set", "sim.ca_start=[270,250]"]
+RANGES = "[sim.e_run]\nlow = 1.5\nhigh = 4.0\n\n[sim.hold_limit]\nlow = 5\nhigh = 40\n"
+
+
+def _tune(tmp_path: Path, space: str, out: Path, *extra: str) -> int:
+    path = tmp_path / "space.toml"
+    path.write_text(space)
+    return main(["tune", "--space", str(path), "--workers", "1", "--quiet", "--out", str(out),
+                 *extra])
+
+
+def _points(out: Path) -> list[dict[str, str]]:
+    return list(csv.DictReader(io.StringIO((out / "points.csv").read_text())))
+
+
+def _run_folders(out: Path) -> list[Path]:
+    return sorted(p for p in (out / "points").glob("*/*") if (p / "run.json").exists())
+
+
+def test_a_planted_objective_finds_the_better_value_and_best_toml_reruns_it(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    assert _tune(tmp_path, PLANTED, out, "--objective", "success", "--budget", "4",
+                 "--seeds", "2", "--trials", "200", *NEAR) == 0
+    assert "4 runs computed, 0 reused" in capsys.readouterr().out  # 2 points x 2 seeds
+    rows = _points(out)
+    assert len(rows) == 4 and {r["sim.e_ca0"] for r in rows} == {"150.0", "600.0"}
+    assert {r["state"] for r in rows} == {"complete"}
+    best = tomllib.loads((out / "best.toml").read_text())
+    assert best["sim"]["e_ca0"] == 600.0
+    assert best["experiment"] == {"trials": 200} and "task" not in best["experiment"]
+    assert {p.name for p in (out / "figures").iterdir()} >= {"history.png", "slice.png"}
+    # The last intermediate value (the first 2 sets = all) is the objective.
+    import optuna
+
+    study = optuna.load_study(study_name="tune", storage=optuna.storages.JournalStorage(
+        optuna.storages.journal.JournalFileBackend(str(out / JOURNAL_FILE))))
+    for trial in study.trials:
+        assert sorted(trial.intermediate_values) == [1, 2]
+        assert trial.intermediate_values[2] == trial.value
+    # best.toml is a config file run --config takes: the same config, the same run.
+    rerun = tmp_path / "rerun"
+    assert main(["run", "--config", str(out / "best.toml"), "--task", "a", "--seed", "1",
+                 "--quiet", "--out", str(rerun)]) == 0
+    (folder,) = rerun.iterdir()
+    (twin,) = [f for f in _run_folders(out) if f.name == folder.name]
+    assert (folder / "trials.csv").read_bytes() == (twin / "trials.csv").read_bytes()
+    assert main(["report", str(twin.parent), "--no-figures"]) == 0  # a point is reportable
+
+
+def test_the_same_seed_proposes_the_same_points(tmp_path: Path) -> None:
+    common = ["--budget", "3", "--seeds", "1", "--trials", "100", "--set", "sim.e_ca0=200",
+              "--no-figures"]
+    texts = []
+    for name, seed in (("one", "7"), ("two", "7"), ("three", "8")):
+        assert _tune(tmp_path, RANGES, tmp_path / name, "--seed", seed, *common) == 0
+        texts.append((tmp_path / name / "points.csv").read_text())
+    assert texts[0] == texts[1]
+    assert texts[2] != texts[0]
+    assert (tmp_path / "one" / "tune.md").read_bytes() == (tmp_path / "two" /
+                                                           "tune.md").read_bytes()
+
+
+@pytest.mark.parametrize("space, extra, message", [
+    ("[sim.vrr]\nchoices = [100.0]\n", [], "did you mean sim.vr"),
+    ("[sim.vr]\nlow = 150.0\nhigh = 100.0\n", [], "empty range"),
+    ("[sim.vr]\nlow = -10.0\nhigh = 100.0\n", [], "[sim.vr] low -10.0: sim.vr = -10"),
+    ("[sim.vr]\nchoices = [100.0, 100.0]\n", [], "repeat"),
+    ("[sim.vr]\nchoices = []\n", [], "non-empty"),
+    ("[sim.vr]\nlow = 60.0\nhigh = 100.0\nstep = 30.0\n", [], "divide"),
+    ("[sim.vr]\nlow = 0.0\nhigh = 100.0\nlog = true\n", [], "low > 0"),
+    ("[sim.hold_limit]\nlow = 1.5\nhigh = 20\n", [], "integers"),
+    ("[sim.reward_detect]\nlow = 0\nhigh = 1\n", [], "choices"),
+    ("[sim]\nvr = 100.0\n", [], "must be a table"),
+    ("[experiment.trials]\nchoices = [100, 200]\n", [], "--trials"),
+    ("[simulation.vr]\nchoices = [100.0]\n", [], "unknown section"),
+    ("[objective]\nw_s = 1.0\n", [], "no key to search"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--set", "sim.vr=120"], "both fixed by --set"),
+    ("[sim.vr]\nchoices = [100.0]\n[objective]\nw_s = 2.0\n", [], "takes none"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "paper-pm", "--trials", "600"],
+     "2000 trials"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "paper-pm", "--method", "ps+bn"],
+     "never the improvement"),
+    ("[sim.vr]\nchoices = [100.0]\n[objective]\nw_x = 1.0\n", ["--objective", "paper-pm"],
+     "w_x"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "nosuch.module:f"], "cannot load"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "best"], "must be one of"),
+    ("[sim.vr\n", [], "not valid TOML"),
+])
+def test_a_bad_space_or_objective_is_refused_before_anything_runs(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], space: str, extra: list[str],
+        message: str) -> None:
+    out = tmp_path / "out"
+    assert _tune(tmp_path, space, out, "--trials", "100", *extra) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert message in err
+    assert not out.exists()
+
+
+def test_a_second_tune_on_the_same_folder_is_refused(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    with folder_lock(out):
+        assert _tune(tmp_path, PLANTED, out, "--trials", "100", "--budget", "1") == 2
+    assert "another tune is running" in capsys.readouterr().err
+    assert not (out / JOURNAL_FILE).exists()
+
+
+def test_pruned_points_leave_no_run_folders(tmp_path: Path) -> None:
+    out = tmp_path / "study"
+    space = "[sim.e_ca0]\nlow = 100.0\nhigh = 700.0\n"
+    assert _tune(tmp_path, space, out, "--budget", "9", "--seeds", "1", "--trials", "300",
+                 "--no-figures", *NEAR) == 0
+    rows = _points(out)
+    pruned = [r for r in rows if r["state"].startswith("pruned")]
+    assert pruned, "the planted low-energy points should be pruned"
+    assert all(r["state"] in ("pruned after set 2",) and r["value"] == "" for r in pruned)
+    complete = {r["point"] for r in rows if r["state"] == "complete"}
+    assert {p.name for p in (out / "points").iterdir()} == complete
+    assert len(_run_folders(out)) == len(complete)
+
+
+def test_a_broken_last_journal_line_is_cut_and_the_study_goes_on(tmp_path: Path) -> None:
+    out = tmp_path / "study"
+    common = ["--seeds", "1", "--trials", "100", "--no-figures", "--set", "sim.e_ca0=200"]
+    assert _tune(tmp_path, RANGES, out, "--budget", "1", *common) == 0
+    with open(out / JOURNAL_FILE, "ab") as handle:
+        handle.write(b'{"op_code": 4, "worker_id": "x", "tri')  # a kill inside an append
+    assert _tune(tmp_path, RANGES, out, "--budget", "2", *common) == 0
+    assert [r["state"] for r in _points(out)] == ["complete", "complete"]
+
+
+def test_another_setup_in_the_same_folder_is_refused(tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    common = ["--budget", "1", "--seeds", "1", "--no-figures", "--set", "sim.e_ca0=200"]
+    assert _tune(tmp_path, RANGES, out, "--trials", "100", *common) == 0
+    assert _tune(tmp_path, RANGES, out, "--trials", "200", *common) == 2
+    assert "holds a study with another config" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_killed_study_resumes_to_its_budget_and_computes_no_run_twice(
+        tmp_path: Path) -> None:
+    space = tmp_path / "space.toml"
+    space.write_text("[sim.e_run]\nlow = 1.5\nhigh = 4.0\n")
+    out = tmp_path / "study"
+    argv = [sys.executable, "-m", "experiments.cli", "tune", "--space", str(space),
+            "--budget", "4", "--seeds", "2", "--trials", "300", "--set", "sim.e_ca0=400",
+            "--workers", "1", "--no-prune", "--no-figures", "--quiet", "--out", str(out)]
+    proc = subprocess.Popen(argv, cwd=ROOT, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while not _run_folders(out):  # the first point's first seed is done: kill it now
+            assert proc.poll() is None, "the study ended before it could be killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    before = {p: (p / "run.json").stat().st_ino for p in _run_folders(out)}
+    assert not (out / "points.csv").exists()
+    result = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, check=True)
+    after = _run_folders(out)
+    timing = json.loads((out / "timing.json").read_text())
+    assert timing["runs_computed"] == len(after) - len(before)  # nothing computed twice
+    assert timing["runs_reused"] >= 1  # the killed point's finished seed
+    assert all((p / "run.json").stat().st_ino == ino for p, ino in before.items())
+    assert f"{timing['runs_computed']} runs computed" in result.stdout
+    rows = _points(out)
+    counted = [r for r in rows if r["state"] == "complete"]
+    assert len(counted) == 4
+    (failed,) = [r for r in rows if r["state"].startswith("failed (interrupted)")]
+    again = int(failed["state"].rpartition(" ")[2])
+    assert rows[again]["sim.e_run"] == failed["sim.e_run"]
+    assert rows[again]["state"] == "complete"
+    assert len(after) == 2 * len({r["point"] for r in counted})
