@@ -4,7 +4,8 @@ objectives can also be computed on a point's first sets, which pruning needs.
 
 - ``success``: the mean over runs of the success rate over the last half of the trials.
 - ``steps``: per task the mean over seeds of each seed's mean steps of its successful
-  trials, then the mean over tasks; a task with no success in any seed is worst (infinity).
+  trials, then the mean over tasks; a task with no success in any seed is worst
+  (``WORST_STEPS``).
 - ``paper-pm``: the distance of the baseline (ps) to what the paper reports of its PM
   (``paper_pm_terms``).
 - ``package.module:function``: a user's ``function(runs) -> float``; its ``direction``
@@ -29,6 +30,7 @@ __all__ = [
     "BUILTIN",
     "OBJECTIVE_DOCS",
     "PAPER_PM_WEIGHTS",
+    "WORST_STEPS",
     "Objective",
     "last_half_success",
     "make_objective",
@@ -42,6 +44,9 @@ Runs = Sequence[RunData]
 #: paper-pm's weights (the space file's [objective] table) and their defaults.
 PAPER_PM_WEIGHTS = {"w_s": 1.0, "w_a": 1.0, "w_t": 1.0, "w_b": 1.0}
 PAPER_TRIALS, PAPER_SPLIT, PAPER_SET_10 = 2000, 1000, (901, 1000)
+#: ``steps`` of a task that never succeeded: more than any trial can last (a trial ends when
+#: the energy is gone). Finite, because the median pruner's percentile of an infinity is NaN.
+WORST_STEPS = 1e9
 #: Task (a) learnt well before improve_at: the set-10 success rate asked of it.
 TARGET_SET_10 = 0.7
 
@@ -74,13 +79,15 @@ def _mean(values: Sequence[float | None]) -> float | None:
 
 def mean_steps(runs: Runs) -> float:
     """Per task, the mean over seeds of each seed's mean steps of its successful trials
-    (seeds without one left out); the mean over tasks; infinity when a task has no success
-    in any seed."""
+    (seeds without one left out); the mean over tasks; ``WORST_STEPS`` when a task has no
+    success in any seed."""
     per_task = []
     for task in sorted({r.task for r in runs}):
         steps = _mean([mean_steps_success(r.records) for r in runs if r.task == task])
-        per_task.append(math.inf if steps is None else steps)
-    return math.fsum(per_task) / len(per_task) if per_task else math.inf
+        if steps is None:
+            return WORST_STEPS
+        per_task.append(steps)
+    return math.fsum(per_task) / len(per_task) if per_task else WORST_STEPS
 
 
 def _edges(runs: Runs, task: Task) -> float | None:
@@ -173,7 +180,7 @@ OBJECTIVE_DOCS = {
                "first j sets",
     "steps": "per task, the mean over seeds of each seed's mean steps of its successful "
              "trials, then the mean over tasks (lower is better; a task with no success "
-             "in any seed is worst: infinity); after set j, the same over the first j sets",
+             "in any seed is worst: 1e9); after set j, the same over the first j sets",
     "paper-pm": "the distance of ps to the paper's PM at 2000 trials (lower is better): w_s * sum "
                 "over each task's two halves of |m - p| / p (m: mean over seeds of each "
                 "seed's mean steps of successful trials; p: Tables 2-3; no success in any "

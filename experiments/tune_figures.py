@@ -10,16 +10,22 @@ from pathlib import Path
 from typing import Any
 
 from experiments.figures import save_figure
+from experiments.objectives import WORST_STEPS
 
 __all__ = ["TUNE_FIGURES", "tune_figures"]
 
 TUNE_FIGURES = "figures"
 
 
+def _shown(value: float) -> bool:
+    """False for a value that stands for "never succeeded" (it would flatten the axes)."""
+    return math.isfinite(value) and abs(value) < WORST_STEPS
+
+
 def _target(trial: Any) -> float:
-    """A trial's value, with a point that never succeeded (steps: infinity) left out."""
+    """A trial's value, with a point that never succeeded left out."""
     value = float(trial.value)
-    return value if math.isfinite(value) else math.nan
+    return value if _shown(value) else math.nan
 
 
 def _save(ax: Any, path: Path, size: tuple[float, float]) -> Path:
@@ -51,8 +57,7 @@ def tune_figures(study: Any, keys: list[str], folder: Path, name: str = "objecti
         return []
     written = []
     # The best-so-far line is drawn only without a target: give one only when needed.
-    finite = all(math.isfinite(t.value) for t in complete)
-    target = None if finite else _target
+    target = None if all(_shown(t.value) for t in complete) else _target
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # Optuna's "experimental" warnings
         written.append(_save(ovm.plot_optimization_history(study, target=target,
@@ -85,7 +90,7 @@ def _signed(study: Any) -> Any:
     sign = -1.0 if study.direction.name == "MAXIMIZE" else 1.0
 
     def target(trial: Any) -> float:
-        value = sign * float(trial.value)
-        return value if math.isfinite(value) else 1e300
+        value = float(trial.value)
+        return sign * value if _shown(value) else sign * WORST_STEPS
 
     return target

@@ -93,22 +93,31 @@ def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
     return TuneSetup(space, objective, plan, base, objective_name)
 
 
-def _reference_edges_c(tune: TuneSetup, executor: Any) -> float | None:
+@dataclass(frozen=True)
+class Reference:
+    """paper-pm's ē_c from task (c) under the fixed config, and where its runs are."""
+
+    edges_c: float | None = None
+    point: str | None = None
+    computed: int = 0
+
+
+def _reference(tune: TuneSetup, executor: Any) -> Reference:
     """paper-pm's ē_c when task (b) runs without (c): the shadow networks of task (c) under
     the fixed config, on the same seeds (run once, kept as a point of their own)."""
     tasks = tune.plan.tasks
     if tune.objective_name != "paper-pm" or Task.B not in tasks or Task.C in tasks:
-        return None
+        return Reference()
     point = tune.plan.point({}, tasks=(Task.C,))
-    slots = slots_of(point, tune.plan.seeds)
     futures = [executor.submit(advance_job, s.config, s.seed, None,
                                s.config.experiment.trials, point.folder)
-               for s in slots if s.data is None]
+               for s in slots_of(point, tune.plan.seeds) if s.data is None]
     for future in futures:
         future.result()
     runs = slots_of(point, tune.plan.seeds)
     edges = [s.data.shadow_bn.edges_at_r for s in runs if s.data and s.data.shadow_bn]
-    return math.fsum(edges) / len(edges) if edges else None
+    return Reference(math.fsum(edges) / len(edges) if edges else None, point.id,
+                     len(futures))
 
 
 def _in_flight(workers: int, scheduler: str | None, runs_per_point: int) -> int:
@@ -135,8 +144,9 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
                            prune=prune, n_sets=tune.plan.n_sets)
         recovered = recover_running(study, tune.space.keys)
         with open_executor(workers, scheduler) as executor:
-            edges_c = _reference_edges_c(tune, executor)
-            objective = make_objective(tune.objective_name, tune.space.objective, edges_c)
+            reference = _reference(tune, executor)
+            objective = make_objective(tune.objective_name, tune.space.objective,
+                                       reference.edges_c)
             runs_per_point = len(tune.plan.tasks) * len(tune.plan.seeds)
             loop = StudyLoop(study, tune.space, objective, tune.plan, executor,
                              in_flight=_in_flight(workers, scheduler, runs_per_point),
@@ -149,13 +159,14 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
             finally:
                 bar.close()
         wall = time.perf_counter() - start
-        written = _write_outputs(tune, study, objective, budget, prune)
+        written = _write_outputs(tune, study, objective, budget, prune, reference)
         figure_start = time.perf_counter()
         if figures:
             written += tune_figures(study, tune.space.keys, out / TUNE_FIGURES,
                                    tune.objective_name)
         timing = {"wall_seconds": wall, "figures_seconds": time.perf_counter() - figure_start,
-                  "trial_loop_seconds": loop.loop_seconds, "runs_computed": loop.computed,
+                  "trial_loop_seconds": loop.loop_seconds,
+                  "runs_computed": loop.computed + reference.computed,
                   "runs_reused": loop.reused, "recovered_trials": recovered,
                   "workers": workers, "points_in_flight": loop.in_flight}
         write_atomic(out / "timing.json", json.dumps(timing, indent=2) + "\n")
@@ -163,7 +174,7 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
 
 
 def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: int,
-                   prune: bool) -> list[Path]:
+                   prune: bool, reference: Reference) -> list[Path]:
     out = tune.plan.out
     trials = study.get_trials(deepcopy=False)
     n_sets = tune.plan.n_sets
@@ -172,8 +183,11 @@ def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: in
                     f"{first_prunable_set(n_sets)} on, once {PRUNE_AFTER_POINTS} points are "
                     "complete")
     doc = OBJECTIVE_DOCS.get(tune.objective_name, OBJECTIVE_DOCS["user"])
+    notes = [] if reference.point is None else [
+        f"Task (c) is not run: ē_c = {reference.edges_c} is the mean edges at R of task (c) "
+        f"under the fixed config, on the same seeds (`points/{reference.point}`)."]
     summary = StudySummary(objective, doc, tune.space, tuple(str(t) for t in tune.plan.tasks),
-                           tune.plan.seeds, tune.base, budget, pruning)
+                           tune.plan.seeds, tune.base, budget, pruning, tuple(notes))
     written = [out / "points.csv", out / "tune.md"]
     write_atomic(written[0], points_csv(trials, tune.space))
     write_atomic(written[1], tune_md(trials, summary))

@@ -3,13 +3,13 @@ no success is worst), and paper-pm's terms worked out by hand."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import pytest
 
 from experiments.config import load_config
 from experiments.objectives import (
+    WORST_STEPS,
     last_half_success,
     make_objective,
     mean_steps,
@@ -47,7 +47,7 @@ def test_steps_is_worst_when_a_task_never_succeeds() -> None:
     a1 = _run("a", 1, lambda t: 300 if t % 2 else None, trials=100)
     never = _run("b", 0, lambda t: None, trials=100)
     assert mean_steps([a0, a1]) == 200.0
-    assert mean_steps([a0, never]) == math.inf
+    assert mean_steps([a0, never]) == WORST_STEPS
     assert make_objective("steps").direction == "minimize"
 
 

@@ -19,6 +19,9 @@ from pathlib import Path
 import pytest
 
 from experiments.cli import main
+from experiments.config import build_config
+from experiments.rundir import write_run
+from experiments.runner import run
 from experiments.tune_study import JOURNAL_FILE, folder_lock
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -124,6 +127,21 @@ def test_a_bad_space_or_objective_is_refused_before_anything_runs(
     assert not out.exists()
 
 
+def test_paper_pm_on_task_b_takes_e_c_from_task_c_at_the_fixed_config(tmp_path: Path) -> None:
+    """Too little energy to ever catch the EA: each half of (b) counts 1, and with no edge at
+    R in (b) or (c) the "(b) represented" term is max(0, 2 - 0, 0 - 0) = 2."""
+    out = tmp_path / "study"
+    assert _tune(tmp_path, "[sim.e_run]\nchoices = [3.0]\n", out, "--objective", "paper-pm",
+                 "--task", "b", "--budget", "1", "--seeds", "1", "--set", "sim.e_ca0=60",
+                 "--no-figures") == 0
+    (row,) = _points(out)
+    assert float(row["value"]) == 4.0
+    # The point's value equals the fixed config's, so the reference runs share its folder.
+    assert sorted(p.name[:4] for p in _run_folders(out)) == ["b-ps", "c-ps"]
+    text = (out / "tune.md").read_text()
+    assert "ē_c = 0.0" in text and "| (b) represented | 2.0000 |" in text
+
+
 def test_a_second_tune_on_the_same_folder_is_refused(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "study"
@@ -164,6 +182,27 @@ def test_another_setup_in_the_same_folder_is_refused(tmp_path: Path,
     assert _tune(tmp_path, RANGES, out, "--trials", "100", *common) == 0
     assert _tune(tmp_path, RANGES, out, "--trials", "200", *common) == 2
     assert "holds a study with another config" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_worker_processes_run_points_set_by_set_to_the_same_runs(tmp_path: Path) -> None:
+    """With pruning on, each run advances one set per job, its Runner shipped to a worker
+    process and back: the run folder is the one a plain run writes."""
+    out = tmp_path / "study"
+    path = tmp_path / "space.toml"
+    path.write_text("[sim.e_run]\nlow = 1.5\nhigh = 4.0\n")
+    assert main(["tune", "--space", str(path), "--budget", "3", "--seeds", "2", "--trials",
+                 "300", "--set", "sim.e_ca0=300", "--workers", "2", "--no-figures", "--quiet",
+                 "--out", str(out)]) == 0
+    assert [r["state"] for r in _points(out)] == ["complete"] * 3
+    folders = _run_folders(out)
+    assert len(folders) == 6
+    stepped = folders[0]
+    info = json.loads((stepped / "run.json").read_text())
+    plain = write_run(run(build_config(info["config"]), info["seed"]), tmp_path / "plain")
+    assert plain.name == stepped.name
+    for name in ("trials.csv", "strengths.csv", "samples.csv", "run.json"):
+        assert (plain / name).read_bytes() == (stepped / name).read_bytes(), name
 
 
 @pytest.mark.slow
