@@ -142,6 +142,34 @@ def test_paper_pm_on_task_b_takes_e_c_from_task_c_at_the_fixed_config(tmp_path: 
     assert "ē_c = 0.0" in text and "| (b) represented | 2.0000 |" in text
 
 
+USER_OBJECTIVE = '''
+def captures_per_1000_steps(runs):
+    trials = [t for run in runs for t in run.records[len(run.records) // 2:]]
+    return 1000 * sum(t.success for t in trials) / sum(t.steps for t in trials)
+
+captures_per_1000_steps.direction = "maximize"
+captures_per_1000_steps.partial = True
+'''
+
+
+def test_a_user_objective_is_called_with_the_point_s_runs(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "my_objectives.py").write_text(USER_OBJECTIVE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = tmp_path / "study"
+    assert _tune(tmp_path, PLANTED, out, "--objective", "my_objectives:captures_per_1000_steps",
+                 "--budget", "2", "--seeds", "1", "--trials", "100", "--no-figures",
+                 *NEAR) == 0
+    import my_objectives  # type: ignore[import-not-found]
+
+    from experiments.rundir import load_run
+
+    for row in _points(out):
+        runs = [load_run(p) for p in (out / "points" / row["point"]).iterdir()]
+        assert float(row["value"]) == my_objectives.captures_per_1000_steps(runs)
+    assert "(maximize)" in (out / "tune.md").read_text()
+
+
 def test_a_second_tune_on_the_same_folder_is_refused(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "study"
