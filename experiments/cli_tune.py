@@ -36,7 +36,8 @@ def cmd_tune(args: argparse.Namespace) -> None:
                             config_path=args.config, overrides=args.overrides,
                             defaults={"experiment.trials": trials, "experiment.method": "ps"},
                             options=options)
-        tune_command(tune, args.budget, seed=args.seed, workers=args.workers,
+        tune_command(tune, args.budget, seed=args.seed, sampler=args.sampler,
+                     workers=args.workers,
                      scheduler=args.scheduler, prune=not args.no_prune,
                      figures=not args.no_figures, quiet=args.quiet)
 
@@ -73,6 +74,10 @@ def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--seed", type=int, default=0,
                    help="the sampler's seed (default 0): with one worker and no interruption "
                         "the same seed proposes the same points")
+    p.add_argument("--sampler", choices=["auto", "grid", "tpe"], default="auto",
+                   help="grid: every point of a finite space once (choices, int ranges, "
+                        "ranges with a step); tpe: Optuna's TPE; auto (default): the grid when "
+                        "every key has choices, else TPE")
     p.add_argument("--seed-start", type=int, default=0,
                    help="each point runs seeds S..S+K-1, K = --seeds (default 0)")
     p.add_argument("--no-prune", action="store_true", help="run every point to its end")

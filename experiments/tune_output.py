@@ -35,6 +35,7 @@ class StudySummary:
     base: Config
     budget: int
     pruning: str
+    sampler: str
     notes: tuple[str, ...] = ()
 
 
@@ -151,7 +152,8 @@ def tune_md(trials: Sequence[Any], summary: StudySummary, top: int = 5) -> str:
              f"Each point runs task{'s' if len(summary.tasks) > 1 else ''} "
              f"{', '.join(summary.tasks)} × seeds {', '.join(map(str, summary.seeds))} with "
              f"{summary.base.experiment.method}, {summary.base.experiment.trials} trials per "
-             f"run. Pruning: {summary.pruning}.", *(f"\n{n}" for n in summary.notes), "",
+             f"run. Sampler: {summary.sampler}. Pruning: {summary.pruning}.",
+             *(f"\n{n}" for n in summary.notes), "",
              f"Points: {len(trials)} trial{'s' if len(trials) != 1 else ''} of a budget of "
              f"{summary.budget}: {_counts(trials)}.",
              "", "## Best points", ""]

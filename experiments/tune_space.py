@@ -55,6 +55,22 @@ class Dimension:
                                    step=int(self.step or 1))
         return FloatDistribution(self.low, self.high, log=self.log, step=self.step)
 
+    def grid(self) -> list[Any] | None:
+        """Every value the dimension can take, as Optuna values (None: a continuous range).
+
+        >>> Dimension("sim.hold_limit", "int", low=5, high=15, step=5).grid()
+        [5, 10, 15]
+        """
+        if self.kind == "choices":
+            return [_encode(c) for c in self.choices]
+        if self.kind == "float" and self.step is None:
+            return None
+        step = self.step or 1
+        n = round((self.high - self.low) / step)
+        if self.kind == "int":
+            return [int(self.low + i * step) for i in range(n + 1)]
+        return [self.low + i * step for i in range(n + 1)]
+
     def value(self, suggested: Any) -> Any:
         """The config value of an Optuna parameter value."""
         if self.kind == "choices" and isinstance(suggested, str) and suggested.startswith("["):
@@ -100,6 +116,17 @@ class SearchSpace:
     def distributions(self) -> dict[str, Any]:
         """Key -> Optuna distribution, for ``study.ask``."""
         return {d.key: d.distribution() for d in self.dimensions}
+
+    def grid(self) -> dict[str, list[Any]] | None:
+        """Key -> every value, when every dimension is finite (for Optuna's GridSampler)."""
+        grids = {d.key: d.grid() for d in self.dimensions}
+        if any(g is None for g in grids.values()):
+            return None
+        return {k: g for k, g in grids.items() if g is not None}
+
+    @property
+    def all_choices(self) -> bool:
+        return all(d.kind == "choices" for d in self.dimensions)
 
     def values(self, params: Mapping[str, Any]) -> dict[str, Any]:
         """Key -> config value of a trial's parameters."""

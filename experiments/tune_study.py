@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 __all__ = ["JOURNAL_FILE", "PRUNE_AFTER_POINTS", "counts_toward_budget", "first_prunable_set",
-           "folder_lock", "open_study", "recover_running"]
+           "folder_lock", "make_sampler", "open_study", "recover_running"]
 
 JOURNAL_FILE = "study.journal"
 LOCK_FILE = ".tune.lock"
@@ -70,13 +70,33 @@ def _differences(stored: Mapping[str, Any], setup: Mapping[str, Any]) -> list[st
                   != json.dumps(setup.get(k), sort_keys=True))
 
 
-def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, seed: int,
+def make_sampler(name: str, grid: Mapping[str, list[Any]] | None, seed: int) -> Any:
+    """Optuna's sampler: ``grid`` (every point of the finite space ``grid`` once, in an
+    order shuffled by ``seed``) or ``tpe`` (seeded)."""
+    import optuna
+
+    if name == "grid":
+        if grid is None:
+            raise ValueError("--sampler grid needs a finite space: choices, int ranges or "
+                             "ranges with a step")
+
+        class Grid(optuna.samplers.GridSampler):
+            def after_trial(self, *args: Any, **kwargs: Any) -> None:
+                """Nothing: the loop's budget ends a grid study (GridSampler would call
+                study.stop(), which raises outside study.optimize)."""
+
+        return Grid(dict(grid), seed=seed)
+    if name == "tpe":
+        return optuna.samplers.TPESampler(seed=seed)
+    raise ValueError(f"--sampler {name!r}: must be grid or tpe")
+
+
+def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: Any,
                prune: bool, n_sets: int) -> Any:
     """Create the study in ``out`` or load it (call under ``folder_lock``). ``setup`` (plain
     JSON: objective, space, tasks, seeds, trials, config, code version) must equal the
-    stored one: ValueError naming what differs. The sampler is TPE seeded with ``seed``;
-    the pruner the median rule from set ``first_prunable_set`` on, once
-    ``PRUNE_AFTER_POINTS`` points are complete; or none."""
+    stored one: ValueError naming what differs. The pruner is the median rule from set
+    ``first_prunable_set`` on, once ``PRUNE_AFTER_POINTS`` points are complete; or none."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
@@ -90,7 +110,7 @@ def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, seed: int
         if prune else optuna.pruners.NopPruner())
     study = optuna.create_study(
         storage=JournalStorage(JournalFileBackend(str(journal))), study_name=STUDY_NAME,
-        direction=direction, sampler=optuna.samplers.TPESampler(seed=seed), pruner=pruner,
+        direction=direction, sampler=sampler, pruner=pruner,
         load_if_exists=True)
     plain = json.loads(json.dumps(setup))
     stored = study.user_attrs.get(SETUP_ATTR)

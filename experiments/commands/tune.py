@@ -28,6 +28,7 @@ from experiments.tune_study import (
     PRUNE_AFTER_POINTS,
     first_prunable_set,
     folder_lock,
+    make_sampler,
     open_study,
     recover_running,
 )
@@ -128,19 +129,26 @@ def _in_flight(workers: int, scheduler: str | None, runs_per_point: int) -> int:
     return -(-workers // runs_per_point) + 1
 
 
-def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
-             scheduler: str | None = None, prune: bool = True, figures: bool = True,
-             quiet: bool = False) -> dict[str, Any]:
-    """Run (or resume) the study to ``budget`` points and write its outputs; returns the
-    session's figures (runs computed and reused, seconds)."""
+def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "auto",
+             workers: int = 1, scheduler: str | None = None, prune: bool = True,
+             figures: bool = True, quiet: bool = False) -> dict[str, Any]:
+    """Run (or resume) the study to ``budget`` points (a grid: at most its size) and write
+    its outputs; returns the session's figures (runs computed and reused, seconds)."""
     from tqdm import tqdm
 
     start = time.perf_counter()
     out = tune.plan.out
+    grid = tune.space.grid()
+    use_grid = sampler == "grid" or (sampler == "auto" and tune.space.all_choices)
+    chosen = make_sampler("grid" if use_grid else "tpe", grid, seed)
+    if use_grid and grid is not None:
+        budget = min(budget, math.prod(len(v) for v in grid.values()))
+    described = (f"Optuna's grid over the {budget} points, each once, in an order "
+                 f"shuffled by --seed {seed}" if use_grid else f"Optuna's TPE (--seed {seed})")
     with folder_lock(out):
         for folder in sorted((out / POINTS).glob("*")):
             clean_stray_temp(folder)  # run folders an interrupted tune left half-written
-        study = open_study(out, tune.objective.direction, tune.setup(), seed=seed,
+        study = open_study(out, tune.objective.direction, tune.setup(), sampler=chosen,
                            prune=prune, n_sets=tune.plan.n_sets)
         recovered = recover_running(study, tune.space.keys)
         with open_executor(workers, scheduler) as executor:
@@ -159,7 +167,8 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
             finally:
                 bar.close()
         wall = time.perf_counter() - start
-        written = _write_outputs(tune, study, objective, budget, prune, reference)
+        written = _write_outputs(tune, study, objective, budget, prune, reference,
+                                 described)
         figure_start = time.perf_counter()
         if figures:
             written += tune_figures(study, tune.space.keys, out / TUNE_FIGURES,
@@ -170,11 +179,12 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, workers: int = 1,
                   "runs_reused": loop.reused, "recovered_trials": recovered,
                   "workers": workers, "points_in_flight": loop.in_flight}
         write_atomic(out / "timing.json", json.dumps(timing, indent=2) + "\n")
-    return {**timing, "written": [str(p) for p in written], "done": loop.done}
+    return {**timing, "written": [str(p) for p in written], "done": loop.done,
+            "budget": budget}
 
 
 def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: int,
-                   prune: bool, reference: Reference) -> list[Path]:
+                   prune: bool, reference: Reference, sampler: str) -> list[Path]:
     out = tune.plan.out
     trials = study.get_trials(deepcopy=False)
     n_sets = tune.plan.n_sets
@@ -187,7 +197,7 @@ def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: in
         f"Task (c) is not run: ē_c = {reference.edges_c} is the mean edges at R of task (c) "
         f"under the fixed config, on the same seeds (`points/{reference.point}`)."]
     summary = StudySummary(objective, doc, tune.space, tuple(str(t) for t in tune.plan.tasks),
-                           tune.plan.seeds, tune.base, budget, pruning, tuple(notes))
+                           tune.plan.seeds, tune.base, budget, pruning, sampler, tuple(notes))
     written = [out / "points.csv", out / "tune.md"]
     write_atomic(written[0], points_csv(trials, tune.space))
     write_atomic(written[1], tune_md(trials, summary))
@@ -207,7 +217,7 @@ def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: in
 def tune_command(tune: TuneSetup, budget: int, **options: Any) -> dict[str, Any]:
     """``run_tune`` and a summary on the terminal."""
     info = run_tune(tune, budget, **options)
-    print(f"{info['done']} of {budget} points; {info['runs_computed']} runs computed, "
+    print(f"{info['done']} of {info['budget']} points; {info['runs_computed']} runs computed, "
           f"{info['runs_reused']} reused; wall {info['wall_seconds']:.1f} s (trial loops "
           f"{info['trial_loop_seconds']:.1f} s over {info['workers']} workers)")
     print(f"wrote {', '.join(Path(p).name for p in info['written'][:3])} and "

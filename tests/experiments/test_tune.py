@@ -49,12 +49,13 @@ def _run_folders(out: Path) -> list[Path]:
 def test_a_planted_objective_finds_the_better_value_and_best_toml_reruns_it(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "study"
+    # Every key has choices: the grid, each point once (a budget of 4 stops at its 2).
     assert _tune(tmp_path, PLANTED, out, "--objective", "success", "--budget", "4",
                  "--seeds", "2", "--trials", "200", *NEAR) == 0
-    assert "4 runs computed, 0 reused" in capsys.readouterr().out  # 2 points x 2 seeds
+    assert "2 of 2 points; 4 runs computed, 0 reused" in capsys.readouterr().out
     rows = _points(out)
-    assert len(rows) == 4 and {r["sim.e_ca0"] for r in rows} == {"150.0", "600.0"}
-    assert {r["state"] for r in rows} == {"complete"}
+    assert [r["state"] for r in rows] == ["complete"] * 2
+    assert {r["sim.e_ca0"] for r in rows} == {"150.0", "600.0"}
     best = tomllib.loads((out / "best.toml").read_text())
     assert best["sim"]["e_ca0"] == 600.0
     assert best["experiment"] == {"trials": 200} and "task" not in best["experiment"]
@@ -75,6 +76,14 @@ def test_a_planted_objective_finds_the_better_value_and_best_toml_reruns_it(
     (twin,) = [f for f in _run_folders(out) if f.name == folder.name]
     assert (folder / "trials.csv").read_bytes() == (twin / "trials.csv").read_bytes()
     assert main(["report", str(twin.parent), "--no-figures"]) == 0  # a point is reportable
+    # TPE goes on in the same study: its repeats replay their point, nothing runs again.
+    capsys.readouterr()
+    assert _tune(tmp_path, PLANTED, out, "--sampler", "tpe", "--budget", "4", "--seeds", "2",
+                 "--trials", "200", "--no-figures", *NEAR) == 0
+    assert "4 of 4 points; 0 runs computed, 0 reused" in capsys.readouterr().out
+    rows = _points(out)
+    assert [r["same_as"] != "" for r in rows] == [False, False, True, True]
+    assert all(rows[int(r["same_as"])]["value"] == r["value"] for r in rows[2:])
 
 
 def test_the_same_seed_proposes_the_same_points(tmp_path: Path) -> None:
