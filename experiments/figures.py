@@ -35,11 +35,6 @@ def color(method: MethodSpec) -> str:
     return "tab:red" if method.bn else "tab:blue"
 
 
-def label(method: MethodSpec) -> str:
-    """The paper's names beside ours: ``PM (ps)``, ``PM1 (ps+bn)``."""
-    return {"ps": "PM (ps)", "ps+bn": "PM1 (ps+bn)"}.get(method.name, method.name)
-
-
 def new_figure(width: float = 6.4, height: float = 4.0) -> Any:
     """A matplotlib Figure on an Agg canvas (no GUI, no global pyplot state)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -80,7 +75,7 @@ def success_curves(runs: Sequence[RunData], task: Task, path: Path) -> Path:
         n_sets = max(len(s) for s in sets)
         values = [[s[i].success_rate if i < len(s) else None for s in sets]
                   for i in range(n_sets)]
-        band(ax, list(range(1, n_sets + 1)), values, color(method), label(method))
+        band(ax, list(range(1, n_sets + 1)), values, color(method), method.label)
     ax.axvline(split / SET_SIZE + 0.5, color="gray", linestyle="--",
                label=f"improve_at = {split}")
     ax.set_xlabel(f"set ({SET_SIZE} trials)")

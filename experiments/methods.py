@@ -76,6 +76,12 @@ class MethodSpec:
         """``name`` with anything that is not safe in a file name replaced by ``_``."""
         return _FILENAME_UNSAFE.sub("_", self.name)
 
+    @property
+    def label(self) -> str:
+        """The paper's name beside ours where it has one: ``PM (ps)``, ``PM1 (ps+bn)``."""
+        paper = {"ps": "PM", "ps+bn": "PM1"}.get(self.name)
+        return self.name if paper is None else f"{paper} ({self.name})"
+
     def with_bn(self, bn: bool) -> MethodSpec:
         """The same learner with or without the improvement."""
         return MethodSpec(self.learner, bn)

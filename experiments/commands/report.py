@@ -73,12 +73,8 @@ def _steps_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
             rows.append(row)
     header = ["task", "sets"]
     for method in methods:
-        header += [f"{_label(method)}, ours", f"{_label(method).split(' ')[0]}, paper"]
+        header += [f"{method.label}, ours", f"{method.label.split(' ')[0]}, paper"]
     return markdown_table(header, rows)
-
-
-def _label(method: MethodSpec) -> str:
-    return {"ps": "PM (ps)", "ps+bn": "PM1 (ps+bn)"}.get(method.name, method.name)
 
 
 def _edges_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
@@ -104,7 +100,7 @@ def _success_table(runs: Sequence[RunData], task: Task, split: int) -> list[str]
             values = [s[i].success_rate if i < len(s) else None for s in per_method[method]]
             row.append(format_estimate(mean_ci(values), 3))
         rows.append(row)
-    return markdown_table(["set", *(f"{_label(m)} success rate" for m in methods)], rows)
+    return markdown_table(["set", *(f"{m.label} success rate" for m in methods)], rows)
 
 
 def _second_half_success(run: Any) -> float | None:
