@@ -60,10 +60,8 @@ def paired_t(differences: Sequence[float]) -> TTest:
     mean = math.fsum(differences) / n
     sd = math.sqrt(math.fsum((d - mean) ** 2 for d in differences) / (n - 1))
     se = sd / math.sqrt(n)
-    if se == 0.0:  # all differences equal: certain, unless all are zero
-        p = float(mean == 0.0)
-    else:
-        p = float(2 * sps.t.sf(abs(mean / se), n - 1))
+    # All differences equal (se 0): certain, unless all are zero.
+    p = float(mean == 0.0) if se == 0.0 else float(2 * sps.t.sf(abs(mean / se), n - 1))
 
     def ci(level: float) -> tuple[float, float]:
         half = float(sps.t.ppf((1 + level) / 2, n - 1)) * se
