@@ -115,10 +115,24 @@ def _order(value: Any) -> tuple[int, float, str]:
     return (1, 0.0, toml_value(value) if isinstance(value, list) else str(value))
 
 
+def _pooled_steps(members: Sequence[Mapping[str, Any]]) -> list[float | None]:
+    """Per seed, the mean steps over all its successful trials (each set's mean weighted by
+    its number of successes); None for a seed without one."""
+    steps: dict[Any, float] = {}
+    wins: dict[Any, float] = {}
+    for r in members:
+        won = round(float(r["success_rate"]) * int(r["trials"]))
+        steps[r["seed"]] = steps.get(r["seed"], 0.0) + (
+            won * float(r["mean_steps_success"]) if won else 0.0)
+        wins[r["seed"]] = wins.get(r["seed"], 0) + won
+    return [steps[s] / wins[s] if wins[s] else None for s in steps]
+
+
 def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
     """A Markdown table per task: one line per method and grid point, with the success rate of
-    each set (mean over seeds), the mean steps of successful trials over all sets (mean over
-    the seeds that have one, with a 95% CI) and the number of seeds."""
+    each set (mean over seeds), the mean steps of successful trials (per seed over all its
+    successful trials, then the mean over the seeds that have one with a 95% CI and their
+    number n) and the number of seeds."""
     groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
     for row in rows:
         group = (str(row["task"]), str(row["method"]),
@@ -138,14 +152,10 @@ def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
             for i in range(1, n_sets + 1):
                 values = [float(r["success_rate"]) for r in members if int(r["set"]) == i]
                 rates.append(f"{sum(values) / len(values):.2f}" if values else "")
-            per_seed: dict[Any, list[float]] = {}
-            for r in members:
-                if r["mean_steps_success"] is not None:
-                    per_seed.setdefault(r["seed"], []).append(float(r["mean_steps_success"]))
-            steps = mean_ci([sum(v) / len(v) for v in per_seed.values()])
+            steps = mean_ci(_pooled_steps(members))
             shown = [toml_value(members[0][k]) if isinstance(members[0][k], list)
                      else str(members[0][k]) for k in keys]
-            table.append([group[1], *shown, *rates, format_estimate(steps, 0, show_n=False),
+            table.append([group[1], *shown, *rates, format_estimate(steps, 0),
                           str(len({r["seed"] for r in members}))])
         lines += ["", f"**task {task}**", "", *markdown_table(header, table)]
     return "\n".join(lines).lstrip("\n") + "\n"

@@ -98,7 +98,7 @@ def test_sweep_table_averages_sets_over_seeds_and_leaves_no_success_empty() -> N
 
     def row(seed: int, value: int, set_: int, rate: float, steps: float | None) -> dict:
         return {"task": "a", "method": "ps", "seed": seed, "sim.vr": value, "set": set_,
-                "success_rate": rate, "mean_steps_success": steps}
+                "trials": 10, "success_rate": rate, "mean_steps_success": steps}
 
     rows = [row(0, 60, 1, 0.0, None), row(0, 60, 2, 0.5, 300.0),
             row(1, 60, 1, 0.2, 100.0), row(1, 60, 2, 0.3, 200.0),
@@ -106,5 +106,7 @@ def test_sweep_table_averages_sets_over_seeds_and_leaves_no_success_empty() -> N
     table = sweep_table(rows, ["sim.vr"])
     lines = table.splitlines()
     assert lines[0] == "**task a**"
-    assert "| ps | 60 | 0.10 | 0.40 | 225 ± " in table  # seeds' means 300 and 150
+    # Pooled per seed: seed 0 has 5 wins of 300 steps; seed 1 has 2 of 100 and 3 of 200, so
+    # 800 / 5 = 160 (not the mean of its sets' means, 150); the mean over seeds is 230.
+    assert "| ps | 60 | 0.10 | 0.40 | 230 ± 889 (n=2) | 2 |" in table
     assert "| ps | 140 | 0.00 | 0.00 |  | 1 |" in table
