@@ -2,26 +2,44 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
+
+from bayes._checks import check_search_settings, param
 
 __all__ = ["SearchParams"]
 
 
-def _param(default: Any, doc: str, allowed: str) -> Any:
-    return field(default=default, metadata={"doc": doc, "allowed": allowed})
-
-
 @dataclass(frozen=True)
 class SearchParams:
-    """How ``learn_structure`` searches (DESIGN §4)."""
+    """How ``learn_structure`` searches (DESIGN §4); the ``bayes`` section of a config.
 
-    max_parents: int = _param(0, "most parents a node may have; 0 = no limit", "integer >= 0")
-    tabu_length: int = _param(100, "length of the tabu list of recent moves", "integer >= 0")
-    max_iter: int = _param(1000000, "most hill-climbing moves", "integer >= 1")
+    Every field is checked when built, by the same rules as ``learn_structure``'s arguments.
+    ``max_parents = 0``, the spelling of "no limit" in older config files, is still accepted
+    and becomes None.
+
+    Examples
+    --------
+    >>> SearchParams().max_parents is None, SearchParams(max_parents=0).max_parents
+    (True, None)
+    >>> SearchParams(max_parents=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: bayes.max_parents = -1: must be None or an integer >= 0
+    """
+
+    max_parents: int | None = param(
+        None,
+        "most parents a node may have; unset = no limit (0, the older spelling, also means no "
+        "limit)",
+        "integer >= 1, or unset",
+    )
+    tabu_length: int = param(100, "length of the tabu list of recent moves", "integer >= 0")
+    max_iter: int = param(1000000, "most hill-climbing moves", "integer >= 0")
 
     def __post_init__(self) -> None:
-        for name, low in (("max_parents", 0), ("tabu_length", 0), ("max_iter", 1)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"bayes.{name} = {value!r}: must be an integer >= {low}")
+        max_parents, tabu_length, max_iter = check_search_settings(
+            self.max_parents, self.tabu_length, self.max_iter, prefix="bayes."
+        )
+        object.__setattr__(self, "max_parents", max_parents or None)
+        object.__setattr__(self, "tabu_length", tabu_length)
+        object.__setattr__(self, "max_iter", max_iter)

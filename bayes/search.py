@@ -13,6 +13,7 @@ from collections import deque
 import networkx as nx
 import numpy as np
 
+from bayes._checks import check_int, check_search_settings
 from bayes.data import DiscreteData
 from bayes.score import LocalScorer
 
@@ -23,14 +24,6 @@ __all__ = ["learn_structure"]
 _EPSILON = 1e-9
 
 _ADD, _DELETE, _REVERSE = 0, 1, 2
-
-
-def _check_count(name: str, value: object, *, allow_none: bool = False) -> None:
-    if value is None and allow_none:
-        return
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-        allowed = "None or an integer >= 0" if allow_none else "an integer >= 0"
-        raise ValueError(f"{name} must be {allowed}, got {value!r}")
 
 
 class _Search:
@@ -132,7 +125,8 @@ def learn_structure(
     data : DiscreteData
         The table; must have at least one row.
     max_parents : int or None, optional
-        Maximum number of parents of a node; None for no limit.
+        Maximum number of parents of a node; None (the default) for no limit. 0 allows no
+        parents at all (only ``SearchParams`` reads 0 as "no limit", for older config files).
     tabu_length : int, optional
         How many recent inverse moves are forbidden; 0 for no tabu list.
     max_iter : int, optional
@@ -161,16 +155,14 @@ def learn_structure(
     """
     if not isinstance(data, DiscreteData):
         raise ValueError(f"data must be a DiscreteData, got {type(data)!r}")
-    _check_count("max_parents", max_parents, allow_none=True)
-    _check_count("tabu_length", tabu_length)
-    _check_count("max_iter", max_iter)
-    _check_count("seed", seed)
+    max_parents, tabu_length, max_iter = check_search_settings(max_parents, tabu_length, max_iter)
+    seed = check_int("seed", seed, low=0)
     if data.n_rows == 0:
         raise ValueError("data has no rows; the structure search needs at least one sample")
 
     search = _Search(data, max_parents)
     n = search.n
-    rng = np.random.default_rng(int(seed))
+    rng = np.random.default_rng(seed)
     # One random rank per move: among moves with exactly equal deltas the lower rank wins.
     tie_rank = rng.permutation(3 * n * n)
     # maxlen=0 keeps nothing, so tabu_length=0 turns the tabu list off.

@@ -185,5 +185,5 @@ def test_single_column_and_search_params() -> None:
     assert learn_structure(data, max_parents=params.max_parents).number_of_edges() == 0
     with pytest.raises(ValueError, match="bayes.max_parents"):
         SearchParams(max_parents=-3)
-    with pytest.raises(ValueError, match="max_parents must be None or an integer >= 0"):
+    with pytest.raises(ValueError, match="^max_parents = -3: must be None or an integer >= 0$"):
         learn_structure(data, max_parents=-3)
