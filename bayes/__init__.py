@@ -1,6 +1,8 @@
-"""Discrete Bayesian networks for pursuit-bn: MDL score, structure search, inference, improvement.
+"""Discrete Bayesian networks for pursuit-bn: MDL score, structure search, inference, improvement,
+tables in (columns, pandas, CSV).
 
-Works on any discrete table and imports none of the project's other packages.
+Works on any discrete table and imports none of the project's other packages; pandas (the optional
+extra ``pursuit-bn[bn]``) is imported only by the function that needs it.
 
 Examples
 --------
@@ -11,16 +13,20 @@ Examples
 [('X', 'a1')]
 """
 
-from bayes.data import DiscreteData
+from bayes.data import MISSING_POLICIES, DiscreteData, Missing
 from bayes.improve import BestValue, best_values
 from bayes.inference import query
 from bayes.params import SearchParams
 from bayes.score import local_score, mdl_score
 from bayes.search import learn_structure
+from bayes.tables import NA_VALUES
 
 __all__ = [
+    "MISSING_POLICIES",
+    "NA_VALUES",
     "BestValue",
     "DiscreteData",
+    "Missing",
     "SearchParams",
     "best_values",
     "learn_structure",

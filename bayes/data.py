@@ -2,16 +2,43 @@
 
 Each column keeps its full, ordered list of declared values (states), so a node can have more
 values than the data happens to show; the scores and CPTs use the declared cardinalities.
+Tables come in as columns (:meth:`DiscreteData.from_columns`), a pandas DataFrame or a CSV
+file, each with the same explicit policy for missing cells.
 """
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping, Sequence
+import math
+import os
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
 
-__all__ = ["DiscreteData"]
+from bayes._checks import check_choice, check_optional_int
+from bayes.tables import NA_VALUES, pandas_columns, read_csv
+
+__all__ = ["MISSING_POLICIES", "DiscreteData", "Missing"]
+
+#: What to do with a missing cell: refuse it, drop its row, or keep it as the state None.
+Missing = Literal["error", "drop", "state"]
+MISSING_POLICIES: tuple[str, ...] = ("error", "drop", "state")
+
+# Types whose values are never missing: the common case is checked in one pass over the types.
+_NEVER_MISSING = frozenset({str, int, bool})
+
+
+def is_missing(value: object) -> bool:
+    """True for None, a float NaN, numpy's NaT, and pandas' ``NA`` and ``NaT`` (by type name,
+    so pandas need not be imported)."""
+    if value is None:
+        return True
+    if isinstance(value, float | np.floating):
+        return math.isnan(value)
+    if isinstance(value, np.datetime64 | np.timedelta64):
+        return bool(np.isnat(value))
+    return type(value).__name__ in ("NAType", "NaTType")
 
 
 def _sorted_distinct(values: Sequence[Hashable]) -> tuple[Hashable, ...]:
@@ -33,12 +60,198 @@ def _code_dtype(max_cardinality: int) -> type[np.signedinteger]:
     return np.int32
 
 
+def _check_names(names: object) -> tuple[str, ...]:
+    if isinstance(names, str) or not isinstance(names, Sequence):
+        raise ValueError(f"names = {names!r}: must be a sequence of column names")
+    result = tuple(names)
+    for name in result:
+        if not isinstance(name, str) or name == "":
+            raise ValueError(f"names: column names must be non-empty strings, got {name!r}")
+    if len(set(result)) != len(result):
+        raise ValueError(f"names = {result!r}: must be distinct")
+    return result
+
+
+def _check_states(states: object, names: tuple[str, ...]) -> tuple[tuple[Hashable, ...], ...]:
+    if isinstance(states, str) or not isinstance(states, Sequence) or len(states) != len(names):
+        raise ValueError(
+            f"states must hold one sequence of values per column ({len(names)}), got {states!r}"
+        )
+    result = []
+    for name, column_states in zip(names, states, strict=True):
+        if isinstance(column_states, str) or not isinstance(column_states, Sequence):
+            raise ValueError(f"states of column {name!r} must be a sequence, got {column_states!r}")
+        column_tuple = tuple(column_states)
+        if len(column_tuple) == 0:
+            raise ValueError(f"states of column {name!r} must not be empty")
+        try:
+            distinct = len(set(column_tuple)) == len(column_tuple)
+        except TypeError:
+            raise ValueError(
+                f"states of column {name!r} must be hashable, got {column_tuple!r}"
+            ) from None
+        if not distinct:
+            raise ValueError(f"states of column {name!r} must be distinct, got {column_tuple!r}")
+        result.append(column_tuple)
+    return tuple(result)
+
+
+def _check_codes(
+    codes: object, names: tuple[str, ...], states: tuple[tuple[Hashable, ...], ...]
+) -> np.ndarray:
+    """The codes as a read-only integer array, each column within 0..cardinality-1."""
+    array = np.asarray(codes)
+    if array.dtype.kind not in "iu":
+        raise ValueError(f"codes must hold integers, got an array of dtype {array.dtype}")
+    if array.ndim != 2 or array.shape[1] != len(names):
+        raise ValueError(f"codes must have shape (n_rows, {len(names)}), got {array.shape}")
+    if array.shape[0] > 0:
+        low, high = array.min(axis=0), array.max(axis=0)
+        for j, name in enumerate(names):
+            card = len(states[j])
+            if low[j] < 0 or high[j] >= card:
+                bad = int(low[j]) if low[j] < 0 else int(high[j])
+                raise ValueError(
+                    f"codes[:, {j}] (column {name!r}) holds {bad}, outside 0..{card - 1} "
+                    f"(the column has {card} states)"
+                )
+    if array.flags.writeable:
+        # A private copy: the caller's array cannot change the table after it was checked.
+        array = array.copy()
+        array.setflags(write=False)
+    return array
+
+
+def _apply_missing(
+    columns: dict[str, list[Any]], missing: str, row_name: Callable[[int], str]
+) -> dict[str, list[Any]]:
+    """Refuse, drop or recode (as None) the missing cells, by the policy ``missing``."""
+    missing_rows: dict[str, list[int]] = {}
+    for name, values in columns.items():
+        if set(map(type, values)) <= _NEVER_MISSING:
+            continue
+        rows = [i for i, value in enumerate(values) if is_missing(value)]
+        if rows:
+            missing_rows[name] = rows
+    if not missing_rows:
+        return columns
+    if missing == "error":
+        name, rows = next(iter(missing_rows.items()))
+        raise ValueError(
+            f"column {name!r} has a missing value ({columns[name][rows[0]]!r}) at "
+            f'{row_name(rows[0])}; pass missing="drop" to drop the rows with one, or '
+            'missing="state" to keep them as the state None'
+        )
+    if missing == "drop":
+        dropped = {i for rows in missing_rows.values() for i in rows}
+        return {
+            name: [v for i, v in enumerate(values) if i not in dropped]
+            for name, values in columns.items()
+        }
+    recoded = dict(columns)
+    for name, rows in missing_rows.items():
+        values = list(columns[name])
+        for i in rows:
+            values[i] = None
+        recoded[name] = values
+    return recoded
+
+
+def _column_states(
+    name: str, values: Sequence[Hashable], declared: Mapping[str, Sequence[Hashable]]
+) -> tuple[Hashable, ...]:
+    if name in declared:
+        column_states = tuple(declared[name])
+        if len(column_states) == 0:
+            raise ValueError(f"states of column {name!r} must not be empty")
+        if len(set(column_states)) != len(column_states):
+            raise ValueError(f"states of column {name!r} must be distinct, got {column_states!r}")
+        return column_states
+    try:
+        column_states = _sorted_distinct(values)
+    except TypeError as error:
+        raise ValueError(f"column {name!r} holds an unhashable value: {error}") from None
+    if len(column_states) == 0:
+        raise ValueError(
+            f"column {name!r} has no rows and no declared states; declare its "
+            "states to use an empty table"
+        )
+    return column_states
+
+
+def code_columns(
+    columns: Mapping[str, Sequence[Hashable]],
+    states: Mapping[str, Sequence[Hashable]] | None,
+    missing: str,
+    row_name: Callable[[int], str],
+) -> DiscreteData:
+    """The work of :meth:`DiscreteData.from_columns`; ``row_name(i)`` names row ``i`` in
+    messages (a row of a mapping, a line of a file)."""
+    if not isinstance(columns, Mapping):
+        raise ValueError(f"columns must be a mapping name -> values, got {type(columns)!r}")
+    if len(columns) == 0:
+        raise ValueError("columns must hold at least one column, got none")
+    declared: Mapping[str, Sequence[Hashable]] = {} if states is None else states
+    if not isinstance(declared, Mapping):
+        raise ValueError(f"states must be a mapping name -> values, got {type(states)!r}")
+    check_choice("missing", missing, MISSING_POLICIES)
+    for name in columns:
+        if not isinstance(name, str) or name == "":
+            raise ValueError(f"column names must be non-empty strings, got {name!r}")
+    unknown = [name for name in declared if name not in columns]
+    if unknown:
+        raise ValueError(
+            f"states given for unknown columns {unknown!r}; columns are {list(columns)!r}"
+        )
+    lengths = {name: len(values) for name, values in columns.items()}
+    if len(set(lengths.values())) > 1:
+        raise ValueError(f"columns must all have the same length, got lengths {lengths!r}")
+
+    lists = _apply_missing({name: list(values) for name, values in columns.items()}, missing,
+                           row_name)
+    names = tuple(lists)
+    all_states = [_column_states(name, lists[name], declared) for name in names]
+    n_rows = len(lists[names[0]])
+    codes = np.empty((n_rows, len(names)), dtype=_code_dtype(max(len(s) for s in all_states)))
+    for j, name in enumerate(names):
+        lookup = {value: k for k, value in enumerate(all_states[j])}
+        try:
+            codes[:, j] = [lookup[value] for value in lists[name]]
+        except KeyError as error:
+            raise ValueError(
+                f"column {name!r} holds value {error.args[0]!r}, which is not among its "
+                f"declared states {all_states[j]!r}"
+            ) from None
+        except TypeError as error:
+            raise ValueError(f"column {name!r} holds an unhashable value: {error}") from None
+    codes.setflags(write=False)
+    return DiscreteData(names=names, states=tuple(all_states), codes=codes)
+
+
+def _check_max_states(
+    data: DiscreteData, declared: Mapping[str, Sequence[Hashable]] | None, max_states: int | None
+) -> None:
+    """Refuse a column (whose states were not declared) with more than ``max_states`` values."""
+    if max_states is None:
+        return
+    for name, column_states in zip(data.names, data.states, strict=True):
+        if len(column_states) > max_states and (declared is None or name not in declared):
+            raise ValueError(
+                f"column {name!r} has {len(column_states)} distinct values, more than "
+                f"max_states = {max_states}: it looks continuous; discretise it first (e.g. "
+                "into bins), or raise max_states"
+            )
+
+
 @dataclass(frozen=True, eq=False)
 class DiscreteData:
     """A table of discrete values, one integer code per cell.
 
-    Build it with :meth:`from_columns`. ``codes[row, j]`` is the index of the cell's value in
-    ``states[j]``.
+    Build it with :meth:`from_columns`, :meth:`from_pandas` or :meth:`from_csv`, or directly
+    from codes: ``codes[row, j]`` is the index of the cell's value in ``states[j]``. Built
+    directly, every argument is checked (distinct non-empty names, one non-empty list of
+    distinct states per column, integer codes within ``0..cardinality-1``) and ``codes`` is
+    kept as a read-only copy.
 
     Attributes
     ----------
@@ -56,6 +269,10 @@ class DiscreteData:
     (('A', 'R'), (('x', 'y'), (0, 1)), (2, 2), 3)
     >>> d.codes.tolist()
     [[0, 1], [1, 0], [0, 1]]
+    >>> DiscreteData(names=("A",), states=(("x", "y"),), codes=np.array([[0], [2]]))
+    Traceback (most recent call last):
+    ...
+    ValueError: codes[:, 0] (column 'A') holds 2, outside 0..1 (the column has 2 states)
     """
 
     names: tuple[str, ...]
@@ -64,22 +281,21 @@ class DiscreteData:
     _index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if len(self.names) != len(self.states):
-            raise ValueError(
-                f"names and states must have the same length, got {len(self.names)} names "
-                f"and {len(self.states)} state lists"
-            )
-        if self.codes.ndim != 2 or self.codes.shape[1] != len(self.names):
-            raise ValueError(
-                f"codes must have shape (n_rows, {len(self.names)}), got {self.codes.shape}"
-            )
-        object.__setattr__(self, "_index", {name: j for j, name in enumerate(self.names)})
+        names = _check_names(self.names)
+        states = _check_states(self.states, names)
+        codes = _check_codes(self.codes, names, states)
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "states", states)
+        object.__setattr__(self, "codes", codes)
+        object.__setattr__(self, "_index", {name: j for j, name in enumerate(names)})
 
     @classmethod
     def from_columns(
         cls,
         columns: Mapping[str, Sequence[Hashable]],
         states: Mapping[str, Sequence[Hashable]] | None = None,
+        *,
+        missing: Missing = "error",
     ) -> DiscreteData:
         """Code a mapping of columns into a :class:`DiscreteData`.
 
@@ -90,6 +306,12 @@ class DiscreteData:
         states : mapping of str to sequence of hashable, optional
             Column name -> its full ordered list of possible values. A column not given here
             takes its sorted distinct values (sorted by ``str`` if they are not comparable).
+        missing : {"error", "drop", "state"}, optional
+            What to do with a missing cell (None, a float NaN, ``pandas.NA`` or ``NaT``):
+            ``"error"`` (the default) refuses it, naming the column and the row; ``"drop"``
+            drops every row that has one; ``"state"`` keeps it as the value None, one state
+            for all the missing cells of a column (declare None among the column's
+            ``states`` if you declare them).
 
         Returns
         -------
@@ -99,75 +321,152 @@ class DiscreteData:
         ------
         ValueError
             No columns, an empty or non-string name, columns of unequal length, states for an
-            unknown column, duplicate or empty declared states, or a value not among the
-            declared states of its column.
+            unknown column, duplicate or empty declared states, a value not among the
+            declared states of its column, or a missing cell under ``missing="error"``.
 
         Examples
         --------
         >>> d = DiscreteData.from_columns({"X": ["a1", "none"]}, states={"X": ["a0", "a1", "none"]})
         >>> d.cardinalities, d.codes[:, 0].tolist()
         ((3,), [1, 2])
+        >>> DiscreteData.from_columns({"X": ["a", None]})
+        Traceback (most recent call last):
+        ...
+        ValueError: column 'X' has a missing value (None) at row 1; pass missing="drop" to drop \
+the rows with one, or missing="state" to keep them as the state None
+        >>> DiscreteData.from_columns({"X": ["a", None, "b"]}, missing="drop").n_rows
+        2
+        >>> DiscreteData.from_columns({"X": ["a", float("nan")]}, missing="state").states
+        ((None, 'a'),)
         """
-        if not isinstance(columns, Mapping):
-            raise ValueError(f"columns must be a mapping name -> values, got {type(columns)!r}")
-        if len(columns) == 0:
-            raise ValueError("columns must hold at least one column, got none")
-        declared: Mapping[str, Sequence[Hashable]] = {} if states is None else states
-        if not isinstance(declared, Mapping):
-            raise ValueError(f"states must be a mapping name -> values, got {type(states)!r}")
-        for name in columns:
-            if not isinstance(name, str) or name == "":
-                raise ValueError(f"column names must be non-empty strings, got {name!r}")
-        unknown = [name for name in declared if name not in columns]
-        if unknown:
-            raise ValueError(
-                f"states given for unknown columns {unknown!r}; columns are {list(columns)!r}"
-            )
-        lengths = {name: len(values) for name, values in columns.items()}
-        if len(set(lengths.values())) > 1:
-            raise ValueError(f"columns must all have the same length, got lengths {lengths!r}")
+        return code_columns(columns, states, missing, row_name=lambda i: f"row {i}")
 
-        names = tuple(columns)
-        all_states: list[tuple[Hashable, ...]] = []
-        for name in names:
-            if name in declared:
-                column_states = tuple(declared[name])
-                if len(column_states) == 0:
-                    raise ValueError(f"states of column {name!r} must not be empty")
-                if len(set(column_states)) != len(column_states):
-                    raise ValueError(
-                        f"states of column {name!r} must be distinct, got {column_states!r}"
-                    )
-            else:
-                try:
-                    column_states = _sorted_distinct(columns[name])
-                except TypeError as error:
-                    raise ValueError(
-                        f"column {name!r} holds an unhashable value: {error}"
-                    ) from None
-                if len(column_states) == 0:
-                    raise ValueError(
-                        f"column {name!r} has no rows and no declared states; declare its "
-                        "states to use an empty table"
-                    )
-            all_states.append(column_states)
+    @classmethod
+    def from_pandas(
+        cls,
+        df: Any,
+        states: Mapping[str, Sequence[Hashable]] | None = None,
+        *,
+        missing: Missing = "error",
+        max_states: int | None = 100,
+    ) -> DiscreteData:
+        """Code a pandas DataFrame, one column per node (pandas is imported only here).
 
-        n_rows = next(iter(lengths.values()))
-        dtype = _code_dtype(max(len(s) for s in all_states))
-        codes = np.empty((n_rows, len(names)), dtype=dtype)
-        for j, name in enumerate(names):
-            lookup = {value: k for k, value in enumerate(all_states[j])}
-            try:
-                codes[:, j] = [lookup[value] for value in columns[name]]
-            except KeyError as error:
-                raise ValueError(
-                    f"column {name!r} holds value {error.args[0]!r}, which is not among its "
-                    f"declared states {all_states[j]!r}"
-                ) from None
-            except TypeError as error:
-                raise ValueError(f"column {name!r} holds an unhashable value: {error}") from None
-        codes.setflags(write=False)
-        return cls(names=names, states=tuple(all_states), codes=codes)
+        Values are taken as Python scalars (``Series.tolist()``); a categorical column
+        declares its categories, in order, as its states (unless ``states`` gives them).
+
+        Parameters
+        ----------
+        df : pandas.DataFrame
+            Its column labels must be distinct non-empty strings.
+        states : mapping of str to sequence of hashable, optional
+            As in :meth:`from_columns`.
+        missing : {"error", "drop", "state"}, optional
+            As in :meth:`from_columns`; a missing cell is named by its row position and index
+            label. Under ``"state"``, a categorical column with missing cells gets the state
+            None after its categories.
+        max_states : int or None, optional
+            Refuse a column whose states were not declared and that has more distinct values
+            than this (default 100): it is most likely continuous. None for no limit.
+
+        Returns
+        -------
+        DiscreteData
+
+        Raises
+        ------
+        ValueError
+            ``df`` is not a DataFrame, a column label is not a non-empty string or repeats,
+            a column has too many values, or any error of :meth:`from_columns`.
+
+        Examples
+        --------
+        >>> import pandas as pd
+        >>> df = pd.DataFrame({"A": ["x", "y", None], "B": pd.Categorical(["lo", "hi", "lo"],
+        ...                                                             ["lo", "hi"])})
+        >>> d = DiscreteData.from_pandas(df, missing="drop")
+        >>> d.states, d.codes.tolist()
+        ((('x', 'y'), ('lo', 'hi')), [[0, 0], [1, 1]])
+        """
+        check_optional_int("max_states", max_states, low=1)
+        columns, categories, row_name = pandas_columns(df, missing)
+        declared: Any = states
+        if states is None or isinstance(states, Mapping):
+            declared = {**categories, **(states or {})}
+        data = code_columns(columns, declared, missing, row_name)
+        _check_max_states(data, declared, max_states)
+        return data
+
+    @classmethod
+    def from_csv(
+        cls,
+        path: str | os.PathLike[str],
+        states: Mapping[str, Sequence[Hashable]] | None = None,
+        *,
+        missing: Missing = "error",
+        na_values: Sequence[str] = NA_VALUES,
+        delimiter: str = ",",
+        max_states: int | None = 100,
+    ) -> DiscreteData:
+        """Read a CSV file with a header line, one column per node, every value a string.
+
+        Cells are stripped of surrounding whitespace; blank lines are skipped. A cell equal
+        to one of ``na_values`` (after stripping) is missing and handled by ``missing``. The
+        default ``na_values`` holds the usual spellings (``""``, ``NA``, ``NaN``, ``null``,
+        ...): with the default ``missing="error"`` a value that only looks missing is
+        refused with its line, never silently made a state; pass ``na_values=("",)`` to keep
+        such strings as states.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file (UTF-8, a byte-order mark is allowed).
+        states : mapping of str to sequence of str, optional
+            As in :meth:`from_columns` (the values are strings).
+        missing : {"error", "drop", "state"}, optional
+            As in :meth:`from_columns`; a missing cell is named by its line in the file.
+        na_values : sequence of str, optional
+            The cell texts that mean "missing".
+        delimiter : str, optional
+            The field separator, one character (default ``","``).
+        max_states : int or None, optional
+            Refuse a column whose states were not declared and that has more distinct values
+            than this (default 100): it is most likely continuous. None for no limit.
+
+        Returns
+        -------
+        DiscreteData
+
+        Raises
+        ------
+        ValueError
+            One message naming the file for: a file that cannot be read or is not UTF-8, no
+            header, an empty or repeated column name, a single column (often a wrong
+            ``delimiter``), a line with another number of fields than the header, no data
+            lines, a column with more than ``max_states`` values, or any error of
+            :meth:`from_columns` (a missing cell names its line).
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+        >>> _ = path.write_text("smoker,cancer\\nyes,no\\nno,no\\nyes,\\n")
+        >>> d = DiscreteData.from_csv(path, missing="drop")
+        >>> d.names, d.states, d.n_rows
+        (('smoker', 'cancer'), (('no', 'yes'), ('no',)), 2)
+        >>> DiscreteData.from_csv(path)  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: ...t.csv: column 'cancer' has a missing value (None) at line 4; ...
+        """
+        check_optional_int("max_states", max_states, low=1)
+        columns, lines = read_csv(path, delimiter=delimiter, na_values=na_values)
+        try:
+            data = code_columns(columns, states, missing, lambda i: f"line {lines[i]}")
+            _check_max_states(data, states, max_states)
+        except ValueError as error:
+            raise ValueError(f"{os.fspath(path)}: {error}") from None
+        return data
 
     @property
     def cardinalities(self) -> tuple[int, ...]:

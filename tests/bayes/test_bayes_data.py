@@ -16,8 +16,8 @@ def test_inferred_states_are_sorted_and_codes_index_them() -> None:
 
 
 def test_mixed_types_sort_by_str_deterministically() -> None:
-    d1 = DiscreteData.from_columns({"A": [None, "x", 1]})
-    d2 = DiscreteData.from_columns({"A": [1, "x", None]})
+    d1 = DiscreteData.from_columns({"A": [None, "x", 1]}, missing="state")
+    d2 = DiscreteData.from_columns({"A": [1, "x", None]}, missing="state")
     assert d1.states == d2.states == ((1, None, "x"),)
 
 
@@ -78,3 +78,80 @@ def test_empty_table_with_declared_states() -> None:
     d = DiscreteData.from_columns({"A": []}, states={"A": [0, 1]})
     assert d.n_rows == 0
     assert d.codes.shape == (0, 1)
+
+
+# -- built directly: every argument is checked -------------------------------------------------
+
+
+def test_direct_construction_checks_codes() -> None:
+    states = (("x", "y"), (0, 1, 2))
+    d = DiscreteData(names=("A", "B"), states=states, codes=np.array([[1, 2], [0, 0]]))
+    assert d.codes.tolist() == [[1, 2], [0, 0]]
+    with pytest.raises(ValueError, match=r"^codes\[:, 1\] \(column 'B'\) holds 3, outside 0..2"):
+        DiscreteData(names=("A", "B"), states=states, codes=np.array([[1, 3]]))
+    with pytest.raises(ValueError, match=r"^codes\[:, 0\] \(column 'A'\) holds -1, outside 0..1"):
+        DiscreteData(names=("A", "B"), states=states, codes=np.array([[-1, 0]]))
+    with pytest.raises(ValueError, match="^codes must hold integers, got an array of dtype float"):
+        DiscreteData(names=("A", "B"), states=states, codes=np.array([[0.0, 1.0]]))
+    with pytest.raises(ValueError, match="^codes must hold integers"):
+        DiscreteData(names=("A", "B"), states=states, codes=np.array([[True, False]]))
+    with pytest.raises(ValueError, match=r"^codes must have shape \(n_rows, 2\)"):
+        DiscreteData(names=("A", "B"), states=states, codes=np.array([0, 1]))
+
+
+def test_direct_construction_keeps_a_read_only_copy() -> None:
+    codes = np.array([[0], [1]])
+    d = DiscreteData(names=("A",), states=((0, 1),), codes=codes)
+    codes[0, 0] = 7  # the caller's array is not the table's
+    assert d.codes.tolist() == [[0], [1]]
+    assert not d.codes.flags.writeable
+
+
+@pytest.mark.parametrize(
+    ("names", "states", "message"),
+    [
+        (("A", "A"), ((0,), (0,)), "must be distinct"),
+        (("",), ((0,),), "non-empty strings"),
+        ("A", ((0,),), "sequence of column names"),
+        (("A",), ((0,), (1,)), "one sequence of values per column"),
+        (("A",), ((),), "must not be empty"),
+        (("A",), ((0, 0),), "must be distinct"),
+        (("A",), ("xy",), "must be a sequence"),
+    ],
+)
+def test_direct_construction_checks_names_and_states(
+    names: object, states: object, message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        DiscreteData(names=names, states=states, codes=np.zeros((1, 1), dtype=int))  # type: ignore[arg-type]
+
+
+# -- missing cells: refused by default, or dropped, or one explicit state --------------------------
+
+
+def test_missing_cells_are_refused_naming_column_and_row() -> None:
+    columns = {"A": ["x", "y", "x"], "B": [1.0, float("nan"), 2.0]}
+    with pytest.raises(ValueError, match=r"^column 'B' has a missing value \(nan\) at row 1; "):
+        DiscreteData.from_columns(columns)
+    with pytest.raises(ValueError, match=r"^missing = 'skip': must be one of 'error', 'drop'"):
+        DiscreteData.from_columns(columns, missing="skip")  # type: ignore[arg-type]
+
+
+def test_missing_drop_drops_the_rows_of_any_column() -> None:
+    columns = {"A": ["x", None, "y", "x"], "B": [1.0, 2.0, float("nan"), 2.0]}
+    d = DiscreteData.from_columns(columns, missing="drop")
+    assert d.n_rows == 2
+    assert d.states == (("x",), (1.0, 2.0))
+    assert d.codes.tolist() == [[0, 0], [0, 1]]
+
+
+def test_missing_state_is_one_state_for_every_marker() -> None:
+    # Two distinct NaN objects and None: before, each NaN became a state of its own.
+    columns = {"A": [float("nan"), "x", float("nan"), None, np.float64("nan")]}
+    d = DiscreteData.from_columns(columns, missing="state")
+    assert d.states == ((None, "x"),)
+    assert d.codes[:, 0].tolist() == [0, 1, 0, 0, 0]
+    declared = DiscreteData.from_columns({"A": ["x", None]}, {"A": ["x", None]}, missing="state")
+    assert declared.codes[:, 0].tolist() == [0, 1]
+    with pytest.raises(ValueError, match="holds value None, which is not among its declared"):
+        DiscreteData.from_columns({"A": ["x", None]}, {"A": ["x"]}, missing="state")
