@@ -1,8 +1,8 @@
 """Discrete Bayesian networks for pursuit-bn: MDL score, structure search, inference, improvement,
-tables in (columns, pandas, CSV).
+tables in (columns, pandas, CSV) and networks out (BIF, JSON, pgmpy).
 
-Works on any discrete table and imports none of the project's other packages; pandas (the optional
-extra ``pursuit-bn[bn]``) is imported only by the function that needs it.
+Works on any discrete table and imports none of the project's other packages; pandas and pgmpy
+(the optional extra ``pursuit-bn[bn]``) are imported only by the functions that need them.
 
 Examples
 --------
@@ -11,9 +11,12 @@ Examples
 >>> dag = learn_structure(d)
 >>> [(b.node, b.value) for b in best_values(dag, d, "R", "pos")]
 [('X', 'a1')]
+>>> print(to_bif(dag, d).splitlines()[-4])
+probability ( R | X ) {
 """
 
 from bayes.data import MISSING_POLICIES, DiscreteData, Missing
+from bayes.export import bif_names, to_bif, to_json, to_pgmpy
 from bayes.improve import BestValue, best_values
 from bayes.inference import query
 from bayes.params import SearchParams
@@ -29,8 +32,12 @@ __all__ = [
     "Missing",
     "SearchParams",
     "best_values",
+    "bif_names",
     "learn_structure",
     "local_score",
     "mdl_score",
     "query",
+    "to_bif",
+    "to_json",
+    "to_pgmpy",
 ]
