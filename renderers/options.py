@@ -1,12 +1,15 @@
 """What a video shows and how it is encoded: two small frozen, validated dataclasses, the
 colours, and the arithmetic of frame sizes and frame steps. Imports no pygame, so anything
-(the CLI, a config loader) can use it cheaply."""
+(the CLI, a config loader) can use it cheaply. The fields are checked by the project's
+``sim.validation`` helpers, so the messages read as everywhere else
+(``video.fps = 0: must be > 0 and <= 240``)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+
+from sim.validation import check_bool, check_int, check_number
 
 __all__ = [
     "BACKGROUND_COLOR",
@@ -56,24 +59,6 @@ PRESETS: tuple[str, ...] = (
 )
 
 
-def _int(field: str, value: Any, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-        raise ValueError(f"video.{field} = {value!r}: must be an integer >= {low} and <= {high}")
-    return value
-
-
-def _number(field: str, value: Any, low: float, high: float) -> float:
-    """A finite number in the half-open range (low, high]."""
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        or not math.isfinite(value)
-        or not low < value <= high
-    ):
-        raise ValueError(f"video.{field} = {value!r}: must be a number > {low:g} and <= {high:g}")
-    return float(value)
-
-
 @dataclass(frozen=True)
 class VideoLabel:
     """Which trial a video shows; written in the overlay.
@@ -99,10 +84,8 @@ class VideoLabel:
         for name in ("task", "method"):
             if not isinstance(getattr(self, name), str):
                 raise ValueError(f"label.{name} = {getattr(self, name)!r}: must be a string")
-        for name in ("seed", "trial"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"label.{name} = {value!r}: must be an integer >= 0")
+        check_int("label.seed", self.seed, low=0)
+        check_int("label.trial", self.trial, low=0)
 
     @property
     def text(self) -> str:
@@ -145,14 +128,13 @@ class VideoOptions:
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
-        set_(self, "fps", _number("fps", self.fps, 0.0, 240.0))
-        _int("frame_skip", self.frame_skip, 1, 10_000)
-        set_(self, "scale", _number("scale", self.scale, 0.0, 8.0))
-        _int("trail", self.trail, 0, 1_000_000)
-        if not isinstance(self.overlay, bool):
-            raise ValueError(f"video.overlay = {self.overlay!r}: must be true or false")
-        _int("crf", self.crf, 0, 51)
-        if self.preset not in PRESETS:
+        set_(self, "fps", check_number("video.fps", self.fps, low=0, high=240, low_open=True))
+        check_int("video.frame_skip", self.frame_skip, low=1, high=10_000)
+        set_(self, "scale", check_number("video.scale", self.scale, low=0, high=8, low_open=True))
+        check_int("video.trail", self.trail, low=0)
+        check_bool("video.overlay", self.overlay)
+        check_int("video.crf", self.crf, low=0, high=51)
+        if not isinstance(self.preset, str) or self.preset not in PRESETS:
             raise ValueError(f"video.preset = {self.preset!r}: must be one of {', '.join(PRESETS)}")
 
 

@@ -389,28 +389,30 @@ print(os.environ["SDL_VIDEODRIVER"], "pygame" in sys.modules, pygame.display.get
 
 
 @pytest.mark.parametrize(
-    ("field", "value"),
+    ("field", "value", "message"),
     [
-        ("fps", 0),
-        ("fps", -5.0),
-        ("fps", float("nan")),
-        ("fps", "30"),
-        ("frame_skip", 0),
-        ("frame_skip", 1.5),
-        ("frame_skip", True),
-        ("scale", 0.0),
-        ("scale", 100),
-        ("trail", -1),
-        ("overlay", 1),
-        ("crf", 52),
-        ("preset", "warp"),
+        ("fps", 0, "video.fps = 0: must be > 0 and <= 240"),
+        ("fps", -5.0, "video.fps = -5: must be > 0 and <= 240"),
+        ("fps", float("nan"), "video.fps = nan: must be a finite number (> 0 and <= 240)"),
+        ("fps", "30", "video.fps = '30': must be a number (> 0 and <= 240)"),
+        ("frame_skip", 0, "video.frame_skip = 0: must be an integer >= 1 and <= 10000"),
+        ("frame_skip", 1.5, "video.frame_skip = 1.5: must be an integer (>= 1 and <= 10000)"),
+        ("frame_skip", True, "video.frame_skip = True: must be an integer (>= 1 and <= 10000)"),
+        ("scale", 0.0, "video.scale = 0: must be > 0 and <= 8"),
+        ("scale", 100, "video.scale = 100: must be > 0 and <= 8"),
+        ("trail", -1, "video.trail = -1: must be an integer >= 0"),
+        ("overlay", 1, "video.overlay = 1: must be true or false"),
+        ("crf", 52, "video.crf = 52: must be an integer >= 0 and <= 51"),
+        ("preset", "warp", "video.preset = 'warp': must be one of ultrafast, superfast, "
+         "veryfast, faster, fast, medium, slow, slower, veryslow"),
     ],
 )
-def test_invalid_options_raise_naming_field_and_value(field: str, value: object) -> None:
-    with pytest.raises(ValueError, match=rf"video\.{field} = ") as info:
+def test_invalid_options_raise_naming_field_and_value(
+    field: str, value: object, message: str
+) -> None:
+    with pytest.raises(ValueError) as info:
         VideoOptions(**{field: value})  # type: ignore[arg-type]
-    assert repr(value) in str(info.value) or f"{value}" in str(info.value)
-    assert "must be" in str(info.value)
+    assert str(info.value) == message
 
 
 @pytest.mark.parametrize("kwargs", [{"seed": -1}, {"trial": 1.0}, {"task": 1}, {"method": None}])
