@@ -15,7 +15,8 @@ Examples
 probability ( R | X ) {
 """
 
-from bayes.data import MISSING_POLICIES, DiscreteData, Missing
+from bayes.coding import MISSING_POLICIES, Missing
+from bayes.data import DiscreteData
 from bayes.export import bif_names, to_bif, to_json, to_pgmpy
 from bayes.improve import BestValue, best_values
 from bayes.inference import query

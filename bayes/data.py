@@ -8,68 +8,24 @@ file, each with the same explicit policy for missing cells.
 
 from __future__ import annotations
 
-import math
 import os
-from collections.abc import Callable, Hashable, Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from bayes._checks import check_choice, check_optional_int
+from bayes._checks import check_optional_int
+from bayes.coding import (
+    Missing,
+    check_column_states,
+    check_max_states,
+    check_names,
+    code_columns,
+)
 from bayes.tables import NA_VALUES, pandas_columns, read_csv
 
-__all__ = ["MISSING_POLICIES", "DiscreteData", "Missing"]
-
-#: What to do with a missing cell: refuse it, drop its row, or keep it as the state None.
-Missing = Literal["error", "drop", "state"]
-MISSING_POLICIES: tuple[str, ...] = ("error", "drop", "state")
-
-# Types whose values are never missing: the common case is checked in one pass over the types.
-_NEVER_MISSING = frozenset({str, int, bool})
-
-
-def is_missing(value: object) -> bool:
-    """True for None, a float NaN, numpy's NaT, and pandas' ``NA`` and ``NaT`` (by type name,
-    so pandas need not be imported)."""
-    if value is None:
-        return True
-    if isinstance(value, float | np.floating):
-        return math.isnan(value)
-    if isinstance(value, np.datetime64 | np.timedelta64):
-        return bool(np.isnat(value))
-    return type(value).__name__ in ("NAType", "NaTType")
-
-
-def _sorted_distinct(values: Sequence[Hashable]) -> tuple[Hashable, ...]:
-    """Return the distinct values sorted; by ``str`` (then type name) when not comparable."""
-    distinct = list(dict.fromkeys(values))
-    try:
-        return tuple(sorted(distinct))  # type: ignore[type-var]
-    except TypeError:
-        # Mixed types (e.g. None and str): fall back to a key that is always comparable and
-        # does not depend on the order of the rows, so the coding stays deterministic.
-        return tuple(sorted(distinct, key=lambda v: (str(v), type(v).__name__)))
-
-
-def _code_dtype(max_cardinality: int) -> type[np.signedinteger]:
-    if max_cardinality <= np.iinfo(np.int8).max:
-        return np.int8
-    if max_cardinality <= np.iinfo(np.int16).max:
-        return np.int16
-    return np.int32
-
-
-def _check_names(names: object) -> tuple[str, ...]:
-    if isinstance(names, str) or not isinstance(names, Sequence):
-        raise ValueError(f"names = {names!r}: must be a sequence of column names")
-    result = tuple(names)
-    for name in result:
-        if not isinstance(name, str) or name == "":
-            raise ValueError(f"names: column names must be non-empty strings, got {name!r}")
-    if len(set(result)) != len(result):
-        raise ValueError(f"names = {result!r}: must be distinct")
-    return result
+__all__ = ["DiscreteData"]
 
 
 def _check_states(states: object, names: tuple[str, ...]) -> tuple[tuple[Hashable, ...], ...]:
@@ -77,23 +33,10 @@ def _check_states(states: object, names: tuple[str, ...]) -> tuple[tuple[Hashabl
         raise ValueError(
             f"states must hold one sequence of values per column ({len(names)}), got {states!r}"
         )
-    result = []
-    for name, column_states in zip(names, states, strict=True):
-        if isinstance(column_states, str) or not isinstance(column_states, Sequence):
-            raise ValueError(f"states of column {name!r} must be a sequence, got {column_states!r}")
-        column_tuple = tuple(column_states)
-        if len(column_tuple) == 0:
-            raise ValueError(f"states of column {name!r} must not be empty")
-        try:
-            distinct = len(set(column_tuple)) == len(column_tuple)
-        except TypeError:
-            raise ValueError(
-                f"states of column {name!r} must be hashable, got {column_tuple!r}"
-            ) from None
-        if not distinct:
-            raise ValueError(f"states of column {name!r} must be distinct, got {column_tuple!r}")
-        result.append(column_tuple)
-    return tuple(result)
+    return tuple(
+        check_column_states(name, column_states)
+        for name, column_states in zip(names, states, strict=True)
+    )
 
 
 def _check_codes(
@@ -120,127 +63,6 @@ def _check_codes(
         array = array.copy()
         array.setflags(write=False)
     return array
-
-
-def _apply_missing(
-    columns: dict[str, list[Any]], missing: str, row_name: Callable[[int], str]
-) -> dict[str, list[Any]]:
-    """Refuse, drop or recode (as None) the missing cells, by the policy ``missing``."""
-    missing_rows: dict[str, list[int]] = {}
-    for name, values in columns.items():
-        if set(map(type, values)) <= _NEVER_MISSING:
-            continue
-        rows = [i for i, value in enumerate(values) if is_missing(value)]
-        if rows:
-            missing_rows[name] = rows
-    if not missing_rows:
-        return columns
-    if missing == "error":
-        name, rows = next(iter(missing_rows.items()))
-        raise ValueError(
-            f"column {name!r} has a missing value ({columns[name][rows[0]]!r}) at "
-            f'{row_name(rows[0])}; pass missing="drop" to drop the rows with one, or '
-            'missing="state" to keep them as the state None'
-        )
-    if missing == "drop":
-        dropped = {i for rows in missing_rows.values() for i in rows}
-        return {
-            name: [v for i, v in enumerate(values) if i not in dropped]
-            for name, values in columns.items()
-        }
-    recoded = dict(columns)
-    for name, rows in missing_rows.items():
-        values = list(columns[name])
-        for i in rows:
-            values[i] = None
-        recoded[name] = values
-    return recoded
-
-
-def _column_states(
-    name: str, values: Sequence[Hashable], declared: Mapping[str, Sequence[Hashable]]
-) -> tuple[Hashable, ...]:
-    if name in declared:
-        column_states = tuple(declared[name])
-        if len(column_states) == 0:
-            raise ValueError(f"states of column {name!r} must not be empty")
-        if len(set(column_states)) != len(column_states):
-            raise ValueError(f"states of column {name!r} must be distinct, got {column_states!r}")
-        return column_states
-    try:
-        column_states = _sorted_distinct(values)
-    except TypeError as error:
-        raise ValueError(f"column {name!r} holds an unhashable value: {error}") from None
-    if len(column_states) == 0:
-        raise ValueError(
-            f"column {name!r} has no rows and no declared states; declare its "
-            "states to use an empty table"
-        )
-    return column_states
-
-
-def code_columns(
-    columns: Mapping[str, Sequence[Hashable]],
-    states: Mapping[str, Sequence[Hashable]] | None,
-    missing: str,
-    row_name: Callable[[int], str],
-) -> DiscreteData:
-    """The work of :meth:`DiscreteData.from_columns`; ``row_name(i)`` names row ``i`` in
-    messages (a row of a mapping, a line of a file)."""
-    if not isinstance(columns, Mapping):
-        raise ValueError(f"columns must be a mapping name -> values, got {type(columns)!r}")
-    if len(columns) == 0:
-        raise ValueError("columns must hold at least one column, got none")
-    declared: Mapping[str, Sequence[Hashable]] = {} if states is None else states
-    if not isinstance(declared, Mapping):
-        raise ValueError(f"states must be a mapping name -> values, got {type(states)!r}")
-    check_choice("missing", missing, MISSING_POLICIES)
-    for name in columns:
-        if not isinstance(name, str) or name == "":
-            raise ValueError(f"column names must be non-empty strings, got {name!r}")
-    unknown = [name for name in declared if name not in columns]
-    if unknown:
-        raise ValueError(
-            f"states given for unknown columns {unknown!r}; columns are {list(columns)!r}"
-        )
-    lengths = {name: len(values) for name, values in columns.items()}
-    if len(set(lengths.values())) > 1:
-        raise ValueError(f"columns must all have the same length, got lengths {lengths!r}")
-
-    lists = _apply_missing({name: list(values) for name, values in columns.items()}, missing,
-                           row_name)
-    names = tuple(lists)
-    all_states = [_column_states(name, lists[name], declared) for name in names]
-    n_rows = len(lists[names[0]])
-    codes = np.empty((n_rows, len(names)), dtype=_code_dtype(max(len(s) for s in all_states)))
-    for j, name in enumerate(names):
-        lookup = {value: k for k, value in enumerate(all_states[j])}
-        try:
-            codes[:, j] = [lookup[value] for value in lists[name]]
-        except KeyError as error:
-            raise ValueError(
-                f"column {name!r} holds value {error.args[0]!r}, which is not among its "
-                f"declared states {all_states[j]!r}"
-            ) from None
-        except TypeError as error:
-            raise ValueError(f"column {name!r} holds an unhashable value: {error}") from None
-    codes.setflags(write=False)
-    return DiscreteData(names=names, states=tuple(all_states), codes=codes)
-
-
-def _check_max_states(
-    data: DiscreteData, declared: Mapping[str, Sequence[Hashable]] | None, max_states: int | None
-) -> None:
-    """Refuse a column (whose states were not declared) with more than ``max_states`` values."""
-    if max_states is None:
-        return
-    for name, column_states in zip(data.names, data.states, strict=True):
-        if len(column_states) > max_states and (declared is None or name not in declared):
-            raise ValueError(
-                f"column {name!r} has {len(column_states)} distinct values, more than "
-                f"max_states = {max_states}: it looks continuous; discretise it first (e.g. "
-                "into bins), or raise max_states"
-            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,7 +103,7 @@ class DiscreteData:
     _index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        names = _check_names(self.names)
+        names = check_names(self.names)
         states = _check_states(self.states, names)
         codes = _check_codes(self.codes, names, states)
         object.__setattr__(self, "names", names)
@@ -339,7 +161,8 @@ the rows with one, or missing="state" to keep them as the state None
         >>> DiscreteData.from_columns({"X": ["a", float("nan")]}, missing="state").states
         ((None, 'a'),)
         """
-        return code_columns(columns, states, missing, row_name=lambda i: f"row {i}")
+        names, all_states, codes = code_columns(columns, states, missing, lambda i: f"row {i}")
+        return cls(names=names, states=all_states, codes=codes)
 
     @classmethod
     def from_pandas(
@@ -393,9 +216,9 @@ the rows with one, or missing="state" to keep them as the state None
         declared: Any = states
         if states is None or isinstance(states, Mapping):
             declared = {**categories, **(states or {})}
-        data = code_columns(columns, declared, missing, row_name)
-        _check_max_states(data, declared, max_states)
-        return data
+        names, all_states, codes = code_columns(columns, declared, missing, row_name)
+        check_max_states(names, all_states, declared, max_states)
+        return cls(names=names, states=all_states, codes=codes)
 
     @classmethod
     def from_csv(
@@ -462,11 +285,13 @@ the rows with one, or missing="state" to keep them as the state None
         check_optional_int("max_states", max_states, low=1)
         columns, lines = read_csv(path, delimiter=delimiter, na_values=na_values)
         try:
-            data = code_columns(columns, states, missing, lambda i: f"line {lines[i]}")
-            _check_max_states(data, states, max_states)
+            names, all_states, codes = code_columns(
+                columns, states, missing, lambda i: f"line {lines[i]}"
+            )
+            check_max_states(names, all_states, states, max_states)
         except ValueError as error:
             raise ValueError(f"{os.fspath(path)}: {error}") from None
-        return data
+        return cls(names=names, states=all_states, codes=codes)
 
     @property
     def cardinalities(self) -> tuple[int, ...]:
