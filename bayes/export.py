@@ -216,7 +216,8 @@ def to_json(dag: nx.DiGraph, data: DiscreteData) -> str:
     Returns
     -------
     str
-        Indented JSON, ending in a newline; the same bytes for the same network and data.
+        JSON with one line per node and per CPT row, ending in a newline; the same bytes for
+        the same network and data.
 
     Raises
     ------
@@ -231,33 +232,43 @@ def to_json(dag: nx.DiGraph, data: DiscreteData) -> str:
     >>> doc["edges"], doc["nodes"][1]["parents"], doc["nodes"][1]["cpt"]
     ([['A', 'R']], ['A'], [{'given': [0], 'p': [0.5, 0.5]}, {'given': [1], 'p': [0.0, 1.0]}])
     """
-    nodes = []
+    def dumps(value: Any) -> str:
+        return json.dumps(value, ensure_ascii=False, allow_nan=False)
+
+    # Laid out by hand: one line per node's header and per CPT row, so a person can read it
+    # (json.dumps' indent puts every number on a line of its own).
+    blocks = []
     for node, parents, table in _cpts(dag, data):
-        cpt = [
-            {
-                "given": [_json_value(data.states[p][k]) for p, k in zip(parents, config,
-                                                                       strict=True)],
-                "p": [float(p) for p in distribution],
-            }
+        header = {
+            "name": data.names[node],
+            "states": [_json_value(s) for s in data.states[node]],
+            "parents": [data.names[p] for p in parents],
+        }
+        rows = [
+            dumps(
+                {
+                    "given": [
+                        _json_value(data.states[p][k])
+                        for p, k in zip(parents, config, strict=True)
+                    ],
+                    "p": [float(p) for p in distribution],
+                }
+            )
             for config, distribution in _configurations(table)
         ]
-        nodes.append(
-            {
-                "name": data.names[node],
-                "states": [_json_value(s) for s in data.states[node]],
-                "parents": [data.names[p] for p in parents],
-                "cpt": cpt,
-            }
-        )
+        cpt = ",\n".join(f"    {row}" for row in rows)
+        blocks.append(f'  {dumps(header)[:-1]}, "cpt": [\n{cpt}\n  ]}}')
     edges = sorted((data.index(u), data.index(v)) for u, v in dag.edges)
-    document = {
-        "format": "pursuit-bn network",
-        "version": JSON_VERSION,
-        "n_rows": data.n_rows,
-        "nodes": nodes,
-        "edges": [[data.names[u], data.names[v]] for u, v in edges],
-    }
-    return json.dumps(document, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
+    lines = [
+        "{",
+        f' "format": "pursuit-bn network", "version": {JSON_VERSION}, "n_rows": {data.n_rows},',
+        ' "nodes": [',
+        ",\n".join(blocks),
+        " ],",
+        f' "edges": {dumps([[data.names[u], data.names[v]] for u, v in edges])}',
+        "}",
+    ]
+    return "\n".join(lines) + "\n"
 
 
 def to_pgmpy(dag: nx.DiGraph, data: DiscreteData) -> Any:
