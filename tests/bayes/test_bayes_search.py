@@ -187,3 +187,29 @@ def test_single_column_and_search_params() -> None:
         SearchParams(max_parents=-3)
     with pytest.raises(ValueError, match="^max_parents = -3: must be None or an integer >= 0$"):
         learn_structure(data, max_parents=-3)
+
+
+def test_search_params_no_limit_is_none_and_old_zero_still_means_it() -> None:
+    assert SearchParams().max_parents is None
+    assert SearchParams(max_parents=0).max_parents is None  # older config files' "no limit"
+    assert SearchParams(max_parents=np.int64(2)).max_parents == 2
+    rng = np.random.default_rng(0)
+    a, b = rng.integers(0, 2, size=(2, 500))
+    data = DiscreteData.from_columns({"A": a.tolist(), "B": b.tolist(), "C": (a + b).tolist()})
+    from_config = learn_structure(data, max_parents=SearchParams(max_parents=0).max_parents)
+    assert max(d for _, d in from_config.in_degree) == 2
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"max_parents": -1}, "bayes.max_parents = -1: must be None or an integer >= 0"),
+        ({"max_parents": True}, "bayes.max_parents = True: must be None or an integer >= 0"),
+        ({"tabu_length": 1.0}, "bayes.tabu_length = 1.0: must be an integer (>= 0)"),
+        ({"max_iter": -1}, "bayes.max_iter = -1: must be an integer >= 0"),
+    ],
+)
+def test_search_params_messages(kwargs: dict[str, object], message: str) -> None:
+    with pytest.raises(ValueError) as info:
+        SearchParams(**kwargs)  # type: ignore[arg-type]
+    assert str(info.value) == message
