@@ -105,7 +105,7 @@ def learn_network(
     data = DiscreteData.from_columns(columns, states=SampleMemory.states())
     dag = learn_structure(
         data,
-        max_parents=search.max_parents or None,  # 0 = no limit
+        max_parents=search.max_parents,
         tabu_length=search.tabu_length,
         max_iter=search.max_iter,
         seed=seed,
