@@ -53,7 +53,8 @@ def study(out: Path, args: argparse.Namespace, prune: bool) -> dict[str, float]:
     stored = sum(json.loads(p.read_text())["trial_loop_seconds"]
                  for p in (out / "study" / "points").glob("*/*/timing.json"))
     return {"wall": wall, "study_wall": timing["wall_seconds"], "stored_loops": stored,
-            "all_loops": timing["trial_loop_seconds"], "runs": timing["runs_computed"]}
+            "all_loops": timing["trial_loop_seconds"], "runs": timing["runs_computed"],
+            "trials": timing["trials_run"]}
 
 
 def _overhead(wall: float, workers: int, loops: float) -> str:
@@ -83,7 +84,9 @@ def main() -> None:
             return
         pruned = study(Path(tmp) / "prune", args, prune=True)
         saved = 1 - pruned["all_loops"] / loops
-        print(f"with pruning: {pruned['runs']:.0f} runs complete, the rest pruned; trial loops "
+        print(f"with pruning: {pruned['runs']:.0f} runs complete, the rest pruned; trials run "
+              f"{pruned['trials']:.0f} of {plain['trials']:.0f} "
+              f"({100 * (1 - pruned['trials'] / plain['trials']):.0f}% fewer); trial loops "
               f"{pruned['all_loops']:.1f} s (pruned runs' partial loops included), "
               f"{100 * saved:.0f}% less; command wall {pruned['wall']:.1f} s")
 

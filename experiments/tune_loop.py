@@ -51,8 +51,8 @@ class Evaluation:
 
 
 class StudyLoop:
-    """Runs a study to its budget on an executor; counts the runs computed and reused and
-    the trial-loop seconds of this session (pruned runs included)."""
+    """Runs a study to its budget on an executor; counts the runs computed and reused, and
+    the trials run and their trial-loop seconds in this session (pruned runs included)."""
 
     def __init__(self, study: Any, space: SearchSpace, objective: Objective, plan: Plan,
                  executor: Executor, *, in_flight: int, prune: bool,
@@ -75,7 +75,7 @@ class StudyLoop:
         self.active: dict[str, Evaluation] = {}
         self.futures: dict[Future[Any], tuple[Evaluation, RunSlot]] = {}
         self.open = 0
-        self.computed = self.reused = 0
+        self.computed = self.reused = self.trials_run = 0
         self.loop_seconds = 0.0
 
     def run(self, budget: int) -> None:
@@ -142,6 +142,7 @@ class StudyLoop:
             self._tell(ev.trial, state=TrialState.FAIL)
             raise
         self.loop_seconds += result.trial_seconds - slot.seconds
+        self.trials_run += result.ran
         slot.runner, slot.seconds, slot.computed = result.runner, result.trial_seconds, True
         if result.folder is not None:
             slot.data = load_run(ev.point.folder / result.folder)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -115,7 +115,7 @@ class StepResult:
     runner: Runner | None
     folder: str | None
     trial_seconds: float
-    extra: dict[str, Any] = field(default_factory=dict)
+    ran: int = 0  # trials this job ran
 
 
 def advance_job(config: Config, seed: int, runner: Runner | None, upto: int,
@@ -124,8 +124,9 @@ def advance_job(config: Config, seed: int, runner: Runner | None, upto: int,
     trial write its run folder into ``out``. A top-level function, so a process pool or a
     Dask worker can take it."""
     runner = runner if runner is not None else Runner(config, seed)
+    ran = upto - runner.done
     runner.advance(upto)
     if upto < config.experiment.trials:
-        return StepResult(runner, None, runner.trial_seconds)
+        return StepResult(runner, None, runner.trial_seconds, ran)
     folder = write_run(runner.result(), out)
-    return StepResult(None, folder.name, runner.trial_seconds)
+    return StepResult(None, folder.name, runner.trial_seconds, ran)

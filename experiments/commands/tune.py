@@ -174,7 +174,7 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
             written += tune_figures(study, tune.space.keys, out / TUNE_FIGURES,
                                    tune.objective_name)
         timing = {"wall_seconds": wall, "figures_seconds": time.perf_counter() - figure_start,
-                  "trial_loop_seconds": loop.loop_seconds,
+                  "trial_loop_seconds": loop.loop_seconds, "trials_run": loop.trials_run,
                   "runs_computed": loop.computed + reference.computed,
                   "runs_reused": loop.reused, "recovered_trials": recovered,
                   "workers": workers, "points_in_flight": loop.in_flight}
