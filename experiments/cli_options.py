@@ -4,16 +4,63 @@ one run's task, method and seed, and a batch's seeds, trials, workers and output
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
+from experiments.config import Config, load_config
 from experiments.methods import PAPER_METHODS, Task
 
-__all__ = ["BATCH_TRIALS", "add_batch_options", "add_config_options", "add_run_options"]
+__all__ = ["BATCH_TRIALS", "UsageError", "add_batch_options", "add_config_options",
+           "add_run_options", "as_usage_error", "check_seed", "config_from_args",
+           "given_options", "single_run_config"]
 
 #: Trials when neither --trials nor a config sets them: a quick look by default (the
-#: paper's 2000 for ``structure``, whose point is Table 4; ``tune --objective paper-pm``
-#: uses 2000 too).
-BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000, "tune": 600}
+#: paper's 2000 for ``structure``, whose point is Table 4).
+BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000}
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: printed as one line, exit code 2."""
+
+
+@contextmanager
+def as_usage_error() -> Iterator[None]:
+    """A ValueError raised while checking what the user asked for is a usage error."""
+    try:
+        yield
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def config_from_args(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
+                     options: dict[str, tuple[str, Any]] | None = None) -> Config:
+    """Config from --config and --set, the command's ``defaults`` under them and its
+    explicit options (dotted key -> (option text, value)) over them."""
+    with as_usage_error():
+        return load_config(args.config, args.overrides, defaults=defaults, options=options)
+
+
+def given_options(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
+    """The options the user gave, by dotted key (``experiment__task`` = experiment.task)."""
+    return {key.replace("__", "."): value for key, value in options.items()
+            if value is not None}
+
+
+def single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
+    """The config of one run from --task, --method, --config, --set (and a --trials)."""
+    return config_from_args(args, options=given_options(
+        experiment__task=None if args.task is None else ("--task", args.task),
+        experiment__method=None if args.method is None else ("--method", args.method),
+        experiment__trials=None if trials is None else (f"--trials {trials}", trials)))
+
+
+def check_seed(value: int, option: str = "--seed") -> int:
+    """``value`` when it is a valid seed (>= 0), else a UsageError."""
+    if value < 0:
+        raise UsageError(f"{option} {value}: must be an integer >= 0")
+    return value
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:
@@ -40,7 +87,9 @@ def add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int)
     from experiments.executors import default_workers
 
     parser.add_argument("--seeds", type=int, default=seeds,
-                        help=f"seeds 0..N-1 per task and method (default {seeds})")
+                        help=f"seeds per task and method (default {seeds}): S..S+N-1")
+    parser.add_argument("--seed-start", type=int, default=0, metavar="S",
+                        help="the first seed (default 0), so array jobs can split the seeds")
     parser.add_argument("--trials", type=int,
                         help=f"trials per run (default: the config's, else "
                              f"{BATCH_TRIALS[command]}; the paper: 2000)")

@@ -6,13 +6,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from experiments.cli_options import BATCH_TRIALS, add_batch_options
+from experiments.cli_options import add_config_options
 from experiments.methods import PAPER_METHODS, Task
 from experiments.objectives import BUILTIN, OBJECTIVE_DOCS
 
 __all__ = ["add_tune_parser", "cmd_tune"]
 
-PAPER_PM_TRIALS = 2000
+#: Trials per run unless --trials or a config says: a quick look, but the paper's for paper-pm.
+TUNE_TRIALS, PAPER_PM_TRIALS = 600, 2000
 
 
 def cmd_tune(args: argparse.Namespace) -> None:
@@ -25,7 +26,7 @@ def cmd_tune(args: argparse.Namespace) -> None:
         if value < low:
             raise UsageError(f"{option} {value}: must be an integer >= {low}")
     tasks = None if args.task is None else _split_list(args.task, Task.parse, "--task")
-    trials = PAPER_PM_TRIALS if args.objective == "paper-pm" else BATCH_TRIALS["tune"]
+    trials = PAPER_PM_TRIALS if args.objective == "paper-pm" else TUNE_TRIALS
     options = _given(
         experiment__trials=None if args.trials is None else (f"--trials {args.trials}",
                                                               args.trials),
@@ -48,6 +49,8 @@ def _objectives_help() -> str:
 
 def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``tune`` to the command parsers."""
+    from experiments.executors import default_workers
+
     p = sub.add_parser(
         "tune", help="search config keys for an objective with Optuna (resumable)",
         description="Search the keys of a space file for an objective: each point (a set of "
@@ -78,9 +81,23 @@ def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="grid: every point of a finite space once (choices, int ranges, "
                         "ranges with a step); tpe: Optuna's TPE; auto (default): the grid when "
                         "every key has choices, else TPE")
+    p.add_argument("--seeds", type=int, default=2, help="seeds per point (default 2)")
     p.add_argument("--seed-start", type=int, default=0,
                    help="each point runs seeds S..S+K-1, K = --seeds (default 0)")
+    p.add_argument("--trials", type=int,
+                   help=f"trials per run (default: the config's, else {TUNE_TRIALS}; "
+                        f"paper-pm: {PAPER_PM_TRIALS}, the paper's)")
     p.add_argument("--no-prune", action="store_true", help="run every point to its end")
+    p.add_argument("--workers", type=int, default=default_workers(),
+                   help=f"local worker processes (default: all cores, here "
+                        f"{default_workers()}); 1 = in this process, one point at a time")
+    p.add_argument("--scheduler", metavar="ADDR",
+                   help="run on an existing Dask cluster, e.g. tcp://host:8786 (needs pip "
+                        "install 'pursuit-bn[cluster]'); --workers then gives its number of "
+                        "workers, which sets how many points are in flight")
     p.add_argument("--no-figures", action="store_true", help="no figures")
-    add_batch_options(p, "tune", seeds=2)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", type=Path, default=Path("tune"),
+                   help="the study's folder (default: tune)")
+    add_config_options(p)
     p.set_defaults(func=cmd_tune)
