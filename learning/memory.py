@@ -7,13 +7,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from learning.nodes import NEGATIVE, NONE, POSITIVE, REWARD_NODE, REWARD_VALUES
 from learning.params import SampleRows
 from sim import ACTION_NAMES, N_STATES, STATE_NAMES
 
 __all__ = ["NONE", "SampleMemory", "sample_row"]
-
-#: The value of a state node that no pair of the episode has (stored as -1).
-NONE = "none"
 
 
 def sample_row(episode: Sequence[tuple[int, int]], definition: SampleRows) -> tuple[int, ...]:
@@ -85,12 +83,12 @@ class SampleMemory:
         cols: dict[str, list[str]] = {
             state: [names[row[i]] for row in rows] for i, state in enumerate(STATE_NAMES)
         }
-        cols["R"] = ["positive" if p else "negative" for p in self.outcomes(definition)]
+        cols[REWARD_NODE] = [POSITIVE if p else NEGATIVE for p in self.outcomes(definition)]
         return cols
 
     @staticmethod
     def states() -> dict[str, list[str]]:
         """Each column's declared values: 17 actions + none for a state node, two for R."""
         declared: dict[str, list[str]] = {s: [*ACTION_NAMES, NONE] for s in STATE_NAMES}
-        declared["R"] = ["negative", "positive"]
+        declared[REWARD_NODE] = list(REWARD_VALUES)
         return declared
