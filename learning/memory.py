@@ -1,15 +1,21 @@
 """The sample memory (DESIGN §4): at every reward event, the episode as it stood and the sign
-of the reward; from it, rows of 25 state nodes (an action or none) and the reward node R, from
-which the Bayesian network is learned. Keeping the episodes lets one run give the rows of
-every row definition (the definition does not change how the agent acts)."""
+of the reward; per trial, the last action selected in each state and the outcome. From it come
+the rows of 25 state nodes (an action or none) and the reward node R from which the Bayesian
+network is learned. Keeping the episodes lets one run give the rows of every row definition
+(the definition does not change how the agent acts).
+
+Stored compactly (issue 11, item 13): a pair is one 16-bit code ``state * 17 + action``, the
+episodes are one flat array with their end offsets, a trial row is 25 bytes, an outcome one
+byte: about 15 bytes per reward event and 26 per trial, whatever the learner."""
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Sequence
 
 from learning.nodes import NEGATIVE, NONE, POSITIVE, REWARD_NODE, REWARD_VALUES
 from learning.params import SampleRows
-from sim import ACTION_NAMES, N_STATES, STATE_NAMES
+from sim import ACTION_NAMES, N_ACTIONS, N_STATES, STATE_NAMES
 
 __all__ = ["NONE", "SampleMemory", "sample_row"]
 
@@ -38,42 +44,107 @@ def sample_row(episode: Sequence[tuple[int, int]], definition: SampleRows) -> tu
 
 class SampleMemory:
     """The episodes (oldest pair first) at each reward event and R (True = positive); and
-    per trial, the last action selected in each state and whether the trial succeeded."""
+    per trial, the last action selected in each state and whether the trial succeeded.
+
+    >>> memory = SampleMemory(SampleRows.EPISODE_NEWEST)
+    >>> memory.add([(0, 1), (7, 9), (0, 3)], positive=True)
+    >>> memory.add_trial([-1] * 24 + [16], success=False)
+    >>> memory.episodes, memory.positive, memory.trials[0][24], len(memory)
+    ([((0, 1), (7, 9), (0, 3))], [True], 16, 1)
+    >>> memory.columns(SampleRows.TRIAL)["R"]
+    ['negative']
+    """
 
     def __init__(self, rows: SampleRows = SampleRows.TRIAL) -> None:
         self.definition = SampleRows(rows)
-        self.episodes: list[tuple[tuple[int, int], ...]] = []
-        self.positive: list[bool] = []
-        self.trials: list[tuple[int, ...]] = []
-        self.successes: list[bool] = []
+        self._codes = array("H")  # every episode's pairs, one after the other
+        self._ends = array("L")  # where each episode ends in _codes
+        self._positive = bytearray()
+        self._trials = bytearray()  # N_STATES bytes per trial: action + 1, 0 = none
+        self._successes = bytearray()
 
     def __len__(self) -> int:
         """The number of rows under the memory's own definition."""
-        return len(self.trials if self.definition is SampleRows.TRIAL else self.episodes)
+        return self.n_trials if self.definition is SampleRows.TRIAL else self.n_events
+
+    @property
+    def n_events(self) -> int:
+        """Reward events kept (rows of the episode definitions)."""
+        return len(self._ends)
+
+    @property
+    def n_trials(self) -> int:
+        """Trials kept (rows of the ``trial`` definition)."""
+        return len(self._successes)
+
+    @property
+    def nbytes(self) -> int:
+        """The bytes the stored samples take (the containers' own overhead aside)."""
+        return (self._codes.itemsize * len(self._codes) + self._ends.itemsize * len(self._ends)
+                + len(self._positive) + len(self._trials) + len(self._successes))
 
     def add_trial(self, last_actions: Sequence[int], *, success: bool) -> None:
         """Keep one trial's last action per state (-1 = never selected) and its outcome."""
-        self.trials.append(tuple(last_actions))
-        self.successes.append(success)
+        if len(last_actions) != N_STATES:
+            raise ValueError(f"last_actions has {len(last_actions)} entries: must have one "
+                             f"per state ({N_STATES})")
+        for action in last_actions:
+            if isinstance(action, bool) or not isinstance(action, int) \
+                    or not -1 <= action < N_ACTIONS:
+                raise ValueError(f"last_actions holds {action!r}: each entry must be an "
+                                 f"action index 0..{N_ACTIONS - 1} or -1 (none)")
+        self._trials.extend(a + 1 for a in last_actions)
+        self._successes.append(bool(success))
 
     def add(self, episode: Sequence[tuple[int, int]], *, positive: bool) -> None:
         """Keep one reward event's episode as it stands (never empty: no row from nothing)."""
         if not episode:
-            raise ValueError("a sample needs a non-empty episode")
-        self.episodes.append(tuple(episode))
-        self.positive.append(positive)
+            raise ValueError("episode is empty: a sample needs at least one pair")
+        for state, action in episode:
+            if not (0 <= state < N_STATES and 0 <= action < N_ACTIONS):
+                raise ValueError(f"episode holds the pair {(state, action)!r}: states are "
+                                 f"0..{N_STATES - 1}, actions 0..{N_ACTIONS - 1}")
+        self._codes.extend(state * N_ACTIONS + action for state, action in episode)
+        self._ends.append(len(self._codes))
+        self._positive.append(bool(positive))
+
+    @property
+    def episodes(self) -> list[tuple[tuple[int, int], ...]]:
+        """Each reward event's episode as (state, action) pairs, oldest first."""
+        codes, out, start = self._codes, [], 0
+        for end in self._ends:
+            out.append(tuple(divmod(code, N_ACTIONS) for code in codes[start:end]))
+            start = end
+        return out
+
+    @property
+    def positive(self) -> list[bool]:
+        """R of each reward event (True = positive)."""
+        return [bool(p) for p in self._positive]
+
+    @property
+    def trials(self) -> list[tuple[int, ...]]:
+        """Each trial's last action per state (-1 = none)."""
+        data, n = self._trials, N_STATES
+        return [tuple(b - 1 for b in data[i:i + n]) for i in range(0, len(data), n)]
+
+    @property
+    def successes(self) -> list[bool]:
+        """Each trial's outcome (True = the CA captured the EA)."""
+        return [bool(s) for s in self._successes]
 
     def rows(self, definition: SampleRows | None = None) -> list[tuple[int, ...]]:
-        """Action indices (-1 = none) per state node, one row per reward event."""
+        """Action indices (-1 = none) per state node, one row per reward event (or per
+        trial under ``trial``)."""
         chosen = self.definition if definition is None else SampleRows(definition)
         if chosen is SampleRows.TRIAL:
-            return list(self.trials)
+            return self.trials
         return [sample_row(e, chosen) for e in self.episodes]
 
     def outcomes(self, definition: SampleRows | None = None) -> list[bool]:
         """R of each row (True = positive) under ``definition``."""
         chosen = self.definition if definition is None else SampleRows(definition)
-        return list(self.successes if chosen is SampleRows.TRIAL else self.positive)
+        return self.successes if chosen is SampleRows.TRIAL else self.positive
 
     def columns(self, definition: SampleRows | None = None) -> dict[str, list[str]]:
         """The rows as named columns of strings: each state node's action name or ``none``,
