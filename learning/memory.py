@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from array import array
 from collections.abc import Sequence
+from typing import Any
 
 from learning.nodes import NEGATIVE, NONE, POSITIVE, REWARD_NODE, REWARD_VALUES
 from learning.params import SampleRows
@@ -82,6 +83,21 @@ class SampleMemory:
         """The bytes the stored samples take (the containers' own overhead aside)."""
         return (self._codes.itemsize * len(self._codes) + self._ends.itemsize * len(self._ends)
                 + len(self._positive) + len(self._trials) + len(self._successes))
+
+    def to_state(self) -> dict[str, Any]:
+        """The stored samples as plain bytes (for a fork of a run)."""
+        return {"definition": self.definition.value, "codes": self._codes.tobytes(),
+                "ends": self._ends.tobytes(), "positive": bytes(self._positive),
+                "trials": bytes(self._trials), "successes": bytes(self._successes)}
+
+    def from_state(self, state: dict[str, Any]) -> None:
+        """Replace the samples by those of ``to_state``."""
+        self.definition = SampleRows(state["definition"])
+        self._codes = array("H", state["codes"])
+        self._ends = array("L", state["ends"])
+        self._positive = bytearray(state["positive"])
+        self._trials = bytearray(state["trials"])
+        self._successes = bytearray(state["successes"])
 
     def add_trial(self, last_actions: Sequence[int], *, success: bool) -> None:
         """Keep one trial's last action per state (-1 = never selected) and its outcome."""

@@ -5,21 +5,21 @@ pairs, and credit ``S_i += r * gamma**(i-1)`` shared back along it at every rewa
 from __future__ import annotations
 
 import bisect
+import copy
 import random
 from collections import deque
 from collections.abc import Iterable, Sequence
 from itertools import accumulate
+from typing import Any
 
 import numpy as np
 
 from learning.memory import SampleMemory
 from learning.params import LearningParams
+from learning.protocol import Mode, Pair, check_mode, check_pairs
 from sim import N_ACTIONS, N_STATES, Event
 
 __all__ = ["Pair", "ProfitSharing", "credit"]
-
-#: A state-action pair: (state index 0..24, action index 0..16).
-Pair = tuple[int, int]
 
 
 def credit(
@@ -46,26 +46,52 @@ def credit(
 
 
 class ProfitSharing:
-    """The learning CA: plugs into ``sim.run_trial`` as its policy.
+    """The paper's learning CA, a ``learning.Learner``.
 
     The run loop calls ``begin_trial()`` before and ``end_trial(success)`` after each trial;
     the reward scale is ``reward_decay ** k`` with k the consecutive successes so far.
+
+    ``legacy_memory`` (deprecated, for ``experiments/run.py`` until it wraps the learner in a
+    ``learning.SampleRecorder``): keep the sample memory in ``self.memory`` from the learner's
+    own episode, as before the recorder existed. The recorder gives the same rows from what
+    the trial loop sees, for any learner; ``make_learner("ps", ...)`` builds without it.
+
+    >>> ps = ProfitSharing(LearningParams(), random.Random(0), legacy_memory=False)
+    >>> ps.begin_trial(); ps.select((24,)), ps.last_pair
+    (14, (24, 14))
+    >>> ps.reward((Event.CAPTURE,)); ps.value_table()[24, 14]
+    np.float64(205.0)
     """
 
-    def __init__(self, params: LearningParams, rng: random.Random) -> None:
+    value_name = "strength"
+
+    def __init__(self, params: LearningParams, rng: random.Random, *,
+                 legacy_memory: bool = True) -> None:
         self.params = params
         self.rng = rng
         self.strengths: list[list[float]] = [[params.s0] * N_ACTIONS for _ in range(N_STATES)]
         self.episode: deque[Pair] = deque(maxlen=params.c)
-        self.memory = SampleMemory(params.sample_rows)
+        self._memory = SampleMemory(params.sample_rows) if legacy_memory else None
         self.consecutive_successes = 0
         self.scale = 1.0
-        self.trial_actions = [-1] * N_STATES  # last action selected per state this trial
+        self.trial_actions = [-1] * N_STATES  # legacy memory: last action per state this trial
+        self.last_pair: Pair = (-1, -1)  # none selected yet
+        self.mode = Mode.LEARN
+
+    @property
+    def memory(self) -> SampleMemory:
+        """The legacy sample memory (deprecated: use ``learning.SampleRecorder``)."""
+        if self._memory is None:
+            raise AttributeError("this ProfitSharing keeps no samples (legacy_memory=False): "
+                                 "wrap it in learning.SampleRecorder")
+        return self._memory
 
     # -- the sim.Policy protocol -------------------------------------------------------------
     def select(self, inputs: tuple[int, ...]) -> int:
         """Roulette over all pairs whose state is one of ``inputs``, proportional to strength;
         the chosen pair joins the episode."""
+        if self.mode is not Mode.LEARN:
+            return self._select_frozen(inputs)
         strengths = self.strengths
         if len(inputs) == 1:
             weights: list[float] = strengths[inputs[0]]
@@ -75,42 +101,105 @@ class ProfitSharing:
         index = bisect.bisect_right(cumulative, self.rng.random() * cumulative[-1])
         index = min(index, len(cumulative) - 1)  # guards a draw equal to the total
         state, action = inputs[index // N_ACTIONS], index % N_ACTIONS
-        self.episode.append((state, action))
-        self.trial_actions[state] = action
+        pair = self.last_pair = (state, action)
+        self.episode.append(pair)
+        if self._memory is not None:
+            self.trial_actions[state] = action
         return action
+
+    def _select_frozen(self, inputs: tuple[int, ...]) -> int:
+        weights = [w for state in inputs for w in self.strengths[state]]
+        if self.mode is Mode.GREEDY:
+            index = max(range(len(weights)), key=weights.__getitem__)  # the first best
+        else:
+            cumulative = list(accumulate(weights))
+            index = bisect.bisect_right(cumulative, self.rng.random() * cumulative[-1])
+            index = min(index, len(cumulative) - 1)
+        self.last_pair = (inputs[index // N_ACTIONS], index % N_ACTIONS)
+        return self.last_pair[1]
 
     def reward(self, events: tuple[Event, ...]) -> None:
         """One step's reward events, summed into one r (DESIGN §2 step 6)."""
+        if self.mode is not Mode.LEARN:
+            return
         p = self.params
         r = sum(p.positive_reward if e.positive else p.negative_reward for e in events)
         r *= self.scale
         if r != 0 and self.episode:
             credit(self.strengths, self.episode, r, p.gamma, p.s_min, p.s_max)
-            self.memory.add(self.episode, positive=r > 0)
+            if self._memory is not None:
+                self._memory.add(self.episode, positive=r > 0)
         self.episode.clear()
 
     # -- the run loop's hooks ----------------------------------------------------------------
     def begin_trial(self) -> None:
         """Start a trial: pairs of an earlier trial's world never share this trial's rewards."""
+        if self.mode is not Mode.LEARN:
+            return
         self.episode.clear()
         self.scale = self.params.reward_decay**self.consecutive_successes
         self.trial_actions = [-1] * N_STATES
 
     def end_trial(self, success: bool) -> None:
         """Count consecutive successes for the reward scale (reset by a failure); keep the
-        trial's sample row."""
+        trial's sample row (legacy memory)."""
+        if self.mode is not Mode.LEARN:
+            return
         self.consecutive_successes = self.consecutive_successes + 1 if success else 0
-        self.memory.add_trial(self.trial_actions, success=success)
+        if self._memory is not None:
+            self._memory.add_trial(self.trial_actions, success=success)
 
     # -- the Bayesian-network improvement (paper eq. 5) --------------------------------------
     def boost(self, pairs: Iterable[Pair]) -> None:
-        """``S(X_i, x_i') <- clip(S + r_im)`` for each given pair."""
+        """``S(X_i, x_i') <- clip(S + r_im)`` for each given pair (a ValueError naming
+        ``pairs`` for a pair out of range, before any strength changes)."""
         p = self.params
-        for state, action in pairs:
+        for state, action in check_pairs(pairs):
             self.strengths[state][action] = min(p.s_max, max(p.s_min,
                                                              self.strengths[state][action]
                                                              + p.r_im))
 
-    def strength_array(self) -> np.ndarray:
+    # -- outputs, forks and evaluation -------------------------------------------------------
+    def value_table(self) -> np.ndarray:
         """The strength table as a (25, 17) array (a copy)."""
         return np.array(self.strengths, dtype=float)
+
+    def strength_array(self) -> np.ndarray:
+        """The strength table as a (25, 17) array (a copy); the same as ``value_table``."""
+        return self.value_table()
+
+    def set_mode(self, mode: Mode | str) -> None:
+        """``learn`` (roulette and credit), ``greedy`` (the strongest pair of the inputs) or
+        ``sample`` (roulette, no credit); see ``learning.Mode``."""
+        self.mode = check_mode(mode)
+
+    def to_state(self) -> dict[str, Any]:
+        """Strengths, episode, reward scale and its counter, the random stream (and the
+        legacy memory), as plain data."""
+        return {
+            "strengths": [row[:] for row in self.strengths],
+            "episode": list(self.episode),
+            "consecutive_successes": self.consecutive_successes,
+            "scale": self.scale,
+            "trial_actions": list(self.trial_actions),
+            "last_pair": self.last_pair,
+            "mode": self.mode.value,
+            "rng": self.rng.getstate(),
+            "memory": None if self._memory is None else self._memory.to_state(),
+        }
+
+    def from_state(self, state: dict[str, Any]) -> None:
+        """Restore ``to_state``'s data (the parameters are the learner's own)."""
+        self.strengths = [list(row) for row in state["strengths"]]
+        self.episode = deque(state["episode"], maxlen=self.params.c)
+        self.consecutive_successes = state["consecutive_successes"]
+        self.scale = state["scale"]
+        self.trial_actions = list(state["trial_actions"])
+        self.last_pair = tuple(state["last_pair"])
+        self.mode = Mode(state["mode"])
+        self.rng.setstate(copy.deepcopy(state["rng"]))
+        if state["memory"] is None:
+            self._memory = None
+        else:
+            self._memory = SampleMemory(self.params.sample_rows)
+            self._memory.from_state(state["memory"])

@@ -188,3 +188,47 @@ def test_trial_rows_hold_the_last_action_per_state_and_the_outcome() -> None:
     assert learner.memory.columns()["R"] == ["positive", "negative"]
     with pytest.raises(ValueError, match="from trials"):
         sample_row([(0, 0)], SampleRows.TRIAL)
+
+
+@pytest.mark.parametrize("bad", [(-1, 0), (25, 0), (0, 17), (0, -1), (True, 0), ("a", 1),
+                                 (1, 2, 3), 7])
+def test_boost_refuses_a_pair_out_of_range_before_changing_anything(bad: object) -> None:
+    learner = ProfitSharing(LearningParams(), random.Random(0))
+    with pytest.raises(ValueError, match=r"pairs\[1\]"):
+        learner.boost([(0, 0), bad])  # type: ignore[list-item]
+    assert all(v == 200.0 for row in learner.strengths for v in row)
+
+
+def test_greedy_mode_picks_the_strongest_pair_draws_nothing_and_learns_nothing() -> None:
+    learner = ProfitSharing(LearningParams(), random.Random(0))
+    learner.strengths[3][5] = 900.0
+    learner.strengths[17][2] = 901.0
+    learner.strengths[17][9] = 901.0  # a tie: the first in input then action order wins
+    before = learner.to_state()
+    learner.set_mode("greedy")
+    learner.begin_trial()
+    assert learner.select((3, 17)) == 2 and learner.last_pair == (17, 2)
+    assert learner.select((3,)) == 5
+    learner.reward((Event.CAPTURE,))
+    learner.end_trial(True)
+    learner.set_mode("learn")
+    assert learner.to_state() == {**before, "last_pair": (3, 5)}
+
+
+def test_sample_mode_draws_by_roulette_but_learns_nothing() -> None:
+    learner = ProfitSharing(LearningParams(), random.Random(0))
+    twin = ProfitSharing(LearningParams(), random.Random(0))
+    learner.set_mode("sample")
+    actions = [learner.select((4, 6)) for _ in range(20)]
+    learner.reward((Event.CAPTURE,))
+    assert actions == [twin.select((4, 6)) for _ in range(20)]  # the same draws
+    assert learner.strengths == [[200.0] * N_ACTIONS for _ in range(N_STATES)]
+    assert len(learner.episode) == 0
+    with pytest.raises(ValueError, match="mode = 'frozen'"):
+        learner.set_mode("frozen")
+
+
+def test_without_the_legacy_memory_there_is_none_to_read() -> None:
+    learner = ProfitSharing(LearningParams(), random.Random(0), legacy_memory=False)
+    with pytest.raises(AttributeError, match="SampleRecorder"):
+        _ = learner.memory
