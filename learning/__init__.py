@@ -1,5 +1,8 @@
-"""Profit sharing for the chasing agent (paper §2, Table 1) and its sample memory for the
-Bayesian network (DESIGN §3-4). Imports sim only for the shared vocabulary."""
+"""The chasing agent's learners and the sample memory for the Bayesian network: the
+``Learner`` protocol; profit sharing (paper §2, Table 1), Q-learning and SARSA implementing
+it; a user's learner by ``package.module:Class``; the sample recorder that keeps the network's
+rows from what the trial loop sees (DESIGN §3-4, §7; docs/learners.md). Imports sim only for
+the shared vocabulary and its validation helpers."""
 
 from learning.memory import SampleMemory, sample_row
 from learning.nodes import NEGATIVE, NONE, POSITIVE, REWARD_NODE, REWARD_VALUES
@@ -7,8 +10,11 @@ from learning.params import LearningParams, SampleRows
 from learning.profit_sharing import ProfitSharing, credit
 from learning.protocol import LEARNER_METHODS, Learner, Mode, Pair, check_mode, check_pairs
 from learning.recorder import SampleRecorder
+from learning.registry import BUILTIN_LEARNERS, learner_class, make_learner
+from learning.td import QLearning, Sarsa, TabularTD, boost_value
 
 __all__ = [
+    "BUILTIN_LEARNERS",
     "LEARNER_METHODS",
     "NEGATIVE",
     "NONE",
@@ -20,11 +26,17 @@ __all__ = [
     "Mode",
     "Pair",
     "ProfitSharing",
+    "QLearning",
     "SampleMemory",
     "SampleRecorder",
     "SampleRows",
+    "Sarsa",
+    "TabularTD",
+    "boost_value",
     "check_mode",
     "check_pairs",
     "credit",
+    "learner_class",
+    "make_learner",
     "sample_row",
 ]

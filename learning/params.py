@@ -1,5 +1,6 @@
-"""Profit sharing's parameters (paper Table 1; DESIGN §3 and §4): one frozen, validated
-dataclass named after the paper's symbols."""
+"""The learners' parameters: profit sharing's (paper Table 1; DESIGN §3 and §4), named after
+the paper's symbols, the sample memory's, and the value learners' (Q-learning, SARSA;
+docs/learners.md): one frozen, validated dataclass, the config's ``learning`` section."""
 
 from __future__ import annotations
 
@@ -8,6 +9,11 @@ from enum import StrEnum
 
 from sim.params import param
 from sim.validation import check_int, check_number
+
+#: The strength S_ref at which a value learner's boost matches profit sharing's +r_im in
+#: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
+#: the boost, of the pairs the improvement boosts at improve_at in ps runs).
+BOOST_REFERENCE = 200.0
 
 __all__ = ["LearningParams", "SampleRows"]
 
@@ -33,7 +39,14 @@ class SampleRows(StrEnum):
 
 @dataclass(frozen=True)
 class LearningParams:
-    """Profit sharing and the sample memory."""
+    """Profit sharing, the sample memory, and the value learners (``q``, ``sarsa``).
+
+    Profit sharing uses ``s_min`` .. ``r_im``; every learner gets the same reward events,
+    ``positive_reward``, ``negative_reward`` and ``reward_decay``; the sample memory uses
+    ``c`` and ``sample_rows`` whatever the learner; ``alpha`` .. ``boost_reference`` are the
+    value learners' own. Their defaults are provisional: the calibration sweep on the
+    learners alone (no BN) comes once the world's defaults settle (docs/learners.md).
+    """
 
     s_min: float = param(1.0, "lowest strength S_min (paper)", "> 0, <= s0")
     s_max: float = param(20000.0, "highest strength S_max (paper)", ">= s0")
@@ -55,6 +68,31 @@ class LearningParams:
         + ", ".join(r.value for r in SampleRows),
         ", ".join(r.value for r in SampleRows),
     )
+    alpha: float = param(0.1, "q, sarsa: step size alpha of the TD update (provisional)",
+                         "> 0, <= 1")
+    discount: float = param(
+        0.9, "q, sarsa: discount of the TD target per decision, i.e. per selection "
+        "(provisional; not profit sharing's credit decay gamma)", "0..1",
+    )
+    q0: float = param(0.0, "q, sarsa: initial value of every pair (provisional)",
+                      "any finite number")
+    temperature: float = param(
+        1.0, "q, sarsa: softmax temperature tau of the first trial (provisional)", "> 0"
+    )
+    temperature_decay: float = param(
+        1.0, "q, sarsa: tau is multiplied by this after every trial; 1 = constant "
+        "(provisional)", "> 0, <= 1",
+    )
+    temperature_min: float = param(
+        0.01, "q, sarsa: tau never falls below this (provisional)", "> 0, <= temperature"
+    )
+    boost_reference: float = param(
+        BOOST_REFERENCE,
+        "q, sarsa: the BN boost adds tau * ln(1 + r_im / boost_reference) to Q, multiplying "
+        "the pair's selection odds as +r_im does at strength boost_reference (default: "
+        "from ps data, docs/learners.md)",
+        "> 0",
+    )
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -73,6 +111,22 @@ class LearningParams:
         set_(self, "r_im", check_number("learning.r_im", self.r_im, low=0.0))
         set_(self, "reward_decay", check_number("learning.reward_decay", self.reward_decay,
                                                 low=0.0, high=1.0, low_open=True))
+        set_(self, "alpha", check_number("learning.alpha", self.alpha, low=0.0, high=1.0,
+                                         low_open=True))
+        set_(self, "discount", check_number("learning.discount", self.discount, low=0.0,
+                                            high=1.0))
+        set_(self, "q0", check_number("learning.q0", self.q0))
+        set_(self, "temperature", check_number("learning.temperature", self.temperature,
+                                               low=0.0, low_open=True))
+        set_(self, "temperature_decay", check_number("learning.temperature_decay",
+                                                     self.temperature_decay, low=0.0,
+                                                     high=1.0, low_open=True))
+        set_(self, "temperature_min", check_number("learning.temperature_min",
+                                                   self.temperature_min, low=0.0,
+                                                   high=self.temperature, low_open=True))
+        set_(self, "boost_reference", check_number("learning.boost_reference",
+                                                   self.boost_reference, low=0.0,
+                                                   low_open=True))
         try:
             set_(self, "sample_rows", SampleRows(self.sample_rows))
         except ValueError:

@@ -1,0 +1,235 @@
+"""Tabular Q-learning and SARSA over the paper's pairs (docs/learners.md): a value Q per
+(input, action), softmax selection over the pairs of all current inputs (profit sharing's
+roulette with exp(Q / tau) for the strength), a TD update of the selected pair at the next
+selection, and the BN boost as the value that multiplies the pair's selection odds as +r_im
+does in profit sharing."""
+
+from __future__ import annotations
+
+import bisect
+import copy
+import math
+import random
+from collections.abc import Iterable
+from itertools import accumulate
+from typing import Any
+
+import numpy as np
+
+from learning.params import LearningParams
+from learning.protocol import Mode, Pair, check_mode, check_pairs
+from sim import N_ACTIONS, N_STATES, Event
+
+__all__ = ["QLearning", "Sarsa", "TabularTD", "boost_value"]
+
+
+def boost_value(temperature: float, r_im: float, reference: float) -> float:
+    """The value added to Q by the BN boost: ``tau * ln(1 + r_im / reference)``.
+
+    Under softmax, adding b to one pair's Q multiplies its selection odds (its probability
+    against all the other pairs of the inputs) by ``exp(b / tau)``; under roulette, adding
+    r_im to a strength S multiplies them by ``(S + r_im) / S``. This b makes the two equal
+    for a pair of strength ``reference``, whatever the other pairs are.
+
+    >>> round(boost_value(1.0, 100.0, 200.0), 6)  # odds x 1.5
+    0.405465
+    >>> math.isclose(math.exp(boost_value(0.3, 100.0, 200.0) / 0.3), (200 + 100) / 200)
+    True
+    """
+    return temperature * math.log1p(r_im / reference)
+
+
+class TabularTD:
+    """What Q-learning and SARSA share; ``Sarsa`` bootstraps from the pair it selects next,
+    ``QLearning`` from the best pair of the next inputs.
+
+    Decisions are the selections: the trial loop selects on a change of inputs, at the hold
+    limit and at a trial's first step. The rewards of the steps between two selections are
+    summed (scaled by ``reward_decay ** k``, k the consecutive successes, as profit
+    sharing's) into the reward of the earlier selection's pair, which is updated when the
+    next selection happens::
+
+        Q(s, a) += alpha * (r + discount * next - Q(s, a))
+
+    At the end of a trial the last selected pair is updated: a capture is terminal
+    (``next = 0``); exhausted energy is a time limit (energy is not among the inputs), so it
+    bootstraps from the inputs of the last selection, which are the inputs at the end.
+    """
+
+    value_name = "Q"
+    _sarsa = False
+
+    def __init__(self, params: LearningParams, rng: random.Random) -> None:
+        self.params = params
+        self.rng = rng
+        self.q: list[list[float]] = [[params.q0] * N_ACTIONS for _ in range(N_STATES)]
+        self.prev: Pair | None = None  # the selected pair awaiting its update
+        self.prev_inputs: tuple[int, ...] = ()
+        self.pending = 0.0  # the scaled reward since prev was selected
+        self.consecutive_successes = 0
+        self.scale = 1.0
+        self.trials_done = 0
+        self.temperature = self.temperature_at(0)
+        self.last_pair: Pair = (-1, -1)  # none selected yet
+        self.mode = Mode.LEARN
+
+    def temperature_at(self, trials_done: int) -> float:
+        """The softmax temperature of the trial after ``trials_done`` trials:
+        ``max(temperature_min, temperature * temperature_decay ** trials_done)``."""
+        p = self.params
+        return max(p.temperature_min, p.temperature * p.temperature_decay**trials_done)
+
+    # -- the sim.Policy protocol -------------------------------------------------------------
+    def select(self, inputs: tuple[int, ...]) -> int:
+        """Softmax over the pairs of all ``inputs``; the previous pair's TD update."""
+        if self.mode is not Mode.LEARN:
+            return self._select_frozen(inputs)
+        q, p, prev = self.q, self.params, self.prev
+        if prev is not None and not self._sarsa:  # Q-learning: update, then choose
+            best = max([max(q[state]) for state in inputs])
+            row = q[prev[0]]
+            row[prev[1]] += p.alpha * (self.pending + p.discount * best - row[prev[1]])
+        state, action = pair = self._softmax(inputs)
+        if prev is not None and self._sarsa:  # SARSA: choose, then update towards it
+            row = q[prev[0]]
+            row[prev[1]] += p.alpha * (self.pending + p.discount * q[state][action]
+                                       - row[prev[1]])
+        self.prev = self.last_pair = pair
+        self.prev_inputs = inputs
+        self.pending = 0.0
+        return action
+
+    def _softmax(self, inputs: tuple[int, ...]) -> Pair:
+        q = self.q
+        values = q[inputs[0]] if len(inputs) == 1 else [v for s in inputs for v in q[s]]
+        top = max(values)
+        inv = 1.0 / self.temperature
+        exp = math.exp
+        cumulative = list(accumulate([exp((v - top) * inv) for v in values]))
+        index = bisect.bisect_right(cumulative, self.rng.random() * cumulative[-1])
+        index = min(index, len(cumulative) - 1)  # guards a draw equal to the total
+        return inputs[index // N_ACTIONS], index % N_ACTIONS
+
+    def _select_frozen(self, inputs: tuple[int, ...]) -> int:
+        if self.mode is Mode.GREEDY:
+            values = [v for s in inputs for v in self.q[s]]
+            index = max(range(len(values)), key=values.__getitem__)  # the first best
+            self.last_pair = (inputs[index // N_ACTIONS], index % N_ACTIONS)
+        else:
+            self.last_pair = self._softmax(inputs)
+        return self.last_pair[1]
+
+    def reward(self, events: tuple[Event, ...]) -> None:
+        """One step's reward events, summed and scaled, added to the pending reward."""
+        if self.mode is not Mode.LEARN:
+            return
+        p = self.params
+        r = sum(p.positive_reward if e.positive else p.negative_reward for e in events)
+        self.pending += r * self.scale
+
+    # -- the run loop's hooks ----------------------------------------------------------------
+    def begin_trial(self) -> None:
+        """Start a trial: the reward scale and the temperature of this trial."""
+        if self.mode is not Mode.LEARN:
+            return
+        self.prev = None
+        self.pending = 0.0
+        self.scale = self.params.reward_decay**self.consecutive_successes
+        self.temperature = self.temperature_at(self.trials_done)
+
+    def end_trial(self, success: bool) -> None:
+        """The last pair's update: terminal after a capture, bootstrapped after exhausted
+        energy; then count the trial and the consecutive successes."""
+        if self.mode is not Mode.LEARN:
+            return
+        prev, q, p = self.prev, self.q, self.params
+        if prev is not None:
+            if success:
+                target = self.pending
+            elif self._sarsa:  # the CA would have held its action: the same pair next
+                target = self.pending + p.discount * q[prev[0]][prev[1]]
+            else:
+                target = self.pending + p.discount * max([max(q[s]) for s in self.prev_inputs])
+            q[prev[0]][prev[1]] += p.alpha * (target - q[prev[0]][prev[1]])
+        self.prev = None
+        self.pending = 0.0
+        self.trials_done += 1
+        self.consecutive_successes = self.consecutive_successes + 1 if success else 0
+
+    # -- the Bayesian-network improvement (paper eq. 5) --------------------------------------
+    def boost(self, pairs: Iterable[Pair]) -> None:
+        """``Q(X_i, x_i') += tau * ln(1 + r_im / boost_reference)``, with tau the next trial's
+        temperature (``boost_value``): the pair's selection odds grow by the factor +r_im
+        gives a profit-sharing pair of strength ``boost_reference``."""
+        p = self.params
+        b = boost_value(self.temperature_at(self.trials_done), p.r_im, p.boost_reference)
+        for state, action in check_pairs(pairs):
+            self.q[state][action] += b
+
+    # -- outputs, forks and evaluation -------------------------------------------------------
+    def value_table(self) -> np.ndarray:
+        """Q as a (25, 17) array (a copy)."""
+        return np.array(self.q, dtype=float)
+
+    def set_mode(self, mode: Mode | str) -> None:
+        """``learn``, ``greedy`` (the best Q of the inputs) or ``sample`` (softmax at the
+        current temperature, no update); switch between trials (``learning.Mode``)."""
+        self.mode = check_mode(mode)
+
+    def to_state(self) -> dict[str, Any]:
+        """Q, the pending update, counters, temperature and the random stream."""
+        return {
+            "q": [row[:] for row in self.q],
+            "prev": self.prev,
+            "prev_inputs": self.prev_inputs,
+            "pending": self.pending,
+            "consecutive_successes": self.consecutive_successes,
+            "scale": self.scale,
+            "trials_done": self.trials_done,
+            "temperature": self.temperature,
+            "last_pair": self.last_pair,
+            "mode": self.mode.value,
+            "rng": self.rng.getstate(),
+        }
+
+    def from_state(self, state: dict[str, Any]) -> None:
+        """Restore ``to_state``'s data (the parameters are the learner's own)."""
+        self.q = [list(row) for row in state["q"]]
+        self.prev = None if state["prev"] is None else tuple(state["prev"])
+        self.prev_inputs = tuple(state["prev_inputs"])
+        self.pending = state["pending"]
+        self.consecutive_successes = state["consecutive_successes"]
+        self.scale = state["scale"]
+        self.trials_done = state["trials_done"]
+        self.temperature = state["temperature"]
+        self.last_pair = tuple(state["last_pair"])
+        self.mode = Mode(state["mode"])
+        self.rng.setstate(copy.deepcopy(state["rng"]))
+
+
+class QLearning(TabularTD):
+    """Tabular Q-learning (off-policy): the target bootstraps from the best pair of the next
+    selection's inputs, ``max Q(s', a')`` over all pairs of all of them.
+
+    >>> learner = QLearning(LearningParams(alpha=0.5), random.Random(0))
+    >>> learner.begin_trial(); learner.select((3,))
+    14
+    >>> learner.reward((Event.CAPTURE,)); learner.end_trial(True)
+    >>> learner.value_table()[3, 14]  # terminal: 0 + 0.5 * (5 - 0)
+    np.float64(2.5)
+    """
+
+
+class Sarsa(TabularTD):
+    """Tabular SARSA (on-policy): the target bootstraps from the pair selected next.
+
+    >>> learner = Sarsa(LearningParams(alpha=0.5), random.Random(0))
+    >>> learner.begin_trial(); learner.select((3,))
+    14
+    >>> learner.reward((Event.WALL_TOUCH,)); learner.select((3,))
+    12
+    >>> learner.value_table()[3, 14]  # 0 + 0.5 * (-5 + 0.9 * 0 - 0)
+    np.float64(-2.5)
+    """
+
+    _sarsa = True
