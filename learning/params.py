@@ -13,7 +13,7 @@ from sim.validation import check_int, check_number
 #: The strength S_ref at which a value learner's boost matches profit sharing's +r_im in
 #: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
 #: the boost, of the pairs the improvement boosts at improve_at in ps runs).
-BOOST_REFERENCE = 200.0
+BOOST_REFERENCE = 275.0
 
 __all__ = ["LearningParams", "SampleRows"]
 
@@ -77,7 +77,7 @@ class LearningParams:
     q0: float = param(0.0, "q, sarsa: initial value of every pair (provisional)",
                       "any finite number")
     temperature: float = param(
-        1.0, "q, sarsa: softmax temperature tau of the first trial (provisional)", "> 0"
+        0.1, "q, sarsa: softmax temperature tau of the first trial (provisional)", "> 0"
     )
     temperature_decay: float = param(
         1.0, "q, sarsa: tau is multiplied by this after every trial; 1 = constant "
