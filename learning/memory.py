@@ -18,7 +18,7 @@ from learning.nodes import NEGATIVE, NONE, POSITIVE, REWARD_NODE, REWARD_VALUES
 from learning.params import SampleRows
 from sim import ACTION_NAMES, N_ACTIONS, N_STATES, STATE_NAMES
 
-__all__ = ["NONE", "SampleMemory", "sample_row"]
+__all__ = ["NEGATIVE", "NONE", "POSITIVE", "REWARD_NODE", "SampleMemory", "sample_row"]
 
 
 def sample_row(episode: Sequence[tuple[int, int]], definition: SampleRows) -> tuple[int, ...]:
