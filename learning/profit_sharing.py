@@ -86,6 +86,10 @@ class ProfitSharing:
                                  "wrap it in learning.SampleRecorder")
         return self._memory
 
+    @memory.setter
+    def memory(self, memory: SampleMemory) -> None:
+        self._memory = memory
+
     # -- the sim.Policy protocol -------------------------------------------------------------
     def select(self, inputs: tuple[int, ...]) -> int:
         """Roulette over all pairs whose state is one of ``inputs``, proportional to strength;
