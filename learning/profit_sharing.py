@@ -76,7 +76,8 @@ class ProfitSharing:
         self.scale = 1.0
         self.trial_actions = [-1] * N_STATES  # legacy memory: last action per state this trial
         self.last_pair: Pair = (-1, -1)  # none selected yet
-        self.mode = Mode.LEARN
+        self._mode = Mode.LEARN
+        self._frozen = False  # not learning: the hot paths test one bool
 
     @property
     def memory(self) -> SampleMemory:
@@ -94,7 +95,7 @@ class ProfitSharing:
     def select(self, inputs: tuple[int, ...]) -> int:
         """Roulette over all pairs whose state is one of ``inputs``, proportional to strength;
         the chosen pair joins the episode."""
-        if self.mode is not Mode.LEARN:
+        if self._frozen:
             return self._select_frozen(inputs)
         strengths = self.strengths
         if len(inputs) == 1:
@@ -113,7 +114,7 @@ class ProfitSharing:
 
     def _select_frozen(self, inputs: tuple[int, ...]) -> int:
         weights = [w for state in inputs for w in self.strengths[state]]
-        if self.mode is Mode.GREEDY:
+        if self._mode is Mode.GREEDY:
             index = max(range(len(weights)), key=weights.__getitem__)  # the first best
         else:
             cumulative = list(accumulate(weights))
@@ -124,7 +125,7 @@ class ProfitSharing:
 
     def reward(self, events: tuple[Event, ...]) -> None:
         """One step's reward events, summed into one r (DESIGN §2 step 6)."""
-        if self.mode is not Mode.LEARN:
+        if self._frozen:
             return
         p = self.params
         r = sum(p.positive_reward if e.positive else p.negative_reward for e in events)
@@ -138,7 +139,7 @@ class ProfitSharing:
     # -- the run loop's hooks ----------------------------------------------------------------
     def begin_trial(self) -> None:
         """Start a trial: pairs of an earlier trial's world never share this trial's rewards."""
-        if self.mode is not Mode.LEARN:
+        if self._frozen:
             return
         self.episode.clear()
         self.scale = self.params.reward_decay**self.consecutive_successes
@@ -147,7 +148,7 @@ class ProfitSharing:
     def end_trial(self, success: bool) -> None:
         """Count consecutive successes for the reward scale (reset by a failure); keep the
         trial's sample row (legacy memory)."""
-        if self.mode is not Mode.LEARN:
+        if self._frozen:
             return
         self.consecutive_successes = self.consecutive_successes + 1 if success else 0
         if self._memory is not None:
@@ -172,10 +173,16 @@ class ProfitSharing:
         """The strength table as a (25, 17) array (a copy); the same as ``value_table``."""
         return self.value_table()
 
+    @property
+    def mode(self) -> Mode:
+        """The current ``learning.Mode`` (change it with ``set_mode``)."""
+        return self._mode
+
     def set_mode(self, mode: Mode | str) -> None:
         """``learn`` (roulette and credit), ``greedy`` (the strongest pair of the inputs) or
         ``sample`` (roulette, no credit); see ``learning.Mode``."""
-        self.mode = check_mode(mode)
+        self._mode = check_mode(mode)
+        self._frozen = self._mode is not Mode.LEARN
 
     def to_state(self) -> dict[str, Any]:
         """Strengths, episode, reward scale and its counter, the random stream (and the
@@ -187,7 +194,7 @@ class ProfitSharing:
             "scale": self.scale,
             "trial_actions": list(self.trial_actions),
             "last_pair": self.last_pair,
-            "mode": self.mode.value,
+            "mode": self._mode.value,
             "rng": self.rng.getstate(),
             "memory": None if self._memory is None else self._memory.to_state(),
         }
@@ -200,7 +207,8 @@ class ProfitSharing:
         self.scale = state["scale"]
         self.trial_actions = list(state["trial_actions"])
         self.last_pair = tuple(state["last_pair"])
-        self.mode = Mode(state["mode"])
+        self._mode = Mode(state["mode"])
+        self._frozen = self._mode is not Mode.LEARN
         self.rng.setstate(copy.deepcopy(state["rng"]))
         if state["memory"] is None:
             self._memory = None

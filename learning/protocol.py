@@ -70,7 +70,11 @@ class Learner(Protocol):
 
     value_name: str
     last_pair: Pair
-    mode: Mode
+
+    @property
+    def mode(self) -> Mode:
+        """The current ``Mode``."""
+        ...
 
     def select(self, inputs: tuple[int, ...]) -> int:
         """The action (0..16) for the current inputs (sorted state indices, at least one);

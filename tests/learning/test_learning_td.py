@@ -9,6 +9,7 @@ import random
 
 import numpy as np
 import pytest
+from learning_loop import SHORT, run_trials
 from scipy import stats
 
 from learning import LearningParams, QLearning, Sarsa, TabularTD, boost_value
@@ -100,8 +101,10 @@ def test_the_selected_pair_is_the_only_one_updated() -> None:
 def test_softmax_frequencies_match_exp_q_over_tau(cls: type[TabularTD]) -> None:
     learner = cls(LearningParams(temperature=0.7), random.Random(4))
     gen = random.Random(2)
+    table = learner.value_table()
     for state in (5, 21):
-        learner.q[state] = [gen.uniform(-3.0, 3.0) for _ in range(N_ACTIONS)]
+        table[state] = [gen.uniform(-3.0, 3.0) for _ in range(N_ACTIONS)]
+    learner.set_values(table)
     learner.set_mode("sample")  # select without updating
     counts = np.zeros(2 * N_ACTIONS)
     draws = 40_000
@@ -129,7 +132,9 @@ def test_boost_multiplies_the_selection_odds_as_r_im_does_at_the_reference_stren
     params = LearningParams(r_im=100.0, boost_reference=250.0, temperature=0.4)
     learner = Sarsa(params, random.Random(0))
     gen = random.Random(3)
-    learner.q[7] = [gen.uniform(-2.0, 2.0) for _ in range(N_ACTIONS)]
+    table = learner.value_table()
+    table[7] = [gen.uniform(-2.0, 2.0) for _ in range(N_ACTIONS)]
+    learner.set_values(table)
 
     def odds(values: np.ndarray, i: int) -> float:
         p = values / values.sum()
@@ -164,9 +169,9 @@ def test_boost_uses_the_next_trial_temperature() -> None:
 @pytest.mark.parametrize("cls", [QLearning, Sarsa])
 def test_greedy_mode_takes_the_best_pair_and_changes_nothing(cls: type[TabularTD]) -> None:
     learner = cls(LearningParams(), random.Random(0))
-    learner.q[2][4] = 1.0
-    learner.q[9][6] = 3.0
-    learner.q[9][8] = 3.0
+    table = learner.value_table()
+    table[2, 4], table[9, 6], table[9, 8] = 1.0, 3.0, 3.0
+    learner.set_values(table)
     before = learner.to_state()
     learner.set_mode("greedy")
     learner.begin_trial()
@@ -189,3 +194,34 @@ def test_greedy_mode_takes_the_best_pair_and_changes_nothing(cls: type[TabularTD
 def test_invalid_td_params_name_the_field(field: str, value: object, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         LearningParams(**{field: value})  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("cls", [QLearning, Sarsa])
+def test_the_cached_weights_are_the_softmax_of_q(cls: type[TabularTD]) -> None:
+    """After many updates, rebases at large values and a tau change, every weight is still
+    exp(Q / tau) up to one common factor, and an underflowed choice set is drawn exactly."""
+    params = LearningParams(temperature=0.05, temperature_decay=0.5, temperature_min=0.01,
+                            alpha=0.9, boost_reference=1e-300)
+    learner = cls(params, random.Random(0))
+    run_trials(learner, 6, task="random", world=SHORT)
+    shift = learner._shift
+    learner.boost([(3, 3)])  # Q(3, 3) / tau grows by ln(1e302) = 695: the weights are rebased
+    assert learner._shift > shift + 600
+    for _ in range(2):
+        learner.begin_trial()  # tau halves: reweighed
+        learner.end_trial(False)
+    ratio = np.array(learner.w) / np.exp(learner.value_table() / learner.temperature)
+    alive = np.array(learner.w) > 1e-200
+    assert np.allclose(ratio[alive], ratio[alive][0], rtol=1e-9)
+    assert not alive.all()  # most pairs are now far below Q(3, 3): underflowed
+    learner.set_mode("sample")
+    gen = random.Random(5)
+    table = learner.value_table()
+    table[11] = [gen.uniform(-1.0, 1.0) for _ in range(N_ACTIONS)]
+    table[3, 3] = 1e4  # every weight but one underflows to 0
+    learner.set_values(table)
+    assert sum(learner.w[11]) == 0.0
+    counts = np.bincount([learner.select((11,)) for _ in range(20_000)], minlength=N_ACTIONS)
+    weights = np.exp(np.array(table[11]) / learner.temperature)
+    _, p_value = stats.chisquare(counts, 20_000 * weights / weights.sum())
+    assert p_value > 0.001
