@@ -56,7 +56,8 @@ class TabularTD:
 
     At the end of a trial the last selected pair is updated: a capture is terminal
     (``next = 0``); exhausted energy is a time limit (energy is not among the inputs), so it
-    bootstraps from the inputs of the last selection, which are the inputs at the end.
+    bootstraps from the inputs of the last selection (the CA acted on them up to the end;
+    the inputs sensed after the last step never reach a learner).
     """
 
     value_name = "Q"

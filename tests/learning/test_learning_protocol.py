@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import pickle
 import random
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -79,6 +80,20 @@ def test_the_state_shares_nothing_with_the_learner(spec: str) -> None:
     frozen = pickle.dumps(state)
     run_trials(learner, 2)
     assert pickle.dumps(state) == frozen
+
+
+def test_the_user_example_is_the_one_in_the_docs() -> None:
+    docs = (HERE.parent.parent / "docs" / "learners.md").read_text()
+    assert (HERE / "my_learner.py").read_text() in docs
+
+
+
+def test_the_docs_python_blocks_compile() -> None:
+    docs = (HERE.parent.parent / "docs" / "learners.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", docs, flags=re.S)
+    assert len(blocks) >= 4
+    for block in blocks:
+        compile(block, "docs/learners.md", "exec")
 
 
 @pytest.mark.parametrize(
