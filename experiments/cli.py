@@ -79,18 +79,32 @@ def cmd_run(args: argparse.Namespace) -> None:
     from experiments.commands.run import run_command
 
     config = _single_run_config(args, trials=args.trials)
-    run_command(config, _seed(args.seed), args.out, quiet=args.quiet)
+    if args.record is not None:
+        from experiments.recording import parse_trials
+
+        with _as_usage_error():
+            parse_trials(args.record, config.experiment.trials)
+    run_command(config, _seed(args.seed), args.out, quiet=args.quiet, record=args.record)
 
 
 def cmd_record(args: argparse.Namespace) -> None:
     from experiments.commands.record import record_command
     from renderers import VideoOptions
 
-    config = _single_run_config(args)
-    seed = _seed(args.seed)
+    source: Path | tuple[Config, int]
+    if args.run_dir is not None:
+        given = [option for option, value in (
+            ("--task", args.task), ("--method", args.method), ("--seed", args.seed),
+            ("--config", args.config), ("--set", args.overrides or None)) if value is not None]
+        if given:
+            raise UsageError(f"{args.run_dir} gives the config and seed; drop "
+                             f"{', '.join(given)}")
+        source = args.run_dir
+    else:
+        source = (_single_run_config(args), _seed(0 if args.seed is None else args.seed))
     with _as_usage_error():
         options = VideoOptions(fps=args.fps, frame_skip=args.frame_skip, scale=args.scale)
-        record_command(config, seed, args.trials, args.out, suffix=f".{args.format}",
+        record_command(source, args.trials, args.out, suffix=f".{args.format}",
                        options=options, quiet=args.quiet)
 
 
@@ -167,14 +181,22 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
     p.add_argument("--trials", type=int, help="number of trials (default: config, 2000)")
     p.add_argument("--out", type=Path, default=Path("results"),
                    help="folder for the run folder (default: results)")
+    p.add_argument("--record", metavar="LIST",
+                   help="also write MP4 videos of these trials into OUT/videos, from the "
+                        "same pass (as record --trials, e.g. 1,last-success)")
     add_run_options(p)
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("record", help="write videos of chosen trials of a run",
-                       description="Replay a run's schedule headless (only the chosen trials "
-                                   "record a trajectory) and write one video per chosen "
-                                   "trial into OUT, named <task>-<method>-s<seed>-<config "
-                                   "hash>-t<trial>.")
+                       description="Write one video per chosen trial into OUT, named <run "
+                                   "folder>-t<trial>. From RUN_DIR: its config and seed "
+                                   "(run.json) and its trials.csv; the run is replayed once "
+                                   "up to the last chosen trial, and refused when it was "
+                                   "made by other code. Without RUN_DIR: the run given by "
+                                   "--task, --method, --seed, --config and --set, made in "
+                                   "one pass.")
+    p.add_argument("run_dir", type=Path, nargs="?", metavar="RUN_DIR",
+                   help="a run folder (as `pursuit-bn run` writes it)")
     p.add_argument("--trials", required=True, metavar="LIST",
                    help="trial numbers and/or selectors, comma-separated, e.g. 1,1000,2000 or "
                         "last-success (selectors: first-success, last-success, "
@@ -189,7 +211,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
     p.add_argument("--scale", type=float, default=1.0,
                    help="pixels per world unit (1.0 gives 500 px of arena)")
     add_run_options(p)
-    p.set_defaults(func=cmd_record)
+    p.set_defaults(func=cmd_record, seed=None)
 
     p = sub.add_parser("config", help="list every config key, or write the defaults",
                        description="Print every key with its default, allowed range and "

@@ -10,7 +10,7 @@ import csv
 import dataclasses
 import json
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -131,13 +131,15 @@ class BnSummary:
 
 @dataclass(frozen=True)
 class RunData:
-    """One complete run folder read back: its name, config, seed, trials and network."""
+    """One complete run folder read back: its name, config, seed, trials, network and the
+    versions that made it (run.json's ``versions``: ``code`` is the code fingerprint)."""
 
     name: str
     config: Config
     seed: int
     records: list[TrialRecord]
     bn: BnSummary | None
+    versions: dict[str, str] = field(default_factory=dict)
 
     @property
     def task(self) -> Task:
@@ -190,7 +192,8 @@ def load_run(folder: Path) -> RunData:
         summary = None if bn is None else BnSummary(
             int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
             list(bn["boosted"]))
-        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), summary)
+        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), summary,
+                       {str(k): str(v) for k, v in info.get("versions", {}).items()})
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"run folder {folder} cannot be read: {exc}") from None
 

@@ -1,123 +1,113 @@
-"""``pursuit-bn record``: replay a run's schedule headless and write videos of chosen trials.
-Only the chosen trials record a trajectory; the rest run at full speed."""
+"""``pursuit-bn record``: videos of chosen trials of a run, rendered headless. From a run
+folder (``record RUN_DIR``) the config and seed come from its run.json and the selectors from
+its trials.csv, and the run is replayed once up to the last chosen trial; from options
+(``record --task ...``) the run is made in one pass (``experiments.recording``)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
-from experiments.config import Config, config_hash
+from experiments.config import Config
 from experiments.progress import trial_bar
-from experiments.provenance import result_version
-from experiments.runner import TrialRecord, run
+from experiments.provenance import code_fingerprint
+from experiments.recording import parse_trials, record_run, resolve_trials, verify_replay
+from experiments.rundir import RUN_FILE, RunData, load_run, run_dir_name
+from experiments.runner import run
 from renderers import VideoLabel, VideoOptions, render_trial
+from sim import Trajectory
 
-__all__ = ["SELECTORS", "parse_trials", "record_command", "record_trials", "resolve_trials",
-           "video_name"]
-
-
-def _fastest_success(records: Sequence[TrialRecord]) -> int | None:
-    wins = [r for r in records if r.success]
-    return min(wins, key=lambda r: (r.steps, r.trial)).trial if wins else None
+__all__ = ["check_same_code", "read_folder", "record_command", "record_folder",
+           "replay_folder", "video_name", "write_videos"]
 
 
-#: Trials chosen by outcome, resolved after a first pass over the whole run.
-SELECTORS: dict[str, Callable[[Sequence[TrialRecord]], int | None]] = {
-    "first-success": lambda rs: next((r.trial for r in rs if r.success), None),
-    "last-success": lambda rs: next((r.trial for r in reversed(rs) if r.success), None),
-    "first-failure": lambda rs: next((r.trial for r in rs if not r.success), None),
-    "last-failure": lambda rs: next((r.trial for r in reversed(rs) if not r.success), None),
-    "fastest-success": _fastest_success,
-}
+def video_name(run_name: str, trial: int, suffix: str) -> str:
+    """``<run folder name>-t<trial>.<suffix>``: the run folder's name carries task, method,
+    seed and the config hash, so videos of different runs never overwrite each other.
 
-
-def parse_trials(text: str, trials: int) -> list[int | str]:
-    """Parse ``1,1000,2000`` or selectors such as ``last-success`` (mixed freely).
-
-    >>> parse_trials("1, 20,last-success", 100)
-    [1, 20, 'last-success']
+    >>> video_name("b-ps_bn-s0-0123456789", 7, ".mp4")
+    'b-ps_bn-s0-0123456789-t0007.mp4'
     """
-    items: list[int | str] = []
-    for part in (p.strip() for p in text.split(",")):
-        if part in SELECTORS:
-            items.append(part)
-            continue
-        try:
-            number = int(part)
-        except ValueError:
-            raise ValueError(
-                f"--trials {text!r}: {part!r} is neither a trial number nor one of "
-                f"{', '.join(SELECTORS)}"
-            ) from None
-        if not 1 <= number <= trials:
-            raise ValueError(f"--trials {text!r}: trial {number} is outside 1..{trials}")
-        items.append(number)
-    if not items:
-        raise ValueError("--trials: name at least one trial")
-    return items
+    return f"{run_name}-t{trial:04d}{suffix}"
 
 
-def resolve_trials(items: Sequence[int | str], records: Sequence[TrialRecord]) -> list[int]:
-    """Trial numbers for ``items``; ValueError when a selector matches no trial."""
-    found: list[int] = []
-    for item in items:
-        trial = item if isinstance(item, int) else SELECTORS[item](records)
-        if trial is None:
-            raise ValueError(f"--trials: no trial is a {str(item).split('-')[1]} in this run")
-        if trial not in found:
-            found.append(trial)
-    return sorted(found)
-
-
-def video_name(config: Config, seed: int, trial: int, suffix: str) -> str:
-    """``<task>-<method>-s<seed>-<config hash>-t<trial>.<suffix>`` (the hash as in run
-    folders, so videos of different configs never overwrite each other)."""
-    exp = config.experiment
-    digest = config_hash(config, result_version())
-    return f"{exp.task}-{exp.method.folder_name}-s{seed}-{digest}-t{trial:04d}{suffix}"
-
-
-def record_trials(
-    config: Config,
-    seed: int,
-    items: Sequence[int | str],
-    out: Path,
-    *,
-    suffix: str = ".mp4",
-    options: VideoOptions | None = None,
-    progress: Callable[[int], None] | None = None,
-) -> list[Path]:
-    """Run the schedule up to the last chosen trial and write one video per chosen trial."""
-    if any(isinstance(item, str) for item in items):
-        chosen = resolve_trials(items, run(config, seed, progress=progress).records)
-    else:
-        chosen = resolve_trials(items, [])
-    wanted = set(chosen)
-    result = run(config, seed, record=wanted.__contains__, upto=max(chosen), progress=progress)
-    video_options = options if options is not None else VideoOptions()
+def write_videos(trajectories: Mapping[int, Trajectory], config: Config, seed: int,
+                 run_name: str, out: Path, *, suffix: str = ".mp4",
+                 options: VideoOptions | None = None) -> list[Path]:
+    """One video per trajectory (by trial number) into ``out``; returns the paths."""
     exp = config.experiment
     written = []
-    for trial in chosen:
+    for trial in sorted(trajectories):
         label = VideoLabel(task=str(exp.task), method=str(exp.method), seed=seed, trial=trial)
-        path = out / video_name(config, seed, trial, suffix)
-        written.append(render_trial(result.trajectories[trial], config.sim, path, label,
-                                    video_options))
+        written.append(render_trial(trajectories[trial], config.sim,
+                                    out / video_name(run_name, trial, suffix), label,
+                                    options or VideoOptions()))
     return written
 
 
-def record_command(config: Config, seed: int, trials: str, out: Path, *, suffix: str,
-                   options: VideoOptions, quiet: bool = False) -> list[Path]:
-    """Parse the trial list, record the videos into ``out`` and print their paths."""
-    items = parse_trials(trials, config.experiment.trials)
-    exp = config.experiment
-    passes = 2 if any(isinstance(i, str) for i in items) else 1
-    update, close = trial_bar(passes * exp.trials, f"{exp.task} {exp.method} s{seed}",
-                              not quiet)
+def check_same_code(run: RunData, folder: Path) -> None:
+    """ValueError, naming both fingerprints, when ``folder`` was made by other code than
+    this (its trials would not replay the same)."""
+    made_by = run.versions.get("code", "unknown")
+    if made_by != code_fingerprint():
+        raise ValueError(f"{folder} was made by code {made_by}, this is code "
+                         f"{code_fingerprint()}: its trials cannot be replayed; run it again "
+                         "with this code, or check out the code that made it")
+
+
+def read_folder(folder: Path) -> RunData:
+    """A run folder read back; ValueError when it is none."""
+    if not (folder / RUN_FILE).is_file():
+        raise ValueError(f"{folder} is not a run folder (no {RUN_FILE})")
+    return load_run(folder)
+
+
+def replay_folder(data: RunData, folder: Path, items: Sequence[int | str], *,
+                  progress: Callable[[int], None] | None = None) -> dict[int, Trajectory]:
+    """The trajectories of the chosen trials of a run folder (selectors resolved from its
+    trials.csv), replayed once up to the last of them and checked against trials.csv."""
+    check_same_code(data, folder)
+    chosen = resolve_trials(items, data.records)
+    result = run(data.config, data.seed, record=set(chosen).__contains__, upto=max(chosen),
+                 progress=progress)
+    verify_replay(result.records, data.records, str(folder))
+    return {t: result.trajectories[t] for t in chosen}
+
+
+def record_folder(folder: Path, trials: str, out: Path, *, suffix: str = ".mp4",
+                  options: VideoOptions | None = None, quiet: bool = True) -> list[Path]:
+    """Videos of the chosen trials of the run in ``folder`` (``trials`` as in
+    ``parse_trials``), written into ``out``. A top-level function, so an executor can take
+    it."""
+    data = read_folder(folder)
+    items = parse_trials(trials, data.trials)
+    update, close = trial_bar(data.trials, folder.name, not quiet)
     try:
-        paths = record_trials(config, seed, items, out, suffix=suffix, options=options,
-                              progress=update)
+        trajectories = replay_folder(data, folder, items, progress=update)
     finally:
         close()
+    return write_videos(trajectories, data.config, data.seed, folder.name, out,
+                        suffix=suffix, options=options)
+
+
+def record_command(source: Path | tuple[Config, int], trials: str, out: Path, *,
+                   suffix: str, options: VideoOptions, quiet: bool = False) -> list[Path]:
+    """Record from a run folder or from (config, seed), and print the videos' paths."""
+    if isinstance(source, Path):
+        paths = record_folder(source, trials, out, suffix=suffix, options=options,
+                              quiet=quiet)
+    else:
+        config, seed = source
+        exp = config.experiment
+        items = parse_trials(trials, exp.trials)
+        update, close = trial_bar(exp.trials, f"{exp.task} {exp.method} s{seed}", not quiet)
+        try:
+            recorded = record_run(config, seed, items, progress=update)
+        finally:
+            close()
+        recorded.check()
+        paths = write_videos(recorded.trajectories, config, seed, run_dir_name(config, seed), out,
+                             suffix=suffix, options=options)
     for path in paths:
         print(f"wrote {path}")
     return paths

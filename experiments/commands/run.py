@@ -9,6 +9,7 @@ from pathlib import Path
 from experiments.config import Config
 from experiments.metrics import SetSummary, set_summary
 from experiments.progress import trial_bar
+from experiments.recording import parse_trials, record_run
 from experiments.rundir import write_run
 from experiments.runner import run
 
@@ -26,13 +27,17 @@ def format_sets(sets: Sequence[SetSummary]) -> str:
     return "\n".join(lines)
 
 
-def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False) -> Path:
+def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False,
+                record: str | None = None, video_suffix: str = ".mp4") -> Path:
     """Run ``config`` with ``seed``, write its folder into ``out``, print a summary; returns
-    the folder."""
+    the folder. With ``record`` (trials as in ``record --trials``) the videos of the chosen
+    trials go to ``out/videos`` from the same pass."""
     exp = config.experiment
+    items = None if record is None else parse_trials(record, exp.trials)
     update, close = trial_bar(exp.trials, f"{exp.task} {exp.method} s{seed}", not quiet)
     try:
-        result = run(config, seed, progress=update)
+        recorded = None if items is None else record_run(config, seed, items, progress=update)
+        result = run(config, seed, progress=update) if recorded is None else recorded.result
     finally:
         close()
     folder = write_run(result, out)
@@ -42,4 +47,12 @@ def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False) ->
         print(f"BN after trial {exp.split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
               f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs boosted")
     print(f"wrote {folder}")
+    if recorded is not None:
+        from experiments.commands.record import write_videos
+
+        for path in write_videos(recorded.trajectories, config, seed, folder.name,
+                                 out / "videos", suffix=video_suffix):
+            print(f"wrote {path}")
+        for selector in recorded.unmatched:
+            print(f"no video for {selector}: no trial of this run matches it")
     return folder
