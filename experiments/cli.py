@@ -6,35 +6,24 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
+from experiments.cli_inspect import add_inspect_parsers
 from experiments.cli_options import (
     BATCH_TRIALS,
+    UsageError,
     add_batch_options,
     add_run_options,
 )
+from experiments.cli_options import as_usage_error as _as_usage_error
 from experiments.config import Config, load_config, with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 
 __all__ = ["build_parser", "main"]
 
 T = TypeVar("T")
-
-
-class UsageError(Exception):
-    """A problem with what the user asked for: printed as one line, exit code 2."""
-
-
-@contextmanager
-def _as_usage_error() -> Iterator[None]:
-    """A ValueError raised while checking what the user asked for is a usage error."""
-    try:
-        yield
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
 
 
 def _config(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
@@ -278,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_run_parsers(sub)
     _add_batch_parsers(sub)
+    add_inspect_parsers(sub)
     return parser
 
 

@@ -4,15 +4,31 @@ one run's task, method and seed, and a batch's seeds, trials, workers and output
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from experiments.methods import PAPER_METHODS, Task
 
-__all__ = ["BATCH_TRIALS", "add_batch_options", "add_config_options", "add_run_options"]
+__all__ = ["BATCH_TRIALS", "UsageError", "add_batch_options", "add_config_options",
+           "add_run_options", "as_usage_error"]
 
 #: Trials when neither --trials nor a config sets them: a quick look by default (the
 #: paper's 2000 for ``structure``, whose point is Table 4).
 BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000}
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: printed as one line, exit code 2."""
+
+
+@contextmanager
+def as_usage_error() -> Iterator[None]:
+    """A ValueError raised while checking what the user asked for is a usage error."""
+    try:
+        yield
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:

@@ -34,6 +34,7 @@ __all__ = [
     "is_complete",
     "load_run",
     "load_runs",
+    "load_strengths",
     "run_dir_name",
     "write_run",
 ]
@@ -181,6 +182,21 @@ def load_trials(folder: Path) -> list[TrialRecord]:
             )
             for row in csv.DictReader(handle)
         ]
+
+
+def load_strengths(path: Path) -> list[list[float]]:
+    """A strength table as ``strengths_csv`` writes it (rows = states, columns = actions, in
+    sim's order); ValueError naming the file when it is not one."""
+    try:
+        with open(path, newline="") as handle:
+            rows = list(csv.reader(handle))
+        if not rows or rows[0] != ["state", *ACTION_NAMES] or \
+                [r[0] for r in rows[1:]] != list(STATE_NAMES) or \
+                any(len(r) != len(rows[0]) for r in rows):
+            raise ValueError("its states or actions are not sim's")
+        return [[float(v) for v in row[1:]] for row in rows[1:]]
+    except (OSError, ValueError, IndexError) as exc:
+        raise ValueError(f"{path} is not a strength table: {exc}") from None
 
 
 def load_run(folder: Path) -> RunData:

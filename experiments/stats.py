@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from scipy import stats as sps
 
 __all__ = ["Estimate", "PairedTest", "format_estimate", "format_p", "mean_ci",
-           "paired_comparison"]
+           "paired_comparison", "proportion_ci"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,22 @@ def mean_ci(values: Sequence[float | None], confidence: float = 0.95) -> Estimat
     sd = math.sqrt(math.fsum((v - mean) ** 2 for v in present) / (n - 1))
     half = float(sps.t.ppf((1.0 + confidence) / 2.0, n - 1)) * sd / math.sqrt(n)
     return Estimate(mean, mean - half, mean + half, n, len(values))
+
+
+def proportion_ci(successes: int, n: int, confidence: float = 0.95) -> Estimate:
+    """A success rate over ``n`` independent episodes with its Wilson score interval
+    (scipy.stats.binomtest), which stays inside [0, 1] and is not zero-width at 0 or 1.
+
+    >>> e = proportion_ci(8, 10)
+    >>> (e.mean, round(e.low, 4), round(e.high, 4))
+    (0.8, 0.4902, 0.9433)
+    """
+    if not 0 <= successes <= n:
+        raise ValueError(f"successes = {successes!r}: must be in 0..n = {n}")
+    if n == 0:
+        return Estimate(None, None, None, 0, 0)
+    ci = sps.binomtest(successes, n).proportion_ci(confidence, method="wilson")
+    return Estimate(successes / n, float(ci.low), float(ci.high), n, n)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,87 @@
+"""``pursuit-bn evaluate``: the learned policy of a run folder (its final strengths.csv),
+frozen, over fresh episodes of the run's world and task; the success rate and steps with
+their intervals over episodes on the terminal and in OUT, and videos of the first episodes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from experiments.atomic import write_atomic
+from experiments.commands.record import read_folder
+from experiments.evaluation import Evaluation, PolicyMode, evaluate
+from experiments.progress import trial_bar
+from experiments.provenance import versions
+from experiments.rundir import load_strengths, trials_csv
+from experiments.stats import Estimate
+from renderers import VideoLabel, VideoOptions, render_trial
+
+__all__ = ["evaluate_command", "evaluation_json", "format_evaluation"]
+
+
+def _estimate(e: Estimate) -> dict[str, Any]:
+    return {"mean": e.mean, "low": e.low, "high": e.high, "n": e.n}
+
+
+def evaluation_json(ev: Evaluation, run_name: str, made_by: str) -> dict[str, Any]:
+    """The summary file: what was evaluated, how, and the estimates over episodes."""
+    return {
+        "run": run_name,
+        "run_code": made_by,
+        "policy": ev.mode.value,
+        "seed": ev.seed,
+        "episodes": len(ev.episodes),
+        "success_rate": {**_estimate(ev.success), "interval": "Wilson 95%"},
+        "mean_steps_success": {**_estimate(ev.steps_success), "interval": "t 95%"},
+        "mean_steps_all": {**_estimate(ev.steps_all), "interval": "t 95%"},
+        "versions": versions(),
+    }
+
+
+def _interval(e: Estimate, digits: int) -> str:
+    if e.mean is None:
+        return "none"
+    if e.low is None or e.high is None:
+        return f"{e.mean:.{digits}f} (n={e.n})"
+    return f"{e.mean:.{digits}f} [{e.low:.{digits}f}, {e.high:.{digits}f}] (n={e.n})"
+
+
+def format_evaluation(ev: Evaluation, run_name: str) -> str:
+    """Three lines for the terminal."""
+    return (f"{ev.mode.value} policy of {run_name}, {len(ev.episodes)} episodes (seed "
+            f"{ev.seed}):\n  success rate {_interval(ev.success, 3)} (Wilson 95%)\n"
+            f"  steps of successes {_interval(ev.steps_success, 1)}, of all episodes "
+            f"{_interval(ev.steps_all, 1)} (t 95%)")
+
+
+def evaluate_command(folder: Path, episodes: int, out: Path, *,
+                     mode: PolicyMode | str = PolicyMode.GREEDY, seed: int = 0,
+                     record: int = 0, quiet: bool = False) -> list[Path]:
+    """Evaluate the run in ``folder``; write ``<run>-<mode>-e<seed>-n<episodes>.csv`` (one
+    row per episode) and ``.json`` (the estimates) and the videos into ``out``."""
+    data = read_folder(folder)
+    strengths = load_strengths(folder / "strengths.csv")
+    mode = PolicyMode(mode)
+    update, close = trial_bar(episodes, f"{folder.name} {mode.value}", not quiet)
+    try:
+        ev = evaluate(data.config, data.seed, strengths, episodes, mode=mode, seed=seed,
+                      record=record, progress=update)
+    finally:
+        close()
+    stem = f"{folder.name}-{mode.value}-e{seed}-n{episodes}"
+    written = [out / f"{stem}.csv", out / f"{stem}.json"]
+    write_atomic(written[0], trials_csv(ev.episodes).replace("trial,", "episode,", 1))
+    summary = evaluation_json(ev, folder.name, data.versions.get("code", "unknown"))
+    write_atomic(written[1], json.dumps(summary, indent=2) + "\n")
+    exp = data.config.experiment
+    for episode, trajectory in sorted(ev.trajectories.items()):
+        label = VideoLabel(task=str(exp.task), method=f"{exp.method} {mode.value}",
+                           seed=data.seed, trial=episode)
+        written.append(render_trial(trajectory, data.config.sim,
+                                    out / f"{stem}-ep{episode:04d}.mp4", label, VideoOptions()))
+    print(format_evaluation(ev, folder.name))
+    for path in written:
+        print(f"wrote {path}")
+    return written
+
