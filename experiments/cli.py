@@ -122,15 +122,15 @@ def cmd_paper(args: argparse.Namespace) -> None:
     config = _batch_config(args)
     with _as_usage_error():
         paper_command(config, args.seeds, args.out, workers=args.workers,
-                      scheduler=args.scheduler, quiet=args.quiet)
+                      scheduler=args.scheduler, quiet=args.quiet, videos=args.videos)
 
 
 def cmd_report(args: argparse.Namespace) -> None:
-    from experiments.commands.report import REPORT_FILE, build_report
+    from experiments.commands.report import HTML_FILE, REPORT_FILE, build_report
 
     with _as_usage_error():
         written = build_report(args.dir, figures=not args.no_figures)
-    print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}")
+    print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}, {args.dir / HTML_FILE}")
 
 
 def cmd_sweep(args: argparse.Namespace) -> None:
@@ -217,6 +217,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")
+    p.add_argument("--videos", action="store_true",
+                   help="also replay the first and last successful trial of each task x "
+                        "method (lowest seed) into OUT/videos, shown in OUT/report.html")
     add_batch_options(p, "paper", seeds=2)
     p.set_defaults(func=cmd_paper)
 

@@ -13,11 +13,13 @@ from pathlib import Path
 from typing import Any
 
 from experiments.atomic import write_atomic
-from experiments.commands.report import REPORT_FILE, build_report
+from experiments.commands.report import HTML_FILE, REPORT_FILE, build_report
 from experiments.config import Config, with_method, with_task
 from experiments.executors import open_executor
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import PAPER_METHODS, Task
+from experiments.rundir import load_runs
+from experiments.videos import record_report_videos
 from experiments.workspace import clean_stray_temp
 
 __all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",
@@ -63,8 +65,11 @@ def timing_summary(outcomes: Sequence[JobOutcome], wall: float,
 
 
 def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
-              scheduler: str | None = None, quiet: bool = False) -> PaperOutcome:
-    """Run (or resume) the paper's experiment into ``out`` and write its report."""
+              scheduler: str | None = None, quiet: bool = False,
+              videos: bool = False) -> PaperOutcome:
+    """Run (or resume) the paper's experiment into ``out`` and write its report; with
+    ``videos``, the first and last successful trial of each task x method (its lowest seed)
+    are replayed into ``out/videos`` and shown in report.html."""
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ValueError(f"--seeds {seeds!r}: must be an integer >= 1")
     for task in TASK_ORDER:  # every run's config is valid before anything is written
@@ -81,23 +86,31 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
         jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet)
         outcomes = run_pairs(executor, jobs, desc="paper runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
-    wall_runs = time.perf_counter() - start
-    folders = [name for o in outcomes for name in o.folders]
+        wall_runs = time.perf_counter() - start
+        folders = [name for o in outcomes for name in o.folders]
+        if videos:
+            record_report_videos(executor, out, load_runs(out, folders), quiet=quiet)
+    wall_videos = time.perf_counter() - start - wall_runs
     reports = build_report(out, folders)
     timing = timing_summary(outcomes, wall_runs, workers)
-    timing["report_seconds"] = time.perf_counter() - start - wall_runs
+    timing["videos_seconds"] = wall_videos
+    timing["report_seconds"] = time.perf_counter() - start - wall_runs - wall_videos
     write_atomic(out / TIMING_FILE, json.dumps(timing, indent=2) + "\n")
     return PaperOutcome(folders, [n for o in outcomes for n in o.ran], reports, timing)
 
 
 def paper_command(base: Config, seeds: int, out: Path, *, workers: int,
-                  scheduler: str | None = None, quiet: bool = False) -> PaperOutcome:
+                  scheduler: str | None = None, quiet: bool = False,
+                  videos: bool = False) -> PaperOutcome:
     """``run_paper`` and a summary on the terminal."""
-    outcome = run_paper(base, seeds, out, workers=workers, scheduler=scheduler, quiet=quiet)
+    outcome = run_paper(base, seeds, out, workers=workers, scheduler=scheduler, quiet=quiet,
+                        videos=videos)
     t = outcome.timing
     skipped = len(outcome.folders) - len(outcome.ran)
     print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "
           f"{t['wall_seconds']:.1f} s for the runs (trial loops {t['trial_loop_seconds']:.1f} s"
-          f" over {t['workers']} workers), report {t['report_seconds']:.1f} s")
-    print(f"wrote {out / REPORT_FILE}")
+          f" over {t['workers']} workers), "
+          + (f"videos {t['videos_seconds']:.1f} s, " if videos else "")
+          + f"report {t['report_seconds']:.1f} s")
+    print(f"wrote {out / REPORT_FILE} and {out / HTML_FILE}")
     return outcome

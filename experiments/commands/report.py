@@ -28,9 +28,11 @@ from experiments.rundir import RunData, check_one_config, load_runs
 from experiments.stats import format_estimate, format_p, mean_ci, paired_comparison
 from experiments.tables import csv_text, markdown_table
 
-__all__ = ["REPORT_FILE", "SETS_FILE", "build_report", "render_report", "sets_csv"]
+__all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "build_report", "render_report",
+           "sets_csv"]
 
 REPORT_FILE = "report.md"
+HTML_FILE = "report.html"
 SETS_FILE = "sets.csv"
 SET_COLUMNS = ("run", "task", "method", "seed", "set", "trials", "success_rate",
                "mean_steps_success", "mean_steps_all", "edges_at_r")
@@ -180,8 +182,10 @@ def _intro(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
     return lines
 
 
-def render_report(runs: Sequence[RunData], figures: Sequence[str] = ()) -> str:
-    """The report as Markdown (no timings, so it is the same bytes for the same runs)."""
+def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
+                  videos: Sequence[str] = ()) -> str:
+    """The report as Markdown (no timings, so it is the same bytes for the same runs);
+    ``videos`` are the lines of its video section (``experiments.videos``)."""
     tasks = [t for t in Task if any(r.task == t for r in runs)]
     split = runs[0].split
     lines = _intro(runs, tasks)
@@ -210,7 +214,7 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = ()) -> str:
         lines += ["", "## Figures", ""]
         for name in figures:
             lines += [f"![{name}](figures/{name})", ""]
-    lines += ["", "## Config used", "",
+    lines += [*videos, "", "## Config used", "",
               "All runs share this config (apart from task and method); keys marked "
               "reconstruction are choices the paper leaves open (docs/reconstruction.md).", "",
               *_config_section(runs[0]), "",
@@ -242,9 +246,13 @@ def sets_csv(runs: Sequence[RunData], extra: dict[str, dict[str, Any]] | None = 
 
 def build_report(out: Path, names: Sequence[str] | None = None, *,
                  figures: bool = True) -> list[Path]:
-    """Write report.md, sets.csv and (optionally) the figures from the run folders in
-    ``out`` (all of them, or those named). Raises ValueError when there is nothing to
-    report or the runs do not share one config."""
+    """Write report.md, report.html (figures inlined, the videos in ``out/videos`` shown),
+    sets.csv and (optionally) the figures from the run folders in ``out`` (all of them, or
+    those named). Raises ValueError when there is nothing to report or the runs do not
+    share one config."""
+    from experiments.html_report import report_html
+    from experiments.videos import video_section
+
     runs = load_runs(out, names)
     if not runs:
         raise ValueError(f"no complete run folders in {out}")
@@ -258,6 +266,7 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
         paths = paper_figures(runs, out)
         figure_names = [p.name for p in paths]
         written += paths
-    write_atomic(out / REPORT_FILE, render_report(runs, figure_names))
-    written.append(out / REPORT_FILE)
-    return written
+    markdown = render_report(runs, figure_names, video_section(runs, out))
+    write_atomic(out / REPORT_FILE, markdown)
+    write_atomic(out / HTML_FILE, report_html(markdown, out, "pursuit-bn report"))
+    return [*written, out / REPORT_FILE, out / HTML_FILE]

@@ -201,6 +201,7 @@ def test_report_rebuilds_the_same_files(serial: Path, tmp_path: Path,
     assert main(["report", str(copy)]) == 0
     assert (copy / "report.md").read_bytes() == (serial / "report.md").read_bytes()
     assert (copy / "sets.csv").read_bytes() == (serial / "sets.csv").read_bytes()
+    assert (copy / "report.html").read_bytes() == (serial / "report.html").read_bytes()
     assert main(["report", str(tmp_path / "empty")]) == 2
     assert "no complete run folders" in capsys.readouterr().err
 
