@@ -15,35 +15,21 @@ from experiments.cli_options import (
     BATCH_TRIALS,
     UsageError,
     add_batch_options,
+    add_config_options,
     add_run_options,
 )
 from experiments.cli_options import as_usage_error as _as_usage_error
-from experiments.config import Config, load_config, with_method, with_task
+from experiments.cli_options import check_seed as _seed
+from experiments.cli_options import config_from_args as _config
+from experiments.cli_options import given_options as _given
+from experiments.cli_options import single_run_config as _single_run_config
+from experiments.config import Config, with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
+from experiments.provenance import code_fingerprint, package_version
 
 __all__ = ["build_parser", "main"]
 
 T = TypeVar("T")
-
-
-def _config(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
-            options: dict[str, tuple[str, Any]] | None = None) -> Config:
-    """Config from --config and --set, the command's ``defaults`` under them and its
-    explicit options (dotted key -> (option text, value)) over them."""
-    with _as_usage_error():
-        return load_config(args.config, args.overrides, defaults=defaults, options=options)
-
-
-def _given(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
-    """The options the user gave, by dotted key (``experiment__task`` = experiment.task)."""
-    return {key.replace("__", "."): value for key, value in options.items()
-            if value is not None}
-
-
-def _seed(value: int) -> int:
-    if value < 0:
-        raise UsageError(f"--seed {value}: must be an integer >= 0")
-    return value
 
 
 def _split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T]:
@@ -55,13 +41,6 @@ def _split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[
     if len(set(parsed)) != len(parsed):
         raise UsageError(f"{option} {text!r}: each value once")
     return parsed
-
-
-def _single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
-    return _config(args, options=_given(
-        experiment__task=None if args.task is None else ("--task", args.task),
-        experiment__method=None if args.method is None else ("--method", args.method),
-        experiment__trials=None if trials is None else (f"--trials {trials}", trials)))
 
 
 def cmd_run(args: argparse.Namespace) -> None:
@@ -76,31 +55,11 @@ def cmd_run(args: argparse.Namespace) -> None:
     run_command(config, _seed(args.seed), args.out, quiet=args.quiet, record=args.record)
 
 
-def cmd_record(args: argparse.Namespace) -> None:
-    from experiments.commands.record import record_command
-    from renderers import VideoOptions
-
-    source: Path | tuple[Config, int]
-    if args.run_dir is not None:
-        given = [option for option, value in (
-            ("--task", args.task), ("--method", args.method), ("--seed", args.seed),
-            ("--config", args.config), ("--set", args.overrides or None)) if value is not None]
-        if given:
-            raise UsageError(f"{args.run_dir} gives the config and seed; drop "
-                             f"{', '.join(given)}")
-        source = args.run_dir
-    else:
-        source = (_single_run_config(args), _seed(0 if args.seed is None else args.seed))
-    with _as_usage_error():
-        options = VideoOptions(fps=args.fps, frame_skip=args.frame_skip, scale=args.scale)
-        record_command(source, args.trials, args.out, suffix=f".{args.format}",
-                       options=options, quiet=args.quiet)
-
-
 def cmd_config(args: argparse.Namespace) -> None:
     from experiments.commands.config import config_command
 
-    config_command(args.toml)
+    given = args.config is not None or bool(args.overrides)
+    config_command(args.toml, _config(args) if given else None)
 
 
 def _batch_config(args: argparse.Namespace) -> Config:
@@ -147,7 +106,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
                               defaults={"experiment.trials": BATCH_TRIALS["sweep"]},
                               options=_trials(args))
         sweep_command(points, methods, args.seeds, args.out, workers=args.workers,
-                      scheduler=args.scheduler, quiet=args.quiet)
+                      scheduler=args.scheduler, quiet=args.quiet, metric=args.metric)
 
 
 def cmd_structure(args: argparse.Namespace) -> None:
@@ -176,37 +135,14 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
     add_run_options(p)
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("record", help="write videos of chosen trials of a run",
-                       description="Write one video per chosen trial into OUT, named <run "
-                                   "folder>-t<trial>. From RUN_DIR: its config and seed "
-                                   "(run.json) and its trials.csv; the run is replayed once "
-                                   "up to the last chosen trial, and refused when it was "
-                                   "made by other code. Without RUN_DIR: the run given by "
-                                   "--task, --method, --seed, --config and --set, made in "
-                                   "one pass.")
-    p.add_argument("run_dir", type=Path, nargs="?", metavar="RUN_DIR",
-                   help="a run folder (as `pursuit-bn run` writes it)")
-    p.add_argument("--trials", required=True, metavar="LIST",
-                   help="trial numbers and/or selectors, comma-separated, e.g. 1,1000,2000 or "
-                        "last-success (selectors: first-success, last-success, "
-                        "first-failure, last-failure, fastest-success)")
-    p.add_argument("--out", type=Path, default=Path("videos"),
-                   help="folder for the videos (default: videos)")
-    p.add_argument("--format", choices=["mp4", "gif"], default="mp4",
-                   help="video format (default mp4)")
-    p.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
-    p.add_argument("--frame-skip", type=int, default=1,
-                   help="draw every k-th step (1); first and last always drawn")
-    p.add_argument("--scale", type=float, default=1.0,
-                   help="pixels per world unit (1.0 gives 500 px of arena)")
-    add_run_options(p)
-    p.set_defaults(func=cmd_record, seed=None)
-
     p = sub.add_parser("config", help="list every config key, or write the defaults",
                        description="Print every key with its default, allowed range and "
-                                   "meaning.")
+                                   "meaning; with --config or --set, print the config they "
+                                   "resolve to, as TOML.")
     p.add_argument("--toml", type=Path, metavar="FILE",
-                   help="write the defaults as a TOML file to start from ('-' = stdout)")
+                   help="write the defaults (or the resolved config) as a TOML file "
+                        "('-' = stdout)")
+    add_config_options(p)
     p.set_defaults(func=cmd_config)
 
 
@@ -236,8 +172,8 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
         description="Run every combination of the --sweep values for each task, method and "
                     "seed, skip runs already complete in OUT, and write OUT/sweep.csv (one "
                     "row per run x set, swept keys as columns), OUT/sweep.md and "
-                    "OUT/figures/ (success rate after improve_at vs each key; a heatmap "
-                    "when two are swept).")
+                    "OUT/figures/ (--metric against each key; a heatmap when two are "
+                    "swept).")
     p.add_argument("--task", default="b", help="task(s), e.g. b or a,b,c (default b)")
     p.add_argument("--method", default="ps,ps+bn",
                    help="method(s): ps, ps+bn or ps,ps+bn (default ps,ps+bn)")
@@ -245,6 +181,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                    metavar="KEY=TOML_ARRAY",
                    help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; keys as "
                         "in --set)")
+    p.add_argument("--metric", choices=["success", "steps", "edges"], default="success",
+                   help="what the plots show: success rate (default), mean steps of the "
+                        "successful trials (both after improve_at), or edges at R")
     add_batch_options(p, "sweep", seeds=2)
     p.set_defaults(func=cmd_sweep)
 
@@ -267,6 +206,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Profit sharing supported by an MDL Bayesian network (Kitakoshi et al.) "
                     "in a pymunk pursuit world.",
     )
+    parser.add_argument("--version", action="version",
+                        version=f"pursuit-bn {package_version()} (code {code_fingerprint()})")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_run_parsers(sub)
     _add_batch_parsers(sub)

@@ -7,11 +7,14 @@ import argparse
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
+from experiments.config import Config, load_config
 from experiments.methods import PAPER_METHODS, Task
 
 __all__ = ["BATCH_TRIALS", "UsageError", "add_batch_options", "add_config_options",
-           "add_run_options", "as_usage_error"]
+           "add_run_options", "as_usage_error", "check_seed", "config_from_args",
+           "given_options", "single_run_config"]
 
 #: Trials when neither --trials nor a config sets them: a quick look by default (the
 #: paper's 2000 for ``structure``, whose point is Table 4).
@@ -29,6 +32,35 @@ def as_usage_error() -> Iterator[None]:
         yield
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+
+
+def config_from_args(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
+                     options: dict[str, tuple[str, Any]] | None = None) -> Config:
+    """Config from --config and --set, the command's ``defaults`` under them and its
+    explicit options (dotted key -> (option text, value)) over them."""
+    with as_usage_error():
+        return load_config(args.config, args.overrides, defaults=defaults, options=options)
+
+
+def given_options(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
+    """The options the user gave, by dotted key (``experiment__task`` = experiment.task)."""
+    return {key.replace("__", "."): value for key, value in options.items()
+            if value is not None}
+
+
+def single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
+    """The config of one run from --task, --method, --config, --set (and a --trials)."""
+    return config_from_args(args, options=given_options(
+        experiment__task=None if args.task is None else ("--task", args.task),
+        experiment__method=None if args.method is None else ("--method", args.method),
+        experiment__trials=None if trials is None else (f"--trials {trials}", trials)))
+
+
+def check_seed(value: int, option: str = "--seed") -> int:
+    """``value`` when it is a valid seed (>= 0), else a UsageError."""
+    if value < 0:
+        raise UsageError(f"{option} {value}: must be an integer >= 0")
+    return value
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:

@@ -21,7 +21,7 @@ from experiments.rundir import RunData
 from experiments.stats import mean_ci
 from learning import REWARD_NODE
 
-__all__ = ["FIGURES", "Metric", "paper_figures", "sweep_figures"]
+__all__ = ["FIGURES", "Metric", "paper_figures", "relations_at_r", "sweep_figures"]
 
 FIGURES = "figures"
 FIGURE_NUMBER = {Task.A: 2, Task.B: 3, Task.C: 5}
@@ -78,6 +78,9 @@ def success_curves(runs: Sequence[RunData], task: Task, path: Path) -> Path:
         band(ax, list(range(1, n_sets + 1)), values, color(method), method.label)
     ax.axvline(split / SET_SIZE + 0.5, color="gray", linestyle="--",
                label=f"improve_at = {split}")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # sets are whole numbers
     ax.set_xlabel(f"set ({SET_SIZE} trials)")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
@@ -114,18 +117,30 @@ def network_figure(run: RunData, path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def relations_at_r(edges: Sequence[tuple[str, str]]) -> set[str]:
+    """The nodes joined to R, whichever way the edge points (R→X and X→R are one
+    stochastic relation).
+
+    >>> sorted(relations_at_r([("R", "x"), ("y", "R"), ("x", "y")]))
+    ['x', 'y']
+    """
+    return {v if u == REWARD_NODE else u for u, v in edges if REWARD_NODE in (u, v)}
+
+
 def edges_at_r_figure(runs: Sequence[RunData], path: Path) -> Path:
-    """For each task: in how many seeds each edge at R was learned."""
+    """For each task: in how many seeds each node was joined to R (either direction)."""
+    from matplotlib.ticker import MaxNLocator
+
     tasks = sorted({r.task for r in runs if r.method.bn})
     fig = new_figure(4.0 * len(tasks), 5.0)
     for i, task in enumerate(tasks):
         ax = fig.add_subplot(1, len(tasks), i + 1)
         bn_runs = [r for r in runs if r.task == task and r.method.bn]
-        counts = Counter(f"{u}→{v}" for r in bn_runs for u, v in r.edges
-                         if REWARD_NODE in (u, v))
+        counts = Counter(f"R–{x}" for r in bn_runs for x in relations_at_r(r.edges))
         items = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))
         ax.barh([k for k, _ in items][::-1], [v for _, v in items][::-1], color="tab:orange")
-        ax.set_xlabel(f"seeds with the edge (of {len(bn_runs)})")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel(f"seeds with the relation (of {len(bn_runs)})")
         ax.set_title(f"edges at R, task ({task})")
         ax.tick_params(axis="y", labelsize=6)
     fig.tight_layout()
@@ -211,6 +226,8 @@ def line_figure(runs: Sequence[RunData], params_of: Mapping[str, Mapping[str, An
     ax = fig.add_subplot()
     for task, method in sorted({(r.task, r.method) for r in runs}):
         found = _by_value(runs, params_of, metric, task, method, key)
+        if all(m is None for _, m in found):
+            continue  # e.g. edges at R of runs without the BN
         band(ax, x, [[m for v, m in found if v == value] for value in values], color(method),
              f"task {task}, {method}")
         ax.lines[-1].set_linestyle(LINESTYLES[task])
@@ -230,8 +247,8 @@ def heatmap_figure(runs: Sequence[RunData], params_of: Mapping[str, Mapping[str,
     """The metric's mean over seeds on the grid of two swept keys, per task and method."""
     ky, kx = keys
     ys, xs = _axis(params_of, ky)[0], _axis(params_of, kx)[0]
-    groups = sorted({(r.task, r.method) for r in runs})
-    fig = new_figure(4.5 * len(groups), 4.0)
+    groups = sorted({(r.task, r.method) for r in runs if metric(r) is not None})
+    fig = new_figure(4.5 * max(len(groups), 1), 4.0)
     for i, (task, method) in enumerate(groups):
         ax = fig.add_subplot(1, len(groups), i + 1)
         grid = np.full((len(ys), len(xs)), np.nan)

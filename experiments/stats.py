@@ -1,6 +1,8 @@
-"""Statistics over seeds (DESIGN §5): a mean with a 95% t-interval that uses only the seeds
-that have a value (and says how many), and the paired comparison ps+bn - ps per seed with a
-t-interval and a Wilcoxon signed-rank p-value. A missing value is None, never 0."""
+"""Statistics over seeds (DESIGN §5, §7): a mean with a 95% t-interval that uses only the
+seeds that have a value (and says how many), and the paired comparison ps+bn - ps per seed
+with a t-interval, a Wilcoxon signed-rank p-value, a percentile bootstrap interval (from
+``BOOTSTRAP_MIN_SEEDS`` seeds up) and the probability of improvement. A missing value is
+None, never 0."""
 
 from __future__ import annotations
 
@@ -11,8 +13,15 @@ from dataclasses import dataclass
 
 from scipy import stats as sps
 
-__all__ = ["Estimate", "PairedTest", "format_estimate", "format_p", "mean_ci",
-           "paired_comparison", "proportion_ci"]
+__all__ = ["BOOTSTRAP_MIN_SEEDS", "Estimate", "PairedTest", "bootstrap_ci", "format_estimate",
+           "format_p", "mean_ci", "paired_comparison", "probability_of_improvement",
+           "proportion_ci"]
+
+#: Fewer paired seeds give a bootstrap interval too narrow to trust (it can only resample
+#: the few values there are).
+BOOTSTRAP_MIN_SEEDS = 10
+#: The bootstrap's resampling stream is fixed, so a report is the same bytes every time.
+BOOTSTRAP_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -74,16 +83,53 @@ def proportion_ci(successes: int, n: int, confidence: float = 0.95) -> Estimate:
     return Estimate(successes / n, float(ci.low), float(ci.high), n, n)
 
 
+def bootstrap_ci(values: Sequence[float], confidence: float = 0.95,
+                 seed: int = BOOTSTRAP_SEED) -> tuple[float, float] | None:
+    """Percentile bootstrap interval of the mean (scipy.stats.bootstrap, 9999 resamples of
+    a stream seeded by ``seed``); None below ``BOOTSTRAP_MIN_SEEDS`` values.
+
+    >>> bootstrap_ci([0.1] * 12)
+    (0.1, 0.1)
+    >>> bootstrap_ci([0.1, 0.2]) is None
+    True
+    """
+    if len(values) < BOOTSTRAP_MIN_SEEDS:
+        return None
+    if len(set(values)) == 1:  # every resample has the same mean
+        return (float(values[0]), float(values[0]))
+    import numpy as np
+
+    result = sps.bootstrap((np.asarray(values, dtype=float),), np.mean,
+                           confidence_level=confidence, method="percentile",
+                           n_resamples=9999, rng=np.random.default_rng(seed))
+    return (float(result.confidence_interval.low), float(result.confidence_interval.high))
+
+
+def probability_of_improvement(a: Sequence[float], b: Sequence[float]) -> float | None:
+    """P(b > a) over paired seeds, a tie counting one half; None without pairs.
+
+    >>> probability_of_improvement([0.1, 0.2, 0.3, 0.4], [0.2, 0.2, 0.1, 0.5])
+    0.625
+    """
+    if not a:
+        return None
+    return sum(1.0 if y > x else 0.5 if y == x else 0.0 for x, y in zip(a, b, strict=True)) \
+        / len(a)
+
+
 @dataclass(frozen=True)
 class PairedTest:
     """Per-seed differences ``b - a`` (seeds with both values), their mean with a
-    t-interval, and a two-sided Wilcoxon signed-rank p-value. A statistic that cannot be
-    computed is None and ``note`` says why."""
+    t-interval, a two-sided Wilcoxon signed-rank p-value, a percentile bootstrap interval of
+    the mean difference, and the probability of improvement P(b > a) over those seeds. A
+    statistic that cannot be computed is None and ``note`` says why."""
 
     differences: tuple[float, ...]
     estimate: Estimate
     p_value: float | None
     note: str
+    bootstrap: tuple[float, float] | None = None
+    p_improvement: float | None = None
 
 
 def paired_comparison(a: Sequence[float | None], b: Sequence[float | None],
@@ -96,8 +142,9 @@ def paired_comparison(a: Sequence[float | None], b: Sequence[float | None],
     """
     if len(a) != len(b):
         raise ValueError(f"paired values need equal lengths, got {len(a)} and {len(b)}")
-    diffs = tuple(float(y) - float(x) for x, y in zip(a, b, strict=True)
-                  if x is not None and y is not None)
+    pairs = [(float(x), float(y)) for x, y in zip(a, b, strict=True)
+             if x is not None and y is not None]
+    diffs = tuple(y - x for x, y in pairs)
     estimate = mean_ci(diffs, confidence)
     notes = []
     if len(diffs) < 2:
@@ -118,7 +165,9 @@ def paired_comparison(a: Sequence[float | None], b: Sequence[float | None],
                 notes.append("Wilcoxon n/a: undefined for these differences")
         except ValueError as exc:
             notes.append(f"Wilcoxon n/a: {exc}")
-    return PairedTest(diffs, estimate, p_value, "; ".join(notes))
+    return PairedTest(diffs, estimate, p_value, "; ".join(notes),
+                      bootstrap_ci(diffs, confidence),
+                      probability_of_improvement([x for x, _ in pairs], [y for _, y in pairs]))
 
 
 def format_estimate(e: Estimate, digits: int = 2, *, show_n: bool = True) -> str:

@@ -1,5 +1,6 @@
 """``pursuit-bn config``: every key with its default, allowed range and meaning, or the
-defaults written as a TOML file to start from."""
+defaults written as a TOML file to start from; with ``--config``/``--set``, the config they
+resolve to, as TOML."""
 
 from __future__ import annotations
 
@@ -7,15 +8,19 @@ import sys
 from pathlib import Path
 
 from experiments.atomic import write_atomic
-from experiments.config import describe_keys, to_toml
+from experiments.config import Config, describe_keys, to_toml
 
 __all__ = ["config_command"]
 
 
-def config_command(toml: Path | None) -> None:
-    """List the keys, or write the defaults as TOML to ``toml`` (``-`` = stdout)."""
+def config_command(toml: Path | None, resolved: Config | None = None) -> None:
+    """List the keys, or write the defaults as TOML to ``toml`` (``-`` = stdout); with
+    ``resolved`` (from ``--config``/``--set``), print it, or write it to ``toml``."""
+    if resolved is not None and toml is None:
+        sys.stdout.write(to_toml(resolved))
+        return
     if toml is not None:
-        text = to_toml()
+        text = to_toml(resolved)
         if str(toml) == "-":
             sys.stdout.write(text)
         else:

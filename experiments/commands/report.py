@@ -25,7 +25,13 @@ from experiments.metrics import (
 from experiments.paper_reference import PAPER_EDGES_AT_R, paper_steps
 from experiments.provenance import package_version
 from experiments.rundir import RunData, check_one_config, load_runs
-from experiments.stats import format_estimate, format_p, mean_ci, paired_comparison
+from experiments.stats import (
+    BOOTSTRAP_MIN_SEEDS,
+    format_estimate,
+    format_p,
+    mean_ci,
+    paired_comparison,
+)
 from experiments.tables import csv_text, markdown_table
 
 __all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "build_report", "render_report",
@@ -119,15 +125,19 @@ def _paired_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
             e = test.estimate
             ci = "n/a" if e.low is None or e.high is None else f"[{e.low:+.4f}, {e.high:+.4f}]"
             mean = "" if e.mean is None else f"{e.mean:+.4f}"
-            rows.append([f"({task})", str(e.n), mean, ci, format_p(test.p_value),
-                         test.note or "—"])
+            boot = (f"too few seeds (n < {BOOTSTRAP_MIN_SEEDS})" if test.bootstrap is None
+                    else f"[{test.bootstrap[0]:+.4f}, {test.bootstrap[1]:+.4f}]")
+            better = "" if test.p_improvement is None else f"{test.p_improvement:.3f}"
+            rows.append([f"({task})", str(e.n), mean, ci, boot, format_p(test.p_value),
+                         better, test.note or "—"])
             paired = [s for s, x, y in zip(seeds, a, b, strict=True)
                       if x is not None and y is not None]
             if paired:
                 details.append(f"- task ({task}): " + ", ".join(
                     f"s{s} {d:+.3f}" for s, d in zip(paired, test.differences, strict=True)))
     return [*markdown_table(["task", "paired seeds", "mean difference", "95% t-interval",
-                             "Wilcoxon p", "note"], rows),
+                             "95% bootstrap", "Wilcoxon p", "P(with > without)", "note"],
+                            rows),
             "", "Per-seed differences (with − without the improvement, success rate after "
                 "improve_at):", "", *details]
 
@@ -201,7 +211,11 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
               f"Per seed, the success rate over trials {split + 1}–{runs[0].trials} with the "
               "improvement minus that without (same seed: identical up to improve_at); the "
               "mean with a 95% t-interval (scipy.stats.t) and a two-sided Wilcoxon "
-              "signed-rank p-value (scipy.stats.wilcoxon).", "", *_paired_table(runs, tasks)]
+              "signed-rank p-value (scipy.stats.wilcoxon); beside them a percentile bootstrap "
+              "interval of the mean (scipy.stats.bootstrap, 9999 resamples, seeded; from "
+              f"{BOOTSTRAP_MIN_SEEDS} seeds up) and the probability of improvement, the "
+              "share of seeds whose run with the improvement did better (ties count ½).", "",
+              *_paired_table(runs, tasks)]
     lines += ["", "## Success rate per set (100 trials)"]
     for task in tasks:
         lines += ["", f"### Task ({task}): {task.escape} EA", "",

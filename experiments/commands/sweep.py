@@ -9,7 +9,7 @@ import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
@@ -17,11 +17,14 @@ from experiments.config import Config, load_config, parse_assignment, toml_value
 from experiments.executors import open_executor
 from experiments.jobs import Job, run_pairs, slots_for
 from experiments.methods import MethodSpec, Task
-from experiments.metrics import after, success_rate
+from experiments.metrics import after, mean_steps_success, success_rate
 from experiments.rundir import RunData, load_runs
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
 from experiments.workspace import clean_stray_temp
+
+if TYPE_CHECKING:
+    from experiments.figures import Metric
 
 __all__ = ["SWEEP_FILE", "TABLE_FILE", "SweepPoint", "expand_grid", "parse_sweeps",
            "run_sweep", "sweep_command", "sweep_points", "sweep_table"]
@@ -165,11 +168,29 @@ def _success_after(run: RunData) -> float | None:
     return success_rate(after(run.records, run.split))
 
 
+def _steps_after(run: RunData) -> float | None:
+    return mean_steps_success(after(run.records, run.split))
+
+
+def _edges_at_r(run: RunData) -> float | None:
+    return None if run.edges_at_r is None else float(run.edges_at_r)
+
+
+#: What ``sweep --metric`` plots: a per-run value (None where a run has none) and its label.
+METRICS: dict[str, tuple[Metric, str]] = {
+    "success": (_success_after, "success rate after improve_at"),
+    "steps": (_steps_after, "mean steps of the successful trials after improve_at"),
+    "edges": (_edges_at_r, "edges at R (runs with the BN)"),
+}
+
+
 def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
               out: Path, *, workers: int, scheduler: str | None = None,
-              quiet: bool = False) -> list[Path]:
+              quiet: bool = False, metric: str = "success") -> list[Path]:
     """Run (or resume) every point x method x seed into ``out``; write sweep.csv, sweep.md
-    and the plots; return the files written."""
+    and the plots of ``metric`` (a key of ``METRICS``); return the files written."""
+    if metric not in METRICS:
+        raise ValueError(f"--metric {metric!r}: must be one of {', '.join(METRICS)}")
     for point in points:  # validate every (point, method) before anything runs
         for method in methods:
             with_method(point.config, method)
@@ -197,17 +218,16 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
                                          keys))
     from experiments.figures import sweep_figures
 
-    written += sweep_figures(runs, params_of, keys, out / "figures", _success_after,
-                             "success rate after improve_at")
+    written += sweep_figures(runs, params_of, keys, out / "figures", *METRICS[metric])
     return written
 
 
 def sweep_command(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
                   out: Path, *, workers: int, scheduler: str | None = None,
-                  quiet: bool = False) -> list[Path]:
+                  quiet: bool = False, metric: str = "success") -> list[Path]:
     """``run_sweep`` and a summary on the terminal."""
     written = run_sweep(points, methods, seeds, out, workers=workers, scheduler=scheduler,
-                        quiet=quiet)
+                        quiet=quiet, metric=metric)
     figures = [p for p in written if p.suffix == ".png"]
     print(f"{len(points)} grid points x tasks, {len(points) * len(methods) * seeds} runs; "
           f"wrote {written[0]}, {written[1]} and {len(figures)} "

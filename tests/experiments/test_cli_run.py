@@ -65,3 +65,52 @@ def test_console_script_help() -> None:
     done = subprocess.run([sys.executable, "-m", "experiments.cli", "run", "--help"],
                           capture_output=True, text=True, check=True)
     assert "--task" in done.stdout and "--set" in done.stdout
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    from experiments.provenance import code_fingerprint, package_version
+
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out.strip() == (f"pursuit-bn {package_version()} (code "
+                                               f"{code_fingerprint()})")
+
+
+def test_config_set_prints_the_resolved_config(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["config", "--set", "sim.vr=100", "--set", "experiment.trials=300"]) == 0
+    resolved = tomllib.loads(capsys.readouterr().out)
+    assert resolved["sim"]["vr"] == 100.0 and resolved["sim"]["e_run"] == 3.0
+    assert resolved["experiment"]["improve_at"] == 150  # resolved: trials // 2
+    path = tmp_path / "mine.toml"
+    assert main(["config", "--set", "learning.gamma=0.8", "--toml", str(path)]) == 0
+    assert tomllib.loads(path.read_text())["learning"]["gamma"] == 0.8
+    capsys.readouterr()
+    assert main(["config", "--config", str(path), "--set", "sim.vr=90"]) == 0
+    resolved = tomllib.loads(capsys.readouterr().out)
+    assert (resolved["learning"]["gamma"], resolved["sim"]["vr"]) == (0.8, 90.0)
+
+
+@pytest.mark.parametrize(("argv", "hint"), [
+    (["config", "--set", "vr=100"], "did you mean sim.vr?"),
+    (["config", "--set", "sim.vrr=100"], "did you mean sim.vr?"),
+    (["config", "--set", "learning.gama=0.5"], "did you mean learning.gamma?"),
+    (["config", "--set", "hold_limt=5"], "did you mean sim.hold_limit?"),
+    (["sweep", "--sweep", "sim.e_rn=[1,2]", "--out", "x"], "did you mean sim.e_run?"),
+    (["config", "--set", "zzz=1"], "`pursuit-bn config` lists every key"),
+])
+def test_a_near_miss_key_gets_a_suggestion(argv: list[str], hint: str,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.endswith(hint)
+
+
+def test_a_near_miss_key_in_a_config_file_gets_a_suggestion(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "c.toml"
+    path.write_text("[sim]\ne_ca=100\n")
+    assert main(["config", "--config", str(path)]) == 2
+    assert capsys.readouterr().err.strip().endswith(f"{path}: unknown key 'sim.e_ca'; did "
+                                                    "you mean sim.e_ca0?")

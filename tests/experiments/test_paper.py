@@ -177,7 +177,8 @@ def test_the_report_and_the_flat_csv_of_hand_worked_runs() -> None:
     # Table 4: two of the three edges touch R, in both seeds.
     assert "| edges at R, ours | 2.00 ± 0.00 (n=2) |" in lines
     # Paired: success after improve_at, ps 1.0 and 0.0, ps+bn 0.5 and 1.0.
-    assert "| (a) | 2 | +0.2500 | [-9.2797, +9.7797] | 1 | — |" in lines
+    assert "| (a) | 2 | +0.2500 | [-9.2797, +9.7797] | too few seeds (n < 10) | 1 | 0.500 | — |" \
+        in lines
     assert "- task (a): s0 -0.500, s1 +1.000" in lines
     # One set of 4 trials: success 0.75 and 0.5 for ps, 0.5 and 1.0 for ps+bn.
     assert "| 1 | 0.625 ± 1.588 (n=2) | 0.750 ± 3.177 (n=2) |" in lines

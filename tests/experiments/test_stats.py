@@ -69,3 +69,32 @@ def test_paired_comparison_reports_why_it_cannot_test() -> None:
     assert empty.estimate.mean is None and empty.p_value is None
     with pytest.raises(ValueError, match="equal lengths"):
         paired_comparison([0.1], [0.1, 0.2])
+
+
+def test_bootstrap_interval_from_ten_seeds_seeded_and_near_a_plain_percentile_bootstrap(
+) -> None:
+    import numpy as np
+
+    from experiments.stats import bootstrap_ci
+
+    diffs = [0.05, -0.02, 0.11, 0.08, 0.0, 0.03, 0.14, -0.05, 0.07, 0.02, 0.09, 0.04]
+    assert bootstrap_ci(diffs[:9]) is None  # too few seeds
+    low, high = bootstrap_ci(diffs)  # type: ignore[misc]
+    assert bootstrap_ci(diffs) == (low, high)  # seeded: the same bytes in every report
+    rng = np.random.default_rng(123)
+    means = rng.choice(diffs, size=(200_000, len(diffs))).mean(axis=1)
+    assert low == pytest.approx(np.percentile(means, 2.5), abs=0.004)
+    assert high == pytest.approx(np.percentile(means, 97.5), abs=0.004)
+    assert low < sum(diffs) / len(diffs) < high
+
+
+def test_probability_of_improvement_counts_ties_half() -> None:
+    from experiments.stats import probability_of_improvement
+
+    ps = [0.3, 0.5, 0.4, 0.2]
+    bn = [0.4, 0.5, 0.1, 0.2]  # better, tie, worse, tie
+    assert probability_of_improvement(ps, bn) == 0.5
+    assert probability_of_improvement([0.1], [0.2]) == 1.0
+    assert probability_of_improvement([], []) is None
+    test = paired_comparison([0.1, None, *ps], [0.0, 0.9, *bn])  # seed 1 has no pair
+    assert test.p_improvement == pytest.approx(2 / 5) and test.bootstrap is None
