@@ -1,6 +1,6 @@
-"""The commands that look at what a run did or learned: ``record`` (videos of its trials)
-and ``evaluate`` (its frozen policy over fresh episodes); their parsers and handlers
-(``experiments.cli`` adds them)."""
+"""The commands that read files: ``record`` (videos of a run folder's trials), ``evaluate``
+(its frozen policy over fresh episodes) and ``bn`` (the network of any discrete CSV); their
+parsers and handlers (``experiments.cli`` adds them)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,11 @@ from pathlib import Path
 
 from experiments.cli_options import (
     UsageError,
+    add_config_options,
     add_run_options,
     as_usage_error,
     check_seed,
+    config_from_args,
     single_run_config,
 )
 from experiments.config import Config
@@ -49,6 +51,38 @@ def cmd_evaluate(args: argparse.Namespace) -> None:
                          seed=args.seed, record=args.record, quiet=args.quiet)
 
 
+def cmd_bn(args: argparse.Namespace) -> None:
+    from experiments.commands.bn import bn_command
+
+    config = config_from_args(args)
+    with as_usage_error():
+        bn_command(args.csv, args.out, config.bayes, target=args.target,
+                   positive=args.positive, missing=args.missing,
+                   max_states=args.max_states or None)
+
+
+def _add_bn_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser(
+        "bn", help="learn the MDL network of any discrete CSV",
+        description="Learn the MDL structure of a discrete CSV (a header line, one column "
+                    "per variable) with the runs' search (bayes.* keys of --set), and write "
+                    "OUT/<name>.bif (with its CPTs), .json, .png and .summary.json (the MDL "
+                    "score, edges and, with --target, the best value of each neighbour of "
+                    "the target: eq. 4).")
+    p.add_argument("csv", type=Path, metavar="FILE.csv", help="the table")
+    p.add_argument("--target", metavar="COL", help="the column whose value to raise")
+    p.add_argument("--positive", metavar="VALUE", help="the target's value to raise")
+    p.add_argument("--missing", choices=["error", "drop", "state"], default="error",
+                   help="a missing cell (empty, NA, NaN...): refuse (default), drop its "
+                        "row, or keep it as a state of its own")
+    p.add_argument("--max-states", type=int, default=100, metavar="N",
+                   help="refuse a column with more distinct values (likely continuous; "
+                        "default 100, 0 = no limit)")
+    p.add_argument("--out", type=Path, default=Path("bn"), help="output folder (default: bn)")
+    add_config_options(p)
+    p.set_defaults(func=cmd_bn)
+
+
 def _add_record_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("record", help="write videos of chosen trials of a run",
                        description="Write one video per chosen trial into OUT, named <run "
@@ -78,8 +112,9 @@ def _add_record_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser])
 
 
 def add_inspect_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """The ``record`` and ``evaluate`` parsers."""
+    """The ``record``, ``evaluate`` and ``bn`` parsers."""
     _add_record_parser(sub)
+    _add_bn_parser(sub)
     p = sub.add_parser(
         "evaluate", help="the learned policy of a run, frozen, over fresh episodes",
         description="Freeze the final strengths (strengths.csv) of the run in RUN_DIR, play "

@@ -21,7 +21,8 @@ from experiments.rundir import RunData
 from experiments.stats import mean_ci
 from learning import REWARD_NODE
 
-__all__ = ["FIGURES", "Metric", "paper_figures", "relations_at_r", "sweep_figures"]
+__all__ = ["FIGURES", "Metric", "draw_network", "paper_figures", "relations_at_r",
+           "sweep_figures"]
 
 FIGURES = "figures"
 FIGURE_NUMBER = {Task.A: 2, Task.B: 3, Task.C: 5}
@@ -90,6 +91,28 @@ def success_curves(runs: Sequence[RunData], task: Task, path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def draw_network(graph: Any, target: str | None, title: str, path: Path) -> Path:
+    """A network (``networkx.DiGraph``) in shells: ``target`` in the middle (red), its
+    parents and children around it (orange), the other nodes outside."""
+    import networkx as nx
+
+    near = set() if target is None else set(graph.predecessors(target)) | set(
+        graph.successors(target))
+    others = [n for n in graph if n != target and n not in near]
+    shells = [s for s in ([target] if target else [], sorted(near), others) if s]
+    pos = nx.shell_layout(graph, shells) if len(shells) > 1 else nx.circular_layout(graph)
+    colors = ["tab:red" if n == target else "tab:orange" if n in near else "lightgray"
+              for n in graph]
+    fig = new_figure(8.0, 8.0)
+    ax = fig.add_subplot()
+    nx.draw_networkx(graph, pos, ax=ax, node_color=colors, node_size=500, font_size=6,
+                     arrowsize=10, edge_color="dimgray")
+    ax.set_title(title)
+    ax.set_axis_off()
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
 def network_figure(run: RunData, path: Path) -> Path:
     """Fig. 4: the learned network of one run, R and its neighbours highlighted."""
     import networkx as nx
@@ -99,22 +122,9 @@ def network_figure(run: RunData, path: Path) -> Path:
     graph = nx.DiGraph()
     graph.add_nodes_from([*STATE_NAMES, REWARD_NODE])
     graph.add_edges_from(run.edges)
-    neighbours = set(graph.predecessors(REWARD_NODE)) | set(graph.successors(REWARD_NODE))
-    others = [n for n in graph if n != REWARD_NODE and n not in neighbours]
-    shells = [[REWARD_NODE], sorted(neighbours), others] if neighbours else [[REWARD_NODE],
-                                                                             others]
-    pos = nx.shell_layout(graph, shells)
-    colors = ["tab:red" if n == REWARD_NODE else "tab:orange" if n in neighbours
-              else "lightgray" for n in graph]
-    fig = new_figure(8.0, 8.0)
-    ax = fig.add_subplot()
-    nx.draw_networkx(graph, pos, ax=ax, node_color=colors, node_size=500, font_size=6,
-                     arrowsize=10, edge_color="dimgray")
-    ax.set_title(f"Fig. 4: learned network, task ({run.task}) seed {run.seed}: "
-                 f"{len(run.edges)} edges, {len(neighbours)} at R")
-    ax.set_axis_off()
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return draw_network(graph, REWARD_NODE, f"Fig. 4: learned network, task ({run.task}) "
+                        f"seed {run.seed}: {len(run.edges)} edges, "
+                        f"{len(relations_at_r(run.edges))} at R", path)
 
 
 def relations_at_r(edges: Sequence[tuple[str, str]]) -> set[str]:

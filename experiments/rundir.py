@@ -1,8 +1,8 @@
 """The run folder (DESIGN §5b): ``<task>-<method>-s<seed>-<hash>`` holding ``trials.csv``,
-``strengths*.csv``, ``samples.csv``, ``run.json`` and ``timing.json``; written whole into a
-temporary folder and renamed into place, and read back into a typed ``RunData`` that holds a
-real ``Config``. Every file but ``timing.json`` is the same bytes for the same (config, seed,
-code)."""
+``strengths*.csv``, with the BN ``samples.csv``, ``network.bif`` and ``network.json``,
+``run.json`` and ``timing.json``; written whole into a temporary folder and renamed into
+place, and read back into a typed ``RunData`` that holds a real ``Config``. Every file but
+``timing.json`` is the same bytes for the same (config, seed, code)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import networkx as nx
 import numpy as np
 
 from experiments.atomic import atomic_folder
@@ -21,12 +22,13 @@ from experiments.config import Config, build_config, config_hash, to_dict
 from experiments.methods import MethodSpec, Task
 from experiments.metrics import set_summary
 from experiments.provenance import result_version, versions
-from experiments.runner import RunResult, TrialRecord
+from experiments.runner import Improvement, RunResult, TrialRecord, sample_data
 from experiments.tables import csv_text
 from learning import REWARD_NODE
 from sim import ACTION_NAMES, STATE_NAMES
 
 __all__ = [
+    "NETWORK_FILES",
     "RUN_FILE",
     "BnSummary",
     "RunData",
@@ -42,6 +44,8 @@ __all__ = [
 RUN_FILE = "run.json"
 TRIALS_FILE = "trials.csv"
 TIMING_FILE = "timing.json"
+#: The network of a run with the improvement.
+NETWORK_FILES = ("network.bif", "network.json")
 
 
 def run_dir_name(config: Config, seed: int) -> str:
@@ -76,6 +80,18 @@ def samples_csv(columns: dict[str, list[str]]) -> str:
     return csv_text(list(columns), zip(*columns.values(), strict=True))
 
 
+def network_files(improvement: Improvement) -> dict[str, str]:
+    """The learned network with its maximum-likelihood CPTs (those ``bayes.query`` uses) as
+    ``network.bif`` (pgmpy, pyAgrum, GeNIe, Netica read it) and ``network.json``."""
+    from bayes import to_bif, to_json
+
+    data = sample_data(improvement.samples)
+    dag = nx.DiGraph()
+    dag.add_nodes_from(data.names)
+    dag.add_edges_from(improvement.edges)
+    return {NETWORK_FILES[0]: to_bif(dag, data), NETWORK_FILES[1]: to_json(dag, data)}
+
+
 def run_json(result: RunResult) -> dict[str, Any]:
     """run.json: the resolved config, seed, versions, the split, per-set summary, the BN."""
     data: dict[str, Any] = {
@@ -108,6 +124,7 @@ def write_run(result: RunResult, out: Path) -> Path:
         files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
         files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
         files["samples.csv"] = samples_csv(result.improvement.samples)
+        files.update(network_files(result.improvement))
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     with atomic_folder(final) as tmp:

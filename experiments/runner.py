@@ -27,6 +27,7 @@ __all__ = [
     "TrialRecord",
     "learn_network",
     "run",
+    "sample_data",
     "seed_streams",
 ]
 
@@ -97,12 +98,17 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
     )
 
 
+def sample_data(columns: dict[str, list[str]]) -> DiscreteData:
+    """The sample rows as a table, every state node with all its possible values."""
+    return DiscreteData.from_columns(columns, states=SampleMemory.states())
+
+
 def learn_network(
     columns: dict[str, list[str]], search: SearchParams, seed: int
 ) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
     """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
     every node adjacent to R."""
-    data = DiscreteData.from_columns(columns, states=SampleMemory.states())
+    data = sample_data(columns)
     dag = learn_structure(
         data,
         max_parents=search.max_parents,
