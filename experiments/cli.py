@@ -65,6 +65,7 @@ def cmd_config(args: argparse.Namespace) -> None:
 def _batch_config(args: argparse.Namespace) -> Config:
     if args.seeds < 1:
         raise UsageError(f"--seeds {args.seeds}: must be an integer >= 1")
+    _seed(args.seed_start, "--seed-start")
     if args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
     return _config(args, {"experiment.trials": BATCH_TRIALS[args.command]}, _trials(args))
@@ -81,7 +82,8 @@ def cmd_paper(args: argparse.Namespace) -> None:
     config = _batch_config(args)
     with _as_usage_error():
         paper_command(config, args.seeds, args.out, workers=args.workers,
-                      scheduler=args.scheduler, quiet=args.quiet, videos=args.videos)
+                      scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
+                      seed_start=args.seed_start)
 
 
 def cmd_report(args: argparse.Namespace) -> None:
@@ -106,7 +108,8 @@ def cmd_sweep(args: argparse.Namespace) -> None:
                               defaults={"experiment.trials": BATCH_TRIALS["sweep"]},
                               options=_trials(args))
         sweep_command(points, methods, args.seeds, args.out, workers=args.workers,
-                      scheduler=args.scheduler, quiet=args.quiet, metric=args.metric)
+                      scheduler=args.scheduler, quiet=args.quiet, metric=args.metric,
+                      seed_start=args.seed_start)
 
 
 def cmd_structure(args: argparse.Namespace) -> None:
@@ -116,7 +119,8 @@ def cmd_structure(args: argparse.Namespace) -> None:
     configs = [with_task(base, t) for t in _split_list(args.task, Task.parse, "--task")]
     with _as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
-                          scheduler=args.scheduler, quiet=args.quiet)
+                          scheduler=args.scheduler, quiet=args.quiet,
+                          seed_start=args.seed_start)
 
 
 # -- the parser -------------------------------------------------------------------------------
@@ -149,7 +153,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
 def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "paper", help="the paper's experiment: tasks a, b, c x ps, ps+bn x seeds, and report",
-        description="Run tasks a, b, c with ps and ps+bn for seeds 0..N-1 (per task and "
+        description="Run tasks a, b, c with ps and ps+bn for seeds S..S+N-1 (per task and "
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")

@@ -87,7 +87,9 @@ def add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int)
     from experiments.executors import default_workers
 
     parser.add_argument("--seeds", type=int, default=seeds,
-                        help=f"seeds 0..N-1 per task and method (default {seeds})")
+                        help=f"seeds per task and method (default {seeds}): S..S+N-1")
+    parser.add_argument("--seed-start", type=int, default=0, metavar="S",
+                        help="the first seed (default 0), so array jobs can split the seeds")
     parser.add_argument("--trials", type=int,
                         help=f"trials per run (default: the config's, else "
                              f"{BATCH_TRIALS[command]}; the paper: 2000)")

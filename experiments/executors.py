@@ -63,7 +63,9 @@ def open_executor(workers: int, scheduler: str | None = None) -> Iterator[Execut
         except OSError as exc:
             raise ValueError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         try:
-            yield client.get_executor(pure=False)
+            executor = client.get_executor(pure=False)
+            executor.client = client  # run_pairs keeps prefixes on the cluster through it
+            yield executor
         finally:
             client.close()
     elif workers == 1:

@@ -131,8 +131,8 @@ def continue_job(prefix: Runner, method: MethodSpec, out: Path,
 
 
 def slots_for(workers: int, scheduler: str | None) -> int:
-    """Jobs to keep in flight: the local workers; on a Dask cluster (whose size the scheduler
-    knows, not us) no limit."""
+    """Jobs to keep in flight: the local workers (on a Dask cluster ``run_pairs`` asks the
+    cluster instead)."""
     return workers if scheduler is None else 1 << 30
 
 
@@ -141,13 +141,19 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     """Run ``pair_job(job)`` for every job, and each prefix's continuations as soon as it is
     done; returns one merged outcome per job, in job order, with a progress bar over runs.
 
-    At most ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
+    On a Dask cluster see ``experiments.dask_jobs.run_pairs_on_dask``. Elsewhere at most
+    ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
     finished, and so written to disk, as early as they can be (an interrupted command loses
     at most the jobs in flight), and no prefixes pile up in memory."""
     from tqdm import tqdm
 
     if slots < 1:
         raise ValueError(f"slots = {slots!r}: must be >= 1")
+    from experiments.dask_jobs import cluster_client, run_pairs_on_dask
+
+    client = cluster_client(executor)
+    if client is not None:  # its own bound, and prefixes that stay on the cluster
+        return run_pairs_on_dask(client, jobs, desc=desc, quiet=quiet)
     bar = tqdm(total=sum(len(job.methods) for job in jobs), desc=desc, unit="run",
                file=sys.stderr, disable=quiet, dynamic_ncols=True)
     merged: list[JobOutcome | None] = [None] * len(jobs)

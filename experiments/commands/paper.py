@@ -15,6 +15,7 @@ from typing import Any
 from experiments.atomic import write_atomic
 from experiments.commands.report import HTML_FILE, REPORT_FILE, build_report
 from experiments.config import Config, with_method, with_task
+from experiments.dask_jobs import worker_count
 from experiments.executors import open_executor
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import PAPER_METHODS, Task
@@ -40,10 +41,11 @@ class PaperOutcome:
     timing: dict[str, Any]
 
 
-def paper_jobs(base: Config, seeds: int, out: Path, *, show_trials: bool = False) -> list[Job]:
-    """One job per (task, seed): 3 * seeds jobs."""
+def paper_jobs(base: Config, seeds: int, out: Path, *, show_trials: bool = False,
+               seed_start: int = 0) -> list[Job]:
+    """One job per (task, seed), seeds ``seed_start .. seed_start + seeds - 1``."""
     return [Job(with_task(base, task), seed, out, PAPER_METHODS, show_trials)
-            for seed in range(seeds) for task in TASK_ORDER]
+            for seed in range(seed_start, seed_start + seeds) for task in TASK_ORDER]
 
 
 def timing_summary(outcomes: Sequence[JobOutcome], wall: float,
@@ -66,7 +68,7 @@ def timing_summary(outcomes: Sequence[JobOutcome], wall: float,
 
 def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
               scheduler: str | None = None, quiet: bool = False,
-              videos: bool = False) -> PaperOutcome:
+              videos: bool = False, seed_start: int = 0) -> PaperOutcome:
     """Run (or resume) the paper's experiment into ``out`` and write its report; with
     ``videos``, the first and last successful trial of each task x method (its lowest seed)
     are replayed into ``out/videos`` and shown in report.html."""
@@ -83,16 +85,18 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
         out.mkdir(parents=True, exist_ok=True)
         clean_stray_temp(out)
         serial = workers == 1 and scheduler is None
-        jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet)
+        jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet,
+                          seed_start=seed_start)
         outcomes = run_pairs(executor, jobs, desc="paper runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
         wall_runs = time.perf_counter() - start
+        parallel = worker_count(executor, workers)
         folders = [name for o in outcomes for name in o.folders]
         if videos:
             record_report_videos(executor, out, load_runs(out, folders), quiet=quiet)
     wall_videos = time.perf_counter() - start - wall_runs
     reports = build_report(out, folders)
-    timing = timing_summary(outcomes, wall_runs, workers)
+    timing = timing_summary(outcomes, wall_runs, parallel)
     timing["videos_seconds"] = wall_videos
     timing["report_seconds"] = time.perf_counter() - start - wall_runs - wall_videos
     write_atomic(out / TIMING_FILE, json.dumps(timing, indent=2) + "\n")
@@ -101,10 +105,10 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
 
 def paper_command(base: Config, seeds: int, out: Path, *, workers: int,
                   scheduler: str | None = None, quiet: bool = False,
-                  videos: bool = False) -> PaperOutcome:
+                  videos: bool = False, seed_start: int = 0) -> PaperOutcome:
     """``run_paper`` and a summary on the terminal."""
     outcome = run_paper(base, seeds, out, workers=workers, scheduler=scheduler, quiet=quiet,
-                        videos=videos)
+                        videos=videos, seed_start=seed_start)
     t = outcome.timing
     skipped = len(outcome.folders) - len(outcome.ran)
     print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "

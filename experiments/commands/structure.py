@@ -90,10 +90,12 @@ def summarize(rows: Sequence[StructureRow], paper: Mapping[Task, int]) -> str:
 
 
 def structure_command(configs: Sequence[Config], seeds: int, out: Path, *, workers: int,
-                      scheduler: str | None = None, quiet: bool = False) -> None:
+                      scheduler: str | None = None, quiet: bool = False,
+                      seed_start: int = 0) -> None:
     """The study for every config (one per task) and seed; writes structure.csv and
     structure.md into ``out`` and prints the table."""
-    jobs = [(config, seed) for config in configs for seed in range(seeds)]
+    jobs = [(config, seed) for config in configs
+            for seed in range(seed_start, seed_start + seeds)]
     with open_executor(workers, scheduler) as executor:
         results = run_jobs(executor, structure_study, jobs, desc="structure", quiet=quiet)
     rows = [row for result in results for row in result]

@@ -186,9 +186,10 @@ METRICS: dict[str, tuple[Metric, str]] = {
 
 def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
               out: Path, *, workers: int, scheduler: str | None = None,
-              quiet: bool = False, metric: str = "success") -> list[Path]:
-    """Run (or resume) every point x method x seed into ``out``; write sweep.csv, sweep.md
-    and the plots of ``metric`` (a key of ``METRICS``); return the files written."""
+              quiet: bool = False, metric: str = "success", seed_start: int = 0) -> list[Path]:
+    """Run (or resume) every point x method x seed (``seed_start`` on) into ``out``; write
+    sweep.csv, sweep.md and the plots of ``metric`` (a key of ``METRICS``); return the files
+    written."""
     if metric not in METRICS:
         raise ValueError(f"--metric {metric!r}: must be one of {', '.join(METRICS)}")
     for point in points:  # validate every (point, method) before anything runs
@@ -200,7 +201,7 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
         clean_stray_temp(out)
         serial = workers == 1 and scheduler is None
         jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
-                for p in points for seed in range(seeds)]
+                for p in points for seed in range(seed_start, seed_start + seeds)]
         outcomes = run_pairs(executor, jobs, desc="sweep runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
     # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
@@ -224,10 +225,11 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
 
 def sweep_command(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
                   out: Path, *, workers: int, scheduler: str | None = None,
-                  quiet: bool = False, metric: str = "success") -> list[Path]:
+                  quiet: bool = False, metric: str = "success", seed_start: int = 0
+                  ) -> list[Path]:
     """``run_sweep`` and a summary on the terminal."""
     written = run_sweep(points, methods, seeds, out, workers=workers, scheduler=scheduler,
-                        quiet=quiet, metric=metric)
+                        quiet=quiet, metric=metric, seed_start=seed_start)
     figures = [p for p in written if p.suffix == ".png"]
     print(f"{len(points)} grid points x tasks, {len(points) * len(methods) * seeds} runs; "
           f"wrote {written[0]}, {written[1]} and {len(figures)} "

@@ -84,15 +84,69 @@ def test_worker_processes_give_the_same_bytes(serial: Path, tmp_path: Path) -> N
 
 
 @pytest.mark.slow
-def test_a_dask_cluster_gives_the_same_bytes(serial: Path, tmp_path: Path) -> None:
+def test_a_dask_cluster_gives_the_same_bytes(serial: Path, tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Also: a prefix never reaches the client (a Runner cannot be unpickled here; the
+    cluster's spawned workers can), the jobs in flight are bounded by the cluster's workers,
+    and the timing's ideal uses their number."""
+    import json
+
     distributed = pytest.importorskip("distributed")
+    from experiments.dask_jobs import run_pairs_on_dask
+    from experiments.jobs import Job
+    from experiments.runner import Runner
+
+    def refuse(self: Runner, state: dict) -> None:  # type: ignore[type-arg]
+        raise AssertionError("a Runner (a forked prefix) reached the client")
+
+    monkeypatch.setattr(Runner, "__setstate__", refuse, raising=False)
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=None) as cluster:
         config = load_config(None, ["experiment.trials=200", "sim.e_ca0=400"])
-        outcome = run_paper(config, SEEDS, tmp_path, workers=2,
+        outcome = run_paper(config, SEEDS, tmp_path, workers=7,
                             scheduler=cluster.scheduler_address, quiet=True)
+        with distributed.Client(cluster) as client:
+            in_flight: list[int] = []
+            submitted: list[distributed.Future] = []
+
+            class Counting:
+                def submit(self, fn, *args, **kwargs):  # type: ignore[no-untyped-def]
+                    future = client.submit(fn, *args, **kwargs)
+                    if fn.__name__ != "summary_of":
+                        submitted.append(future)
+                        in_flight.append(sum(not f.done() for f in submitted))
+                    return future
+
+                def nthreads(self) -> dict:  # type: ignore[type-arg]
+                    return client.nthreads()
+
+            quick = load_config(None, ["experiment.trials=6", "sim.e_ca0=100"])
+            run_pairs_on_dask(Counting(), [Job(quick, s, tmp_path / "q") for s in range(4)],
+                              desc="t", quiet=True)
     assert len(outcome.ran) == 3 * 2 * SEEDS
     assert _snapshot(tmp_path) == _snapshot(serial)
+    assert outcome.timing["workers"] == 2  # the cluster's, not --workers
+    assert json.loads((tmp_path / "paper_timing.json").read_text())["workers"] == 2
+    assert len(submitted) == 4 * 3 and 1 <= max(in_flight) <= 2
+
+
+def test_seed_start_splits_the_seeds_of_paper_sweep_and_structure(tmp_path: Path) -> None:
+    from experiments.commands.paper import paper_jobs
+
+    base = load_config(None, ["experiment.trials=4"])
+    assert [j.seed for j in paper_jobs(base, 2, tmp_path, seed_start=3)] == [3, 3, 3, 4, 4, 4]
+    assert main(["structure", "--task", "c", "--seeds", "1", "--seed-start", "7", "--trials",
+                 "10", "--set", "sim.e_ca0=150", "--set", "sim.ca_start=[300,250]",
+                 "--workers", "1", "--quiet", "--out",
+                 str(tmp_path / "st")]) == 0
+    with open(tmp_path / "st" / "structure.csv", newline="") as handle:
+        assert {row["seed"] for row in csv.DictReader(handle)} == {"7"}
+    assert main(["sweep", "--task", "a", "--method", "ps", "--sweep", "sim.vr=[100,120]",
+                 "--seeds", "1", "--seed-start", "5", "--trials", "4", "--set",
+                 "sim.e_ca0=100", "--workers", "1", "--quiet", "--out",
+                 str(tmp_path / "sw")]) == 0
+    assert {p.name.split("-")[2] for p in (tmp_path / "sw").glob("a-*")} == {"s5"}
+    assert main(["paper", "--seed-start", "-1", "--out", str(tmp_path / "p")]) == 2
 
 
 def test_a_missing_dask_says_how_to_install_it(tmp_path: Path,
