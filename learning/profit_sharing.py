@@ -173,6 +173,17 @@ class ProfitSharing:
         """The strength table as a (25, 17) array (a copy); the same as ``value_table``."""
         return self.value_table()
 
+    def set_values(self, table: Any) -> None:
+        """Replace the strengths by ``table`` (25 x 17 numbers in s_min..s_max), e.g. a run's
+        final strengths.csv to evaluate in ``greedy`` or ``sample`` mode."""
+        values = np.asarray(table, dtype=float)
+        p = self.params
+        if values.shape != (N_STATES, N_ACTIONS) or not (
+                (values >= p.s_min) & (values <= p.s_max)).all():
+            raise ValueError(f"table: must be {N_STATES} x {N_ACTIONS} strengths in "
+                             f"{p.s_min:g}..{p.s_max:g}, got shape {values.shape}")
+        self.strengths = values.tolist()
+
     @property
     def mode(self) -> Mode:
         """The current ``learning.Mode`` (change it with ``set_mode``)."""

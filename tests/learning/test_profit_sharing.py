@@ -232,3 +232,19 @@ def test_without_the_legacy_memory_there_is_none_to_read() -> None:
     learner = ProfitSharing(LearningParams(), random.Random(0), legacy_memory=False)
     with pytest.raises(AttributeError, match="SampleRecorder"):
         _ = learner.memory
+
+
+def test_sample_mode_on_loaded_strengths_draws_as_a_frozen_roulette() -> None:
+    gen = random.Random(4)
+    table = [[gen.uniform(1.0, 900.0) for _ in range(N_ACTIONS)] for _ in range(N_STATES)]
+    learner = ProfitSharing(LearningParams(), random.Random(6), legacy_memory=False)
+    learner.set_values(table)
+    learner.set_mode("sample")
+    oracle = random.Random(6)
+    for inputs in [(3,), (3, 17), (0, 9, 24)] * 20:
+        weights = [table[s][a] for s in inputs for a in range(N_ACTIONS)]
+        u = oracle.random() * sum(weights)
+        index = next(i for i in range(len(weights)) if sum(weights[:i + 1]) > u)
+        assert learner.select(inputs) == index % N_ACTIONS
+    with pytest.raises(ValueError, match="table: must be 25 x 17 strengths in 1..20000"):
+        learner.set_values([[0.5] * N_ACTIONS] * N_STATES)
