@@ -17,7 +17,8 @@ TUNE_TRIALS, PAPER_PM_TRIALS = 600, 2000
 
 
 def cmd_tune(args: argparse.Namespace) -> None:
-    from experiments.cli import UsageError, _as_usage_error, _given, _split_list
+    from experiments.cli import _split_list
+    from experiments.cli_options import UsageError, as_usage_error, given_options
     from experiments.commands.tune import prepare_tune, tune_command
 
     for option, value, low in (("--budget", args.budget, 1), ("--seeds", args.seeds, 1),
@@ -27,12 +28,12 @@ def cmd_tune(args: argparse.Namespace) -> None:
             raise UsageError(f"{option} {value}: must be an integer >= {low}")
     tasks = None if args.task is None else _split_list(args.task, Task.parse, "--task")
     trials = PAPER_PM_TRIALS if args.objective == "paper-pm" else TUNE_TRIALS
-    options = _given(
+    options = given_options(
         experiment__trials=None if args.trials is None else (f"--trials {args.trials}",
                                                               args.trials),
         experiment__method=None if args.method is None else ("--method", args.method))
     seeds = range(args.seed_start, args.seed_start + args.seeds)
-    with _as_usage_error():
+    with as_usage_error():
         tune = prepare_tune(args.space, args.objective, seeds, tasks, args.out,
                             config_path=args.config, overrides=args.overrides,
                             defaults={"experiment.trials": trials, "experiment.method": "ps"},

@@ -27,6 +27,7 @@ __all__ = [
     "TrialRecord",
     "learn_network",
     "run",
+    "sample_data",
     "seed_streams",
 ]
 
@@ -100,12 +101,17 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
     )
 
 
+def sample_data(columns: dict[str, list[str]]) -> DiscreteData:
+    """The sample rows as a table, every state node with all its possible values."""
+    return DiscreteData.from_columns(columns, states=SampleMemory.states())
+
+
 def learn_network(
     columns: dict[str, list[str]], search: SearchParams, seed: int
 ) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
     """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
     every node adjacent to R."""
-    data = DiscreteData.from_columns(columns, states=SampleMemory.states())
+    data = sample_data(columns)
     dag = learn_structure(
         data,
         max_parents=search.max_parents,
@@ -213,12 +219,17 @@ class Runner:
         ``experiment.shadow_bn``), before going on. Any split of a run into ``advance`` calls
         gives the same run."""
         exp = self.config.experiment
-        learns = exp.method.bn or exp.shadow_bn
-        if learns and self.improvement is None and self.done <= exp.split < upto \
-                and exp.split > 0:
+        if self.learns_network and self.improvement is None and self.done <= exp.split < upto:
             self.run_trials(exp.split, record=record, progress=progress)
             self.improve(apply=exp.method.bn)
         self.run_trials(upto, record=record, progress=progress)
+
+    @property
+    def learns_network(self) -> bool:
+        """Whether the schedule learns the network after trial ``improve_at``: to apply it
+        (with the BN) or as a shadow (without it, when ``experiment.shadow_bn``)."""
+        exp = self.config.experiment
+        return (exp.method.bn or exp.shadow_bn) and exp.split > 0
 
     def result(self) -> RunResult:
         """What the run produced so far."""

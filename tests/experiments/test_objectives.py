@@ -30,7 +30,7 @@ def _run(task: str, seed: int, outcome: Callable[[int], int | None], edges_at_r:
         records.append(TrialRecord(t, steps is not None, steps or 9, 0.0, 0, 0, 0))
     config = load_config(overrides=[f'experiment.task="{task}"', f"experiment.trials={trials}"])
     shadow = BnSummary(100, [("R", f"s{i}") for i in range(edges_at_r)], [])
-    return RunData(f"{task}-s{seed}", config, seed, records, None, shadow)
+    return RunData(f"{task}-s{seed}", config, seed, records, None, shadow_bn=shadow)
 
 
 def test_success_is_the_last_half_and_its_intermediate_the_first_sets() -> None:
