@@ -94,8 +94,8 @@ def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         f"{default_workers()}); 1 = in this process, one point at a time")
     p.add_argument("--scheduler", metavar="ADDR",
                    help="run on an existing Dask cluster, e.g. tcp://host:8786 (needs pip "
-                        "install 'pursuit-bn[cluster]'); --workers then gives its number of "
-                        "workers, which sets how many points are in flight")
+                        "install 'pursuit-bn[cluster]'); its worker threads set how many "
+                        "points are in flight")
     p.add_argument("--no-figures", action="store_true", help="no figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--out", type=Path, default=Path("tune"),

@@ -15,6 +15,7 @@ from typing import Any
 
 from experiments.atomic import write_atomic
 from experiments.config import Config, load_config, parse_assignment, to_dict
+from experiments.dask_jobs import worker_count
 from experiments.executors import open_executor
 from experiments.methods import Task
 from experiments.objectives import OBJECTIVE_DOCS, Objective, make_objective
@@ -156,8 +157,9 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
             objective = make_objective(tune.objective_name, tune.space.objective,
                                        reference.edges_c)
             runs_per_point = len(tune.plan.tasks) * len(tune.plan.seeds)
+            slots = worker_count(executor, workers)  # a cluster's worker threads
             loop = StudyLoop(study, tune.space, objective, tune.plan, executor,
-                             in_flight=_in_flight(workers, scheduler, runs_per_point),
+                             in_flight=_in_flight(slots, scheduler, runs_per_point),
                              prune=prune)
             bar = tqdm(total=budget, initial=min(loop.done, budget), desc="tune points",
                        unit="point", file=sys.stderr, disable=quiet, dynamic_ncols=True)

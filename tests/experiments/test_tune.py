@@ -243,6 +243,24 @@ def test_worker_processes_run_points_set_by_set_to_the_same_runs(tmp_path: Path)
 
 
 @pytest.mark.slow
+def test_a_dask_cluster_runs_a_study_with_the_same_runs(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    path = tmp_path / "space.toml"
+    path.write_text(PLANTED)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        assert main(["tune", "--space", str(path), "--seeds", "1", "--trials", "200",
+                     "--scheduler", cluster.scheduler_address, "--no-figures", "--quiet",
+                     "--out", str(tmp_path / "dask"), *NEAR]) == 0
+    assert _tune(tmp_path, PLANTED, tmp_path / "local", "--seeds", "1", "--trials", "200",
+                 "--no-figures", *NEAR) == 0
+    on_dask, local = _run_folders(tmp_path / "dask"), _run_folders(tmp_path / "local")
+    assert [f.name for f in on_dask] == [f.name for f in local] and len(local) == 2
+    for a, b in zip(on_dask, local, strict=True):
+        assert (a / "trials.csv").read_bytes() == (b / "trials.csv").read_bytes()
+
+
+@pytest.mark.slow
 def test_a_killed_study_resumes_to_its_budget_and_computes_no_run_twice(
         tmp_path: Path) -> None:
     space = tmp_path / "space.toml"
