@@ -286,7 +286,8 @@ def test_a_killed_study_resumes_to_its_budget_and_computes_no_run_twice(
     after = _run_folders(out)
     timing = json.loads((out / "timing.json").read_text())
     assert timing["runs_computed"] == len(after) - len(before)  # nothing computed twice
-    assert timing["runs_reused"] >= 1  # the killed point's finished seed
+    # The killed point's finished seed, unless the kill fell between two points.
+    assert timing["runs_reused"] == len(before) % 2
     assert all((p / "run.json").stat().st_ino == ino for p, ino in before.items())
     assert f"{timing['runs_computed']} runs computed" in result.stdout
     rows = _points(out)
