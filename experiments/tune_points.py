@@ -69,7 +69,7 @@ class Plan:
         return -(-trials // SET_SIZE)
 
 
-@dataclass
+@dataclass(eq=False)  # a slot is itself: compared by identity
 class RunSlot:
     """One run of a point: complete (read back from its folder) or in progress."""
 
