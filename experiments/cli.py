@@ -77,13 +77,19 @@ def _trials(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
 
 
 def cmd_paper(args: argparse.Namespace) -> None:
-    from experiments.commands.paper import paper_command
+    from experiments.commands.paper import learner_methods, paper_command
 
     config = _batch_config(args)
+    learners = _split_list(args.learners, _learner, "--learners")
     with _as_usage_error():
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
-                      seed_start=args.seed_start)
+                      seed_start=args.seed_start, methods=learner_methods(learners))
+
+
+def _learner(text: str, option: str) -> str:
+    """A learner's name (built-in or package.module:Class), checked."""
+    return MethodSpec.parse(text, option).learner
 
 
 def cmd_report(args: argparse.Namespace) -> None:
@@ -157,6 +163,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")
+    p.add_argument("--learners", default="ps", metavar="LIST",
+                   help="learners, each run without and with the improvement, e.g. ps,q,sarsa "
+                        "or mymod:MyLearner (default ps: the paper's PM and PM1)")
     p.add_argument("--videos", action="store_true",
                    help="also replay the first and last successful trial of each task x "
                         "method (lowest seed) into OUT/videos, shown in OUT/report.html")

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.config import Config, load_config
-from experiments.methods import PAPER_METHODS, Task
+from experiments.methods import Task
 
 __all__ = ["BATCH_TRIALS", "UsageError", "add_batch_options", "add_config_options",
            "add_run_options", "as_usage_error", "check_seed", "config_from_args",
@@ -76,8 +76,10 @@ def add_config_options(parser: argparse.ArgumentParser) -> None:
 def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", choices=[t.value for t in Task],
                         help="a = static EA, b = fleeing EA, c = random EA (default: config)")
-    parser.add_argument("--method", choices=[m.name for m in PAPER_METHODS],
-                        help="ps = profit sharing (PM), ps+bn = with the BN (PM1)")
+    parser.add_argument("--method",
+                        help="ps = profit sharing (PM), ps+bn = with the BN (PM1); q, q+bn "
+                             "(Q-learning), sarsa, sarsa+bn, or package.module:Class[+bn] "
+                             "for your own learner (docs/learners.md); default: config")
     parser.add_argument("--seed", type=int, default=0, help="the run's seed (default 0)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_config_options(parser)

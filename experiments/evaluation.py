@@ -1,68 +1,53 @@
-"""A learned policy evaluated without learning: the run's final strength table frozen,
-acting greedily (the strongest pair of the current inputs) or by roulette as in training,
+"""A learned policy evaluated without learning: the run's learner with its final value table
+loaded and learning off, acting greedily (the best pair of the current inputs) or by its own
+stochastic selection as in training,
 over fresh episodes of the run's world and task; the success rate with its Wilson interval
 and the steps with t-intervals over episodes."""
 
 from __future__ import annotations
 
-import bisect
 import random
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from itertools import accumulate
 
 import numpy as np
 
 from experiments.config import Config
 from experiments.runner import TrialRecord
 from experiments.stats import Estimate, mean_ci, proportion_ci
-from sim import N_ACTIONS, Event, Trajectory, make_escape_strategy, run_trial
+from learning import Learner, Mode, make_learner
+from sim import Trajectory, make_escape_strategy, run_trial
 
-__all__ = ["EVAL_DOMAIN", "Evaluation", "FrozenPolicy", "PolicyMode", "evaluate",
-           "evaluation_streams"]
+__all__ = ["EVAL_DOMAIN", "Evaluation", "PolicyMode", "evaluate", "evaluation_streams",
+           "frozen_learner"]
 
 #: Mixed into the evaluation's seed, so its streams never coincide with a run's.
 EVAL_DOMAIN = 0x6576616C  # "eval"
 
 
 class PolicyMode(StrEnum):
-    """How a frozen policy selects: the strongest pair, or roulette as in training."""
+    """How a frozen policy selects: the best pair of the inputs, or the learner's own
+    stochastic selection as in training (roulette for profit sharing, softmax for Q-learning
+    and SARSA)."""
 
     GREEDY = "greedy"
     ROULETTE = "roulette"
 
 
-class FrozenPolicy:
-    """A strength table (25 states x 17 actions) that acts and never learns: sim's
-    ``Policy`` protocol. Greedy ties go to the first pair in input order, then action order.
-
-    >>> table = [[1.0] * N_ACTIONS for _ in range(25)]
-    >>> table[24][11] = 50.0
-    >>> FrozenPolicy(table, "greedy").select((24,))
-    11
-    """
-
-    def __init__(self, strengths: Sequence[Sequence[float]], mode: PolicyMode | str,
-                 rng: random.Random | None = None) -> None:
-        self.mode = PolicyMode(mode)
-        if self.mode is PolicyMode.ROULETTE and rng is None:
-            raise ValueError("rng: a roulette policy needs a random stream")
-        self.strengths = [list(map(float, row)) for row in strengths]
-        self.rng = rng
-
-    def select(self, inputs: tuple[int, ...]) -> int:
-        """An action for the current inputs (sorted state indices)."""
-        weights = [w for state in inputs for w in self.strengths[state]]
-        if self.mode is PolicyMode.GREEDY:
-            return weights.index(max(weights)) % N_ACTIONS
-        assert self.rng is not None
-        cumulative = list(accumulate(weights))
-        index = bisect.bisect_right(cumulative, self.rng.random() * cumulative[-1])
-        return min(index, len(cumulative) - 1) % N_ACTIONS
-
-    def reward(self, events: tuple[Event, ...]) -> None:
-        """Nothing is learned."""
+def frozen_learner(config: Config, table: Sequence[Sequence[float]], mode: PolicyMode | str,
+                   rng: random.Random) -> Learner:
+    """The run's learner with its value table loaded and learning off (``learning.Mode``
+    greedy or sample): sim's ``Policy`` protocol, nothing learned."""
+    spec = config.experiment.method.learner
+    learner = make_learner(spec, config.learning, rng)
+    load = getattr(learner, "set_values", None)
+    if not callable(load):
+        raise ValueError(f"learner {spec!r} has no set_values(table): its learned policy "
+                         "cannot be loaded for evaluation (docs/learners.md)")
+    load(table)
+    learner.set_mode(Mode.GREEDY if PolicyMode(mode) is PolicyMode.GREEDY else Mode.SAMPLE)
+    return learner
 
 
 def evaluation_streams(run_seed: int, seed: int) -> tuple[random.Random, random.Random]:
@@ -109,7 +94,7 @@ def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]]
     if not 0 <= record <= episodes:
         raise ValueError(f"--record {record!r}: must be in 0..episodes = {episodes}")
     policy_rng, ea_rng = evaluation_streams(run_seed, seed)
-    policy = FrozenPolicy(strengths, mode, policy_rng)
+    policy = frozen_learner(config, strengths, mode, policy_rng)
     escape = make_escape_strategy(config.experiment.escape, config.sim)
     records, trajectories = [], {}
     for episode in range(1, episodes + 1):
@@ -121,4 +106,4 @@ def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]]
             trajectories[episode] = result.trajectory
         if progress is not None:
             progress(1)
-    return Evaluation(policy.mode, seed, records, trajectories)
+    return Evaluation(PolicyMode(mode), seed, records, trajectories)

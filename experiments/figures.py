@@ -31,9 +31,15 @@ LINESTYLES = {Task.A: "-", Task.B: "--", Task.C: ":"}
 Metric = Callable[[RunData], float | None]
 
 
+#: Per learner, its colour without and with the improvement (profit sharing: blue, red).
+COLORS = {"ps": ("tab:blue", "tab:red"), "q": ("tab:green", "tab:olive"),
+          "sarsa": ("tab:purple", "tab:pink")}
+
+
 def color(method: MethodSpec) -> str:
-    """Blue for a learner alone, red with the BN improvement."""
-    return "tab:red" if method.bn else "tab:blue"
+    """The method's colour: by learner (a user's learner grey and brown), then by whether
+    the improvement is applied."""
+    return COLORS.get(method.learner, ("tab:gray", "tab:brown"))[method.bn]
 
 
 def new_figure(width: float = 6.4, height: float = 4.0) -> Any:

@@ -1,12 +1,14 @@
 """The vocabulary of a schedule: the paper's three tasks and the methods (a learner, with or
 without the Bayesian-network improvement), parsed from the spellings users write
-(``a``, ``ps``, ``ps+bn``) and shown back the same way."""
+(``a``, ``ps``, ``ps+bn``, ``q+bn``, ``mymod:MyLearner+bn``) and shown back the same way."""
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
 from enum import StrEnum
+
+from learning import BUILTIN_LEARNERS, learner_class
 
 __all__ = ["BN_SUFFIX", "LEARNERS", "PAPER_METHODS", "PS", "PS_BN", "MethodSpec", "Task"]
 
@@ -33,8 +35,8 @@ class Task(StrEnum):
                              f"{', '.join(t.value for t in cls)}") from None
 
 
-#: The built-in learners.
-LEARNERS: tuple[str, ...] = ("ps",)
+#: The built-in learners: profit sharing (the paper's), Q-learning, SARSA.
+LEARNERS: tuple[str, ...] = tuple(BUILTIN_LEARNERS)
 BN_SUFFIX = "+bn"
 _FILENAME_UNSAFE = re.compile(r"[^A-Za-z0-9_.+-]")
 
@@ -54,16 +56,22 @@ class MethodSpec:
 
     @classmethod
     def parse(cls, text: object, field: str = "experiment.method") -> MethodSpec:
-        """``ps`` or ``ps+bn``; ValueError names ``field`` and the choices."""
+        """A learner (built-in, or ``package.module:Class``, imported and checked against
+        the ``learning.Learner`` protocol here, before any run), optionally with ``+bn``;
+        ValueError names ``field`` and what is allowed."""
         if isinstance(text, MethodSpec):
             return text
         choices = ", ".join(f"{name}, {name}{BN_SUFFIX}" for name in LEARNERS)
         if not isinstance(text, str):
-            raise ValueError(f"{field} = {text!r}: must be one of {choices}")
+            raise ValueError(f"{field} = {text!r}: must be one of {choices} or "
+                             f"package.module:Class[{BN_SUFFIX}]")
         learner, bn = (text[: -len(BN_SUFFIX)], True) if text.endswith(BN_SUFFIX) else (text,
                                                                                        False)
-        if learner not in LEARNERS:
-            raise ValueError(f"{field} = {text!r}: must be one of {choices}")
+        try:
+            learner_class(learner)
+        except ValueError as exc:
+            reason = str(exc).partition(": ")[2]
+            raise ValueError(f"{field} = {text!r}: {reason}") from None
         return cls(learner, bn)
 
     @property

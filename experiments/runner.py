@@ -15,7 +15,7 @@ import numpy as np
 
 from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
-from learning import NONE, POSITIVE, REWARD_NODE, ProfitSharing, SampleMemory
+from learning import NONE, POSITIVE, REWARD_NODE, SampleMemory, SampleRecorder, make_learner
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
 from sim.validation import check_int
 
@@ -128,7 +128,10 @@ class Runner:
         self.config = config
         self.seed = seed
         ca_rng, self.ea_rng, self.search_seed = seed_streams(seed)
-        self.learner = ProfitSharing(config.learning, ca_rng)
+        self.learner = make_learner(config.experiment.method.learner, config.learning, ca_rng)
+        # The network's rows, from what the trial loop sees, up to improve_at only.
+        self.recorder = SampleRecorder(self.learner, config.learning,
+                                       until=config.experiment.split)
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
         self.records: list[TrialRecord] = []
         self.trajectories: dict[int, Trajectory] = {}
@@ -155,13 +158,14 @@ class Runner:
     ) -> None:
         """Run trials ``done + 1 .. upto``; ``record(trial)`` says which keep a trajectory."""
         check_int("upto", upto, low=self.done, high=self.config.experiment.trials)
-        params, learner, escape, ea_rng = self.config.sim, self.learner, self.escape, self.ea_rng
+        params, recorder, escape, ea_rng = (self.config.sim, self.recorder, self.escape,
+                                            self.ea_rng)
         start = time.perf_counter()
         for trial in range(self.done + 1, upto + 1):
             keep = record is not None and record(trial)
-            learner.begin_trial()
-            result = run_trial(params, learner, escape, ea_rng, record=keep)
-            learner.end_trial(result.success)
+            recorder.begin_trial()
+            result = run_trial(params, recorder.policy, escape, ea_rng, record=keep)
+            recorder.end_trial(result.success)
             self.records.append(TrialRecord(
                 trial=trial,
                 success=result.success,
@@ -182,8 +186,9 @@ class Runner:
         adjacent to R (paper eqs. 4-5)."""
         start = time.perf_counter()
         learner = self.learner
-        before = learner.strength_array()
-        columns = learner.memory.columns()
+        before = learner.value_table()
+        # The config's row definition (a fork may continue under another than its prefix's).
+        columns = self.recorder.memory.columns(self.config.learning.sample_rows)
         data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
@@ -194,7 +199,7 @@ class Runner:
             boosted=[BoostedPair(str(b.node), str(b.value), float(b.probability),
                                  int(b.n_samples)) for b in best],
             strengths_before=before,
-            strengths_after=learner.strength_array(),
+            strengths_after=learner.value_table(),
             samples=columns,
             search_seconds=time.perf_counter() - start,
         )
@@ -206,7 +211,7 @@ class Runner:
             config=self.config,
             seed=self.seed,
             records=list(self.records),
-            strengths=self.learner.strength_array(),
+            strengths=self.learner.value_table(),
             improvement=self.improvement,
             timing={
                 "trial_loop_seconds": self.trial_seconds,

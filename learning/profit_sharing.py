@@ -14,7 +14,6 @@ from typing import Any
 
 import numpy as np
 
-from learning.memory import SampleMemory
 from learning.params import LearningParams
 from learning.protocol import Mode, Pair, check_mode, check_pairs
 from sim import N_ACTIONS, N_STATES, Event
@@ -51,12 +50,10 @@ class ProfitSharing:
     The run loop calls ``begin_trial()`` before and ``end_trial(success)`` after each trial;
     the reward scale is ``reward_decay ** k`` with k the consecutive successes so far.
 
-    ``legacy_memory`` (deprecated, for ``experiments/run.py`` until it wraps the learner in a
-    ``learning.SampleRecorder``): keep the sample memory in ``self.memory`` from the learner's
-    own episode, as before the recorder existed. The recorder gives the same rows from what
-    the trial loop sees, for any learner; ``make_learner("ps", ...)`` builds without it.
+    Its sample rows for the network are kept by ``learning.SampleRecorder`` from what the
+    trial loop sees, as for any learner.
 
-    >>> ps = ProfitSharing(LearningParams(), random.Random(0), legacy_memory=False)
+    >>> ps = ProfitSharing(LearningParams(), random.Random(0))
     >>> ps.begin_trial(); ps.select((24,)), ps.last_pair
     (14, (24, 14))
     >>> ps.reward((Event.CAPTURE,)); ps.value_table()[24, 14]
@@ -65,31 +62,16 @@ class ProfitSharing:
 
     value_name = "strength"
 
-    def __init__(self, params: LearningParams, rng: random.Random, *,
-                 legacy_memory: bool = True) -> None:
+    def __init__(self, params: LearningParams, rng: random.Random) -> None:
         self.params = params
         self.rng = rng
         self.strengths: list[list[float]] = [[params.s0] * N_ACTIONS for _ in range(N_STATES)]
         self.episode: deque[Pair] = deque(maxlen=params.c)
-        self._memory = SampleMemory(params.sample_rows) if legacy_memory else None
         self.consecutive_successes = 0
         self.scale = 1.0
-        self.trial_actions = [-1] * N_STATES  # legacy memory: last action per state this trial
         self.last_pair: Pair = (-1, -1)  # none selected yet
         self._mode = Mode.LEARN
         self._frozen = False  # not learning: the hot paths test one bool
-
-    @property
-    def memory(self) -> SampleMemory:
-        """The legacy sample memory (deprecated: use ``learning.SampleRecorder``)."""
-        if self._memory is None:
-            raise AttributeError("this ProfitSharing keeps no samples (legacy_memory=False): "
-                                 "wrap it in learning.SampleRecorder")
-        return self._memory
-
-    @memory.setter
-    def memory(self, memory: SampleMemory) -> None:
-        self._memory = memory
 
     # -- the sim.Policy protocol -------------------------------------------------------------
     def select(self, inputs: tuple[int, ...]) -> int:
@@ -108,8 +90,6 @@ class ProfitSharing:
         state, action = inputs[index // N_ACTIONS], index % N_ACTIONS
         pair = self.last_pair = (state, action)
         self.episode.append(pair)
-        if self._memory is not None:
-            self.trial_actions[state] = action
         return action
 
     def _select_frozen(self, inputs: tuple[int, ...]) -> int:
@@ -132,8 +112,6 @@ class ProfitSharing:
         r *= self.scale
         if r != 0 and self.episode:
             credit(self.strengths, self.episode, r, p.gamma, p.s_min, p.s_max)
-            if self._memory is not None:
-                self._memory.add(self.episode, positive=r > 0)
         self.episode.clear()
 
     # -- the run loop's hooks ----------------------------------------------------------------
@@ -143,16 +121,12 @@ class ProfitSharing:
             return
         self.episode.clear()
         self.scale = self.params.reward_decay**self.consecutive_successes
-        self.trial_actions = [-1] * N_STATES
 
     def end_trial(self, success: bool) -> None:
-        """Count consecutive successes for the reward scale (reset by a failure); keep the
-        trial's sample row (legacy memory)."""
+        """Count consecutive successes for the reward scale (reset by a failure)."""
         if self._frozen:
             return
         self.consecutive_successes = self.consecutive_successes + 1 if success else 0
-        if self._memory is not None:
-            self._memory.add_trial(self.trial_actions, success=success)
 
     # -- the Bayesian-network improvement (paper eq. 5) --------------------------------------
     def boost(self, pairs: Iterable[Pair]) -> None:
@@ -168,10 +142,6 @@ class ProfitSharing:
     def value_table(self) -> np.ndarray:
         """The strength table as a (25, 17) array (a copy)."""
         return np.array(self.strengths, dtype=float)
-
-    def strength_array(self) -> np.ndarray:
-        """The strength table as a (25, 17) array (a copy); the same as ``value_table``."""
-        return self.value_table()
 
     def set_values(self, table: Any) -> None:
         """Replace the strengths by ``table`` (25 x 17 numbers in s_min..s_max), e.g. a run's
@@ -196,18 +166,16 @@ class ProfitSharing:
         self._frozen = self._mode is not Mode.LEARN
 
     def to_state(self) -> dict[str, Any]:
-        """Strengths, episode, reward scale and its counter, the random stream (and the
-        legacy memory), as plain data."""
+        """Strengths, episode, reward scale and its counter and the random stream, as plain
+        data."""
         return {
             "strengths": [row[:] for row in self.strengths],
             "episode": list(self.episode),
             "consecutive_successes": self.consecutive_successes,
             "scale": self.scale,
-            "trial_actions": list(self.trial_actions),
             "last_pair": self.last_pair,
             "mode": self._mode.value,
             "rng": self.rng.getstate(),
-            "memory": None if self._memory is None else self._memory.to_state(),
         }
 
     def from_state(self, state: dict[str, Any]) -> None:
@@ -216,13 +184,7 @@ class ProfitSharing:
         self.episode = deque(state["episode"], maxlen=self.params.c)
         self.consecutive_successes = state["consecutive_successes"]
         self.scale = state["scale"]
-        self.trial_actions = list(state["trial_actions"])
         self.last_pair = tuple(state["last_pair"])
         self._mode = Mode(state["mode"])
         self._frozen = self._mode is not Mode.LEARN
         self.rng.setstate(copy.deepcopy(state["rng"]))
-        if state["memory"] is None:
-            self._memory = None
-        else:
-            self._memory = SampleMemory(self.params.sample_rows)
-            self._memory.from_state(state["memory"])

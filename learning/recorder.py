@@ -43,7 +43,7 @@ class SampleRecorder:
     >>> import random
     >>> from learning import ProfitSharing
     >>> params = LearningParams()
-    >>> recorder = SampleRecorder(ProfitSharing(params, random.Random(0), legacy_memory=False),
+    >>> recorder = SampleRecorder(ProfitSharing(params, random.Random(0)),
     ...                           params, until=1)
     >>> recorder.begin_trial(); recorder.select((3, 20))
     11

@@ -60,15 +60,12 @@ def learner_class(spec: str) -> type[Any]:
 
 
 def make_learner(spec: str, params: LearningParams, rng: random.Random) -> Learner:
-    """A new learner: ``learner_class(spec)(params, rng)`` (profit sharing without its legacy
-    memory: the sample memory is ``learning.SampleRecorder``'s).
+    """A new learner: ``learner_class(spec)(params, rng)``, checked.
 
     >>> make_learner("ps", LearningParams(), random.Random(0)).value_name
     'strength'
     """
     cls = learner_class(spec)
-    if cls is ProfitSharing:
-        return ProfitSharing(params, rng, legacy_memory=False)
     try:
         learner = cls(params, rng)
     except Exception as error:

@@ -18,7 +18,7 @@ from experiments.config import Config, with_method, with_task
 from experiments.dask_jobs import worker_count
 from experiments.executors import open_executor
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
-from experiments.methods import PAPER_METHODS, Task
+from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.rundir import load_runs
 from experiments.videos import record_report_videos
 from experiments.workspace import clean_stray_temp
@@ -41,10 +41,20 @@ class PaperOutcome:
     timing: dict[str, Any]
 
 
+def learner_methods(learners: Sequence[str]) -> tuple[MethodSpec, ...]:
+    """Each learner without and with the improvement (``ps`` gives the paper's PM, PM1).
+
+    >>> [str(m) for m in learner_methods(["ps", "q"])]
+    ['ps', 'ps+bn', 'q', 'q+bn']
+    """
+    return tuple(MethodSpec(name, bn) for name in learners for bn in (False, True))
+
+
 def paper_jobs(base: Config, seeds: int, out: Path, *, show_trials: bool = False,
-               seed_start: int = 0) -> list[Job]:
+               seed_start: int = 0,
+               methods: Sequence[MethodSpec] = PAPER_METHODS) -> list[Job]:
     """One job per (task, seed), seeds ``seed_start .. seed_start + seeds - 1``."""
-    return [Job(with_task(base, task), seed, out, PAPER_METHODS, show_trials)
+    return [Job(with_task(base, task), seed, out, tuple(methods), show_trials)
             for seed in range(seed_start, seed_start + seeds) for task in TASK_ORDER]
 
 
@@ -68,14 +78,16 @@ def timing_summary(outcomes: Sequence[JobOutcome], wall: float,
 
 def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
               scheduler: str | None = None, quiet: bool = False,
-              videos: bool = False, seed_start: int = 0) -> PaperOutcome:
-    """Run (or resume) the paper's experiment into ``out`` and write its report; with
+              videos: bool = False, seed_start: int = 0,
+              methods: Sequence[MethodSpec] = PAPER_METHODS) -> PaperOutcome:
+    """Run (or resume) the paper's experiment into ``out`` and write its report (every
+    method of ``methods``: the paper's ps and ps+bn, or more learners); with
     ``videos``, the first and last successful trial of each task x method (its lowest seed)
     are replayed into ``out/videos`` and shown in report.html."""
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ValueError(f"--seeds {seeds!r}: must be an integer >= 1")
     for task in TASK_ORDER:  # every run's config is valid before anything is written
-        for method in PAPER_METHODS:
+        for method in methods:
             with_method(with_task(base, task), method)
     out = out.resolve()  # workers (Dask) may run in another folder
     start = time.perf_counter()
@@ -86,7 +98,7 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
         clean_stray_temp(out)
         serial = workers == 1 and scheduler is None
         jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet,
-                          seed_start=seed_start)
+                          seed_start=seed_start, methods=methods)
         outcomes = run_pairs(executor, jobs, desc="paper runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
         wall_runs = time.perf_counter() - start
@@ -105,10 +117,11 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
 
 def paper_command(base: Config, seeds: int, out: Path, *, workers: int,
                   scheduler: str | None = None, quiet: bool = False,
-                  videos: bool = False, seed_start: int = 0) -> PaperOutcome:
+                  videos: bool = False, seed_start: int = 0,
+                  methods: Sequence[MethodSpec] = PAPER_METHODS) -> PaperOutcome:
     """``run_paper`` and a summary on the terminal."""
     outcome = run_paper(base, seeds, out, workers=workers, scheduler=scheduler, quiet=quiet,
-                        videos=videos, seed_start=seed_start)
+                        videos=videos, seed_start=seed_start, methods=methods)
     t = outcome.timing
     skipped = len(outcome.folders) - len(outcome.ran)
     print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "

@@ -61,7 +61,7 @@ def structure_study(config: Config, seed: int) -> list[StructureRow]:
     it."""
     runner = Runner(with_method(config, PS), seed)
     runner.run_trials(config.experiment.split)
-    return memory_study(runner.learner.memory, config, seed, runner.search_seed)
+    return memory_study(runner.recorder.memory, config, seed, runner.search_seed)
 
 
 def structure_csv(rows: Sequence[StructureRow]) -> str:

@@ -15,7 +15,7 @@ import pytest
 
 from experiments.cli import main
 from experiments.config import load_config
-from experiments.evaluation import FrozenPolicy, evaluate
+from experiments.evaluation import evaluate, frozen_learner
 from renderers import frame_count
 from sim import ACTION_NAMES, N_ACTIONS, N_STATES, STATE_NAMES, Event
 
@@ -29,23 +29,29 @@ def test_greedy_takes_the_strongest_pair_of_the_inputs_first_on_ties() -> None:
     table[3][5] = 9.0
     table[7][2] = 9.0  # a tie with (3, 5): the first input wins
     table[7][16] = 8.0
-    policy = FrozenPolicy(table, "greedy")
+    policy = frozen_learner(load_config(), table, "greedy", random.Random(0))
     assert policy.select((7,)) == 2
     assert policy.select((3, 7)) == 5
     assert policy.select((0,)) == 0  # all equal: the first action
     policy.reward((Event.CAPTURE, Event.WALL_TOUCH))
-    assert policy.strengths == table  # nothing learned
+    assert policy.value_table().tolist() == table  # nothing learned
 
 
 def test_roulette_selects_in_proportion_to_strength() -> None:
-    table = _table(0.0)
-    table[1][4], table[2][9] = 1.0, 3.0
-    policy = FrozenPolicy(table, "roulette", random.Random(5))
+    table = _table()
+    table[1][4], table[2][9] = 100.0, 300.0
+    policy = frozen_learner(load_config(), table, "roulette", random.Random(5))
     counts = Counter(policy.select((1, 2)) for _ in range(8000))
-    assert set(counts) == {4, 9}
-    assert counts[9] / 8000 == pytest.approx(0.75, abs=0.02)
-    with pytest.raises(ValueError, match="rng"):
-        FrozenPolicy(table, "roulette")
+    assert counts[9] / 8000 == pytest.approx(300 / 432, abs=0.02)  # 32 pairs of strength 1
+    assert policy.value_table().tolist() == table
+
+
+def test_a_q_learner_is_evaluated_on_its_own_table() -> None:
+    table = _table(0.0)
+    table[24][ACTION_NAMES.index("run_E")] = 1.0
+    config = load_config(overrides=['experiment.method="q"'])
+    assert frozen_learner(config, table, "greedy", random.Random(0)).select((24,)) == \
+        ACTION_NAMES.index("run_E")
 
 
 def test_a_planted_table_that_runs_east_catches_the_static_ea_every_time() -> None:

@@ -295,3 +295,23 @@ def test_report_refuses_mixed_configs_and_twin_runs(tmp_path: Path,
     shutil.copytree(first, tmp_path / (first.name[:-10] + "0123456789"))  # as older code
     assert main(["report", str(tmp_path), "--no-figures"]) == 2
     assert "two runs of task a, ps, seed 0" in capsys.readouterr().err
+
+
+def test_paper_with_learners_runs_each_with_and_without_the_improvement(
+        tmp_path: Path) -> None:
+    """Two learners x two methods x one task's worth of tiny runs: the report pairs each
+    learner's runs and gains the learners table (tests under 100 trials)."""
+    code = main(["paper", "--learners", "ps,q", "--seeds", "1", "--trials", "20", "--set",
+                 "sim.e_ca0=150", "--workers", "1", "--quiet", "--out", str(tmp_path)])
+    assert code == 0
+    names = sorted(d.name.rsplit("-", 1)[0] for d in _run_folders(tmp_path))
+    assert names == sorted(f"{t}-{m}-s0" for t in "abc" for m in ("ps", "ps+bn", "q",
+                                                                    "q+bn"))
+    report = (tmp_path / "report.md").read_text()
+    assert "## Learners: success rate after improve_at" in report
+    for learner in ("ps", "q"):
+        for task in "abc":
+            assert f"| {learner} ({task}) | 1 |" in report  # the paired table's rows
+    assert main(["paper", "--learners", "ps,nope", "--quiet", "--out",
+                 str(tmp_path / "x")]) == 2
+    assert not (tmp_path / "x").exists()

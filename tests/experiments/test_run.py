@@ -52,7 +52,7 @@ def test_fork_continues_exactly_like_a_fresh_run() -> None:
     twin.run_trials(30)
     fresh = run(config, 1)
     assert twin.records == fresh.records
-    assert (twin.learner.strength_array() == fresh.strengths).all()
+    assert (twin.learner.value_table() == fresh.strengths).all()
 
 
 def planted_memory(n: int = 200) -> SampleMemory:
@@ -72,7 +72,7 @@ def planted_memory(n: int = 200) -> SampleMemory:
 def test_the_improvement_boosts_the_planted_pair_by_r_im() -> None:
     config = _config('experiment.method="ps+bn"', "experiment.trials=4")
     runner = Runner(config, 3)
-    runner.learner.memory = planted_memory()
+    runner.recorder.memory = planted_memory()
     improvement = runner.improve()
     assert improvement.n_samples == 200
     assert improvement.edges_at_r == 1 and len(improvement.edges) == 1

@@ -1,7 +1,7 @@
 """A user's own learner for pursuit-bn (docs/learners.md): an epsilon-greedy average-reward
 learner. Any class with these members is a ``learning.Learner``; no base class is needed.
 
-    pursuit-bn run --method my_learner:AverageReward+bn ...   (once the CLI takes it)
+    PYTHONPATH=tests/learning pursuit-bn run --method my_learner:AverageReward+bn ...
 """
 
 from __future__ import annotations

@@ -23,29 +23,25 @@ NEAR = WorldParams(e_ca0=400.0, ea_start=(170.0, 250.0))
 
 @pytest.mark.parametrize("world", [NEAR, SHORT], ids=["near", "short"])
 @pytest.mark.parametrize("task", ["static", "flee", "random"])
-def test_recorder_rows_equal_profit_sharing_own_episode_rows(task: str,
-                                                             world: WorldParams) -> None:
+def test_the_recorder_changes_nothing_the_learner_does(task: str, world: WorldParams) -> None:
+    """Recording costs no random draw and no strength: the same trials as a bare learner.
+    (That its rows are profit sharing's own episode's is the golden digests' samples.csv.)"""
     params = LearningParams(reward_decay=0.5)  # the scale matters: rows need r != 0 after it
-    legacy = ProfitSharing(params, random.Random(5))
-    recorder = SampleRecorder(ProfitSharing(params, random.Random(5), legacy_memory=False),
-                              params)
-    a = run_trials(legacy, 25, task, world=world)
+    bare = ProfitSharing(params, random.Random(5))
+    recorder = SampleRecorder(ProfitSharing(params, random.Random(5)), params)
+    a = run_trials(bare, 25, task, world=world)
     b = run_trials(recorder, 25, task, world=world)
     assert [r.events for r in a] == [r.events for r in b]
     outcomes = "".join("1" if r.success else "0" for r in a)
     assert recorder.memory.n_events > 10
     if world is NEAR:
         assert "11" in outcomes and "0" in outcomes
-    for definition in SampleRows:
-        assert recorder.memory.rows(definition) == legacy.memory.rows(definition)
-        assert recorder.memory.columns(definition) == legacy.memory.columns(definition)
-    assert recorder.memory.to_state() == legacy.memory.to_state()
-    assert recorder.learner.strengths == legacy.strengths  # type: ignore[attr-defined]
+    assert recorder.learner.strengths == bare.strengths  # type: ignore[attr-defined]
 
 
 def test_rows_follow_the_rules_by_hand() -> None:
     params = LearningParams(c=2, reward_decay=0.5)
-    recorder = SampleRecorder(ProfitSharing(params, random.Random(0), legacy_memory=False),
+    recorder = SampleRecorder(ProfitSharing(params, random.Random(0)),
                               params)
     memory = recorder.memory
     selected: list[tuple[int, int]] = []
@@ -80,7 +76,7 @@ def test_rows_follow_the_rules_by_hand() -> None:
 
 def test_no_row_once_the_reward_scale_underflows_to_zero() -> None:
     params = LearningParams(reward_decay=1e-200)
-    recorder = SampleRecorder(ProfitSharing(params, random.Random(0), legacy_memory=False),
+    recorder = SampleRecorder(ProfitSharing(params, random.Random(0)),
                               params)
     for _ in range(2):
         recorder.begin_trial()
@@ -93,7 +89,7 @@ def test_no_row_once_the_reward_scale_underflows_to_zero() -> None:
 
 def test_recording_stops_after_until_and_the_policy_becomes_the_learner() -> None:
     params = LearningParams()
-    learner = ProfitSharing(params, random.Random(1), legacy_memory=False)
+    learner = ProfitSharing(params, random.Random(1))
     recorder = SampleRecorder(learner, params, until=3)
     assert recorder.policy is recorder
     run_trials(recorder, 3)
@@ -112,13 +108,13 @@ def test_recording_stops_after_until_and_the_policy_becomes_the_learner() -> Non
 
 def test_a_recorder_reproduces_the_whole_run_through_its_state() -> None:
     params = LearningParams()
-    whole = SampleRecorder(ProfitSharing(params, random.Random(2), legacy_memory=False),
+    whole = SampleRecorder(ProfitSharing(params, random.Random(2)),
                            params, until=6)
     ea = random.Random(9)
     run_trials(whole, 4, ea_rng=ea)
     state, ea_state = whole.to_state(), ea.getstate()
     run_trials(whole, 5, ea_rng=ea)
-    fork = SampleRecorder(ProfitSharing(params, random.Random(), legacy_memory=False),
+    fork = SampleRecorder(ProfitSharing(params, random.Random()),
                           params, until=6)
     fork.from_state(state)
     ea.setstate(ea_state)
@@ -128,7 +124,7 @@ def test_a_recorder_reproduces_the_whole_run_through_its_state() -> None:
 
 def test_memory_is_compact() -> None:
     params = LearningParams()
-    recorder = SampleRecorder(ProfitSharing(params, random.Random(3), legacy_memory=False),
+    recorder = SampleRecorder(ProfitSharing(params, random.Random(3)),
                               params)
     run_trials(recorder, 10, world=SHORT)
     memory = recorder.memory

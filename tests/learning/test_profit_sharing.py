@@ -11,6 +11,7 @@ from learning import (
     LearningParams,
     ProfitSharing,
     SampleMemory,
+    SampleRecorder,
     SampleRows,
     credit,
     sample_row,
@@ -78,7 +79,6 @@ def test_reward_sums_same_step_events_and_empties_the_episode() -> None:
     assert learner.strengths[2][3] == pytest.approx(205.0)
     assert learner.strengths[0][1] == pytest.approx(204.5)
     assert len(learner.episode) == 0
-    assert len(learner.memory.episodes) == 1 and learner.memory.positive == [True]
 
 
 def test_a_zero_sum_reward_updates_nothing_but_still_empties_the_episode() -> None:
@@ -87,14 +87,14 @@ def test_a_zero_sum_reward_updates_nothing_but_still_empties_the_episode() -> No
     learner.reward((Event.DETECT, Event.WALL_TOUCH))
     assert learner.strengths[4][4] == 200.0
     assert len(learner.episode) == 0
-    assert len(learner.memory.episodes) == 0
 
 
 def test_no_sample_row_from_an_empty_episode() -> None:
-    learner = ProfitSharing(LearningParams(), random.Random(0))
-    learner.reward((Event.LOSE_SIGHT,))
-    assert len(learner.memory.episodes) == 0
-    assert all(v == 200.0 for row in learner.strengths for v in row)
+    params = LearningParams()
+    recorder = SampleRecorder(ProfitSharing(params, random.Random(0)), params)
+    recorder.reward((Event.LOSE_SIGHT,))
+    assert len(recorder.memory.episodes) == 0
+    assert all(v == 200.0 for row in recorder.learner.value_table() for v in row)
 
 
 def test_reward_scale_decays_with_consecutive_successes_and_resets_after_a_failure() -> None:
@@ -173,19 +173,21 @@ def test_invalid_learning_params_name_the_field(field: str, value: object, match
 
 
 def test_trial_rows_hold_the_last_action_per_state_and_the_outcome() -> None:
-    learner = ProfitSharing(LearningParams(sample_rows=SampleRows.TRIAL), random.Random(3))
-    learner.begin_trial()
+    params = LearningParams(sample_rows=SampleRows.TRIAL)
+    learner = ProfitSharing(params, random.Random(3))
+    recorder = SampleRecorder(learner, params)
+    recorder.begin_trial()
     for inputs in [(2,), (2, 19), (5,)]:
-        learner.select(inputs)
+        recorder.select(inputs)
     chosen = {state: action for state, action in learner.episode}
-    learner.end_trial(True)
-    learner.begin_trial()
-    learner.end_trial(False)
-    rows = learner.memory.rows()
-    assert len(learner.memory) == 2
+    recorder.end_trial(True)
+    recorder.begin_trial()
+    recorder.end_trial(False)
+    rows = recorder.memory.rows()
+    assert len(recorder.memory) == 2
     assert {i: a for i, a in enumerate(rows[0]) if a >= 0} == chosen
     assert rows[1] == (-1,) * N_STATES
-    assert learner.memory.columns()["R"] == ["positive", "negative"]
+    assert recorder.memory.columns()["R"] == ["positive", "negative"]
     with pytest.raises(ValueError, match="from trials"):
         sample_row([(0, 0)], SampleRows.TRIAL)
 
@@ -228,16 +230,10 @@ def test_sample_mode_draws_by_roulette_but_learns_nothing() -> None:
         learner.set_mode("frozen")
 
 
-def test_without_the_legacy_memory_there_is_none_to_read() -> None:
-    learner = ProfitSharing(LearningParams(), random.Random(0), legacy_memory=False)
-    with pytest.raises(AttributeError, match="SampleRecorder"):
-        _ = learner.memory
-
-
 def test_sample_mode_on_loaded_strengths_draws_as_a_frozen_roulette() -> None:
     gen = random.Random(4)
     table = [[gen.uniform(1.0, 900.0) for _ in range(N_ACTIONS)] for _ in range(N_STATES)]
-    learner = ProfitSharing(LearningParams(), random.Random(6), legacy_memory=False)
+    learner = ProfitSharing(LearningParams(), random.Random(6))
     learner.set_values(table)
     learner.set_mode("sample")
     oracle = random.Random(6)

@@ -1,12 +1,11 @@
-"""A benchmark, not a test (pytest only imports it; its home is ``benchmarks/`` once the
-learners are wired there): what each learner's own calls cost per time step, beside the whole
+"""What each learner's own calls cost per time step, beside the whole
 trial loop's. The calls of real trials (select, reward, begin/end) are captured, then
 replayed to fresh twins of the learner (same seed, so the same choices) and to the random
 policy, interleaved, median of the rounds, in CPU time of this thread (so other users' load
 on the machine hardly counts). With OLDTREE, profit sharing of that tree too (its
 ``learning`` imported under another name; both use this tree's ``sim``).
 
-    python tests/learning/bench_learner_calls.py . [OLDTREE] [--trials 100] [--rounds 9]
+    python benchmarks/learner_calls.py . [OLDTREE] [--trials 100] [--rounds 9]
 """
 
 from __future__ import annotations
@@ -127,7 +126,6 @@ def main() -> None:
             drivers = {spec: make()}
             if spec == "ps":
                 drivers = {"ps": make(),
-                           "ps (legacy memory)": learning.ProfitSharing(params, random.Random(7)),
                            "ps + SampleRecorder": learning.SampleRecorder(make(), params)}
                 if old is not None:
                     drivers["old tree's ps"] = old.ProfitSharing(old.LearningParams(),
