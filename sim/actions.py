@@ -15,7 +15,6 @@ __all__ = [
     "STAY",
     "Gait",
     "action_cost",
-    "action_direction",
     "action_gait",
     "move_action",
     "velocity_table",
@@ -61,11 +60,6 @@ def action_gait(action: int) -> Gait:
     if action == STAY:
         return Gait.STAY
     return Gait.WALK if action <= 8 else Gait.RUN
-
-
-def action_direction(action: int) -> int | None:
-    """The direction index 0..7 of a moving action, None for stay."""
-    return None if action == STAY else (action - 1) % 8
 
 
 def velocity_table(walk_speed: float, run_speed: float) -> tuple[tuple[float, float], ...]:

@@ -3,6 +3,7 @@ detects it, (c) acts randomly), behind one small interface so a user can add ano
 
 from __future__ import annotations
 
+import functools
 import random
 from abc import ABC, abstractmethod
 from typing import ClassVar
@@ -38,6 +39,12 @@ class EscapeStrategy(ABC):
     def velocities(self) -> tuple[tuple[float, float], ...]:
         """Velocity of each action for this EA; by default the world's walk and run speeds."""
         return velocity_table(self.params.walk_speed, self.params.run_speed)
+
+    @functools.cached_property
+    def velocity_table(self) -> tuple[tuple[float, float], ...]:
+        """``velocities()``, computed once per strategy (a run builds its strategy once and
+        the trial loop reads this every trial)."""
+        return self.velocities()
 
 
 class Static(EscapeStrategy):

@@ -4,6 +4,7 @@ how the CA learns."""
 
 from __future__ import annotations
 
+import functools
 import random
 from dataclasses import dataclass, field
 from enum import IntEnum
@@ -119,6 +120,38 @@ class TrialResult:
         return sum(1 for _, e in self.events if not e.positive)
 
 
+@dataclass(frozen=True)
+class _Rules:
+    """What a trial loop derives from the world's parameters: the same for every trial of a
+    run, so it is built once per parameter set (``_rules``), not once per trial."""
+
+    sensor: Sensor
+    costs: tuple[float, ...]
+    ca_velocity: tuple[tuple[float, float], ...]
+    hold: int  # -1: never select for holding (hold_limit = 0)
+    e_wall: float
+    capture_events: tuple[Event, ...]
+    see_events: tuple[Event, ...]
+    lose_events: tuple[Event, ...]
+    touch_event: bool
+
+
+@functools.lru_cache(maxsize=32)
+def _rules(params: WorldParams) -> _Rules:
+    """The per-run tables for ``params`` (frozen, so it can key the cache)."""
+    return _Rules(
+        sensor=Sensor(params),
+        costs=action_cost(params),
+        ca_velocity=velocity_table(params.walk_speed, params.run_speed),
+        hold=params.hold_limit if params.hold_limit > 0 else -1,
+        e_wall=params.e_wall,
+        capture_events=(Event.CAPTURE,) if params.reward_capture else (),
+        see_events=(Event.DETECT,) if params.reward_detect else (),
+        lose_events=(Event.LOSE_SIGHT,) if params.reward_lose_sight else (),
+        touch_event=params.reward_wall_touch,
+    )
+
+
 def run_trial(
     params: WorldParams,
     policy: Policy,
@@ -132,25 +165,15 @@ def run_trial(
     The hot loop reads each body's position once per step and writes a velocity only when the
     action changed or a wall contact may have altered it (each pymunk access costs ~1.5 µs).
     """
+    rules = _rules(params)
     world = World(params)
     space, ca_body, ea_body, log = world.space, world.ca, world.ea, world.log
-    sensor = Sensor(params)
-    costs = action_cost(params)
-    ca_velocity = velocity_table(params.walk_speed, params.run_speed)
-    ea_velocity = escape.velocities()
-    hold = params.hold_limit if params.hold_limit > 0 else -1
-    e_wall = params.e_wall
+    sensor, costs, hold, e_wall = rules.sensor, rules.costs, rules.hold, rules.e_wall
+    ca_velocity = rules.ca_velocity
+    ea_velocity = escape.velocity_table
     ea_moves = escape.uses_inputs
-    enabled = {
-        Event.CAPTURE: params.reward_capture,
-        Event.DETECT: params.reward_detect,
-        Event.WALL_TOUCH: params.reward_wall_touch,
-        Event.LOSE_SIGHT: params.reward_lose_sight,
-    }
-    capture_events = (Event.CAPTURE,) if enabled[Event.CAPTURE] else ()
-    see_events = (Event.DETECT,) if enabled[Event.DETECT] else ()
-    lose_events = (Event.LOSE_SIGHT,) if enabled[Event.LOSE_SIGHT] else ()
-    touch_event = enabled[Event.WALL_TOUCH]
+    capture_events, see_events = rules.capture_events, rules.see_events
+    lose_events, touch_event = rules.lose_events, rules.touch_event
 
     energy = params.e_ca0
     cx, cy = params.ca_start
@@ -168,7 +191,10 @@ def run_trial(
     step = 0
     while True:
         step += 1
-        # 1-2. Sense (masks from the last positions) and select.
+        # 1-2. Sense (masks from the last positions) and select. The CA block and the EA block
+        # are deliberately the same code, one inline copy per agent: a shared helper would
+        # cost a call per agent per step (the step-speed benchmark), and they differ in who
+        # selects (policy / escape with its rng) and in the EA's "never moves" shortcut.
         ca_write = log.ca_dirty or log.ca_contacts > 0
         if ca_mask != prev_ca_mask or ca_held == hold:
             action = policy.select(inputs_of(ca_mask))
