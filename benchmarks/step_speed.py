@@ -3,18 +3,33 @@ policy) against a bare pymunk loop over the same two bodies, measured in one run
 profit-sharing learner adds on top of the random policy.
 
     python benchmarks/step_speed.py [--steps N] [--repeats R]
+    python benchmarks/step_speed.py --baseline REV [--steps N] [--repeats R] [--chunks C]
+
+``--baseline REV`` checks out REV (any git revision) into a temporary worktree and times the
+same measurements there and here, in one subprocess per tree (``PYTHONPATH`` pointing at it),
+interleaved in short chunks, and prints the median of each and the ratio current / REV per
+EA. Run it with ``PYTHONPATH`` at this checkout (the installed package may
+point at another one).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import random
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
-from learning import LearningParams, ProfitSharing
 from sim import Policy, RandomPolicy, WorldParams, make_escape_strategy, run_trial
 from sim.world import World
+
+ROOT = Path(__file__).resolve().parents[1]
+TASKS = ("static", "flee", "random")
 
 
 def trial_us_per_step(
@@ -27,13 +42,19 @@ def trial_us_per_step(
     trial = 0
     escape = make_escape_strategy(task, params)
     ea_rng = random.Random(seed + 1)
-    ps = ProfitSharing(LearningParams(), random.Random(seed))
+    ps = None
+    if learner:
+        from learning import LearningParams, ProfitSharing
+
+        ps = ProfitSharing(LearningParams(), random.Random(seed))
     while steps < min_steps:
-        policy: Policy = ps if learner else RandomPolicy(random.Random(seed * 1000 + trial))
+        policy: Policy = ps if ps is not None else RandomPolicy(random.Random(seed * 1000 + trial))
         start = time.perf_counter()
-        ps.begin_trial()
+        if ps is not None:
+            ps.begin_trial()
         result = run_trial(params, policy, escape, ea_rng)
-        ps.end_trial(result.success)
+        if ps is not None:
+            ps.end_trial(result.success)
         elapsed += time.perf_counter() - start
         steps += result.steps
         trial += 1
@@ -53,15 +74,131 @@ def bare_us_per_step(params: WorldParams, steps: int) -> float:
     return (time.perf_counter() - start) / steps * 1e6
 
 
+def measure(what: str, steps: int, seed: int) -> float:
+    """One measurement with the ``sim`` that is on the path: ``bare`` or an EA's name
+    (``run_trial`` with a random CA policy)."""
+    params = WorldParams()
+    if what == "bare":
+        return bare_us_per_step(params, steps)
+    return trial_us_per_step(params, what, steps, seed)
+
+
+def serve() -> None:
+    """Answer measurement requests, one JSON line in and one out, until stdin closes (the
+    process a baseline comparison keeps open in each tree)."""
+    for line in sys.stdin:
+        request = json.loads(line)
+        print(json.dumps(measure(request["what"], request["steps"], request["seed"])),
+              flush=True)
+
+
+class _Server:
+    """A ``serve`` subprocess running with ``PYTHONPATH`` at one tree."""
+
+    def __init__(self, tree: Path, cpu: int | None) -> None:
+        env = {**os.environ, "PYTHONPATH": str(tree)}
+        self.proc = subprocess.Popen(
+            [sys.executable, str(Path(__file__).resolve()), "--serve"],
+            env=env, cwd=tree, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+            # Both trees on one CPU: a process on a busier core would bias the ratio.
+            preexec_fn=None if cpu is None else lambda: os.sched_setaffinity(0, {cpu}),
+        )
+
+    def measure(self, what: str, steps: int, seed: int) -> float:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(json.dumps({"what": what, "steps": steps, "seed": seed}) + "\n")
+        self.proc.stdin.flush()
+        return float(json.loads(self.proc.stdout.readline()))
+
+    def close(self) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
+    """Time this checkout against ``rev`` (a temporary worktree) and print the medians and
+    their ratio.
+
+    The machine's speed drifts by tens of per cent within a second (a shared machine), so
+    each repeat splits its ``steps`` into ``chunks`` short measurements, the two trees taking
+    turns chunk by chunk, with which one goes first alternating; a repeat's ratio is the
+    median of its chunks' paired ratios, and the result is the median over repeats. Each
+    repeat starts fresh processes, in alternating order, both pinned to one CPU: a process's
+    memory layout, start order and core alone can shift its speed by a few per cent.
+    """
+    keys = ("bare", *TASKS)
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    cpu = cpus[-1] if cpus else None
+    with tempfile.TemporaryDirectory(prefix="step-speed-") as tmp:
+        old = Path(tmp) / "baseline"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
+                        str(old), rev], check=True)
+        servers: dict[str, _Server] = {}
+        try:
+            label = subprocess.run(["git", "-C", str(old), "rev-parse", "--short", "HEAD"],
+                                   capture_output=True, text=True, check=True).stdout.strip()
+            trees = {"current": ROOT, label: old}
+            ratios: dict[str, list[float]] = {k: [] for k in keys}
+            times: dict[str, dict[str, list[float]]] = {
+                name: {k: [] for k in keys} for name in trees}
+            for r in range(repeats):
+                names = list(trees) if r % 2 == 0 else list(reversed(trees))
+                servers = {name: _Server(trees[name], cpu) for name in names}
+                chunk_ratios: dict[str, list[float]] = {k: [] for k in keys}
+                chunk_times: dict[str, dict[str, list[float]]] = {
+                    name: {k: [] for k in keys} for name in trees}
+                for c in range(chunks):
+                    order = names if c % 2 == 0 else names[::-1]
+                    for k in keys:
+                        got = {name: servers[name].measure(k, steps // chunks, r * chunks + c)
+                               for name in order}
+                        chunk_ratios[k].append(got["current"] / got[label])
+                        for name in trees:
+                            chunk_times[name][k].append(got[name])
+                for server in servers.values():
+                    server.close()
+                servers = {}
+                for k in keys:
+                    ratios[k].append(statistics.median(chunk_ratios[k]))
+                    for name in trees:
+                        times[name][k].append(statistics.median(chunk_times[name][k]))
+                print(f"  repeat {r + 1}/{repeats} done", file=sys.stderr, flush=True)
+        finally:
+            for server in servers.values():
+                server.close()
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
+                           check=False)
+    print(f"us/step, median of {repeats} repeats, each of {chunks} interleaved chunks of "
+          f"{steps // chunks} steps; random CA policy; 'bare' = 2 velocity writes + space.step")
+    print(f"{'':<8}{'current':>9}{label:>9}{'ratio':>8}   ratio per repeat")
+    for k in keys:
+        each = " ".join(f"{x:.3f}" for x in ratios[k])
+        print(f"{k:<8}{statistics.median(times['current'][k]):>9.3f}"
+              f"{statistics.median(times[label][k]):>9.3f}"
+              f"{statistics.median(ratios[k]):>8.3f}   {each}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100_000, help="steps per measurement")
     parser.add_argument("--repeats", type=int, default=5, help="repeats; the median is shown")
+    parser.add_argument("--baseline", metavar="REV",
+                        help="also time git revision REV (temporary worktree), interleaved")
+    parser.add_argument("--chunks", type=int, default=20,
+                        help="with --baseline: interleaved chunks per repeat")
+    parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.serve:
+        serve()
+        return
+    if args.baseline:
+        compare_with(args.baseline, args.steps, args.repeats, args.chunks)
+        return
     params = WorldParams()
     bare = statistics.median(bare_us_per_step(params, args.steps) for _ in range(args.repeats))
     print(f"bare pymunk loop (2 velocity writes + space.step): {bare:6.2f} us/step")
-    for task in ("static", "flee", "random"):
+    for task in TASKS:
         full = statistics.median(
             trial_us_per_step(params, task, args.steps, seed) for seed in range(args.repeats)
         )
