@@ -1,22 +1,37 @@
 """The agents' 25 inputs (DESIGN §2, reconstruction): the other agent within Vr by direction
 sector and near/far, each wall within Vr near/far, or nothing. An agent's inputs at a step are
-the set of all that apply, kept as a bit mask (bit i = state i) so "unchanged" is one compare."""
+the set of all that apply, kept as a bit mask (bit i = state i) so "unchanged" is one compare.
+
+A sensor layout is *declared*: the distances from a wall line at which a wall input changes,
+the centre-to-centre distances and the number of direction sectors at which an other-agent
+input changes, and which input bits each quantised reading gives. ``Sensor`` computes the
+readings from these declarations alone, so a layout cannot depend on a boundary it did not
+declare, and the segment planner (``sim.segments``) reads the same declarations to know how
+long nothing can change."""
 
 from __future__ import annotations
 
 import math
+from bisect import bisect_left
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from sim.actions import DIRECTIONS
 from sim.params import WorldParams
 
 __all__ = [
+    "DEFAULT_LAYOUT",
     "NOTHING",
     "N_STATES",
+    "SENSOR_LAYOUTS",
     "STATE_NAMES",
     "WALLS",
     "Sensor",
+    "SensorLayout",
     "inputs_of",
+    "make_sensor_layout",
     "other_state",
+    "sector_near_far",
     "sector_of",
     "wall_state",
 ]
@@ -77,49 +92,204 @@ def inputs_of(mask: int) -> tuple[int, ...]:
     return found
 
 
+@dataclass(frozen=True)
+class SensorLayout:
+    """A sensor layout (DESIGN §7: every one has 25 inputs), as declarations.
+
+    An agent's wall reading is one *band* per wall (N, E, S, W): how many of
+    ``wall_distances`` the distance from its centre to that wall's line exceeds (so band 0
+    means within the smallest one; distances are compared with ``<=``, "within"). Its reading
+    of the other agent, when their centres are within the last of ``other_distances`` (the
+    layout's reach), is a *ring* (how many of ``other_distances`` the distance exceeds) and,
+    if ``sectors`` > 0, a *sector*: ``sectors`` equal sectors, sector 0 centred on north,
+    numbered clockwise, a bearing exactly on a boundary belonging to the sector clockwise of
+    it; the EA sees the CA in the opposite sector (so ``sectors`` is even). Beyond the reach
+    the other agent gives no input. ``wall_inputs(bands)`` and ``other_inputs(ring, sector)``
+    give the input bits of a reading; an agent with no bit set has the input ``nothing``.
+    """
+
+    name: str
+    state_names: tuple[str, ...]
+    wall_distances: tuple[float, ...]
+    other_distances: tuple[float, ...]
+    sectors: int
+    wall_inputs: Callable[[tuple[int, int, int, int]], int]
+    other_inputs: Callable[[int, int], int]
+    nothing: int
+
+    def __post_init__(self) -> None:
+        if len(self.state_names) != N_STATES:
+            raise ValueError(f"sensor layout {self.name!r}: {len(self.state_names)} state names, "
+                             f"every layout has {N_STATES}")
+        for field in ("wall_distances", "other_distances"):
+            values = getattr(self, field)
+            if any(not (math.isfinite(v) and v > 0) for v in values) or list(values) != sorted(
+                values
+            ):
+                raise ValueError(f"sensor layout {self.name!r}: {field} = {values!r} must be "
+                                 "finite numbers > 0 in increasing order")
+        if self.sectors < 0 or self.sectors % 2:
+            raise ValueError(f"sensor layout {self.name!r}: sectors = {self.sectors} must be an "
+                             "even number >= 0 (0: no direction)")
+        if not 0 <= self.nothing < N_STATES:
+            raise ValueError(f"sensor layout {self.name!r}: nothing = {self.nothing} is not an "
+                             f"input index 0..{N_STATES - 1}")
+
+    @property
+    def reach(self) -> float:
+        """How far the other agent is sensed (0: never)."""
+        return self.other_distances[-1] if self.other_distances else 0.0
+
+    def sector_bearings(self) -> tuple[float, ...]:
+        """Bearings (radians, clockwise from north, of the offset to the other agent) of the
+        sector boundaries, in (-pi, pi]."""
+        n = self.sectors
+        return tuple(math.remainder(m * 2 * math.pi / n - math.pi / n, 2 * math.pi)
+                     for m in range(n))
+
+
+def sector_near_far(params: WorldParams) -> SensorLayout:
+    """Round 1's layout (DESIGN §2): the other agent by 8 sectors x near/far (within
+    near_fraction * Vr / within Vr), the 4 walls x near/far, nothing."""
+    near, vr = params.near, params.vr
+
+    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
+        mask = 0
+        for wall, band in enumerate(bands):
+            if band < 2:
+                mask |= 1 << wall_state(wall, band == 0)
+        return mask
+
+    def other_inputs(ring: int, sector: int) -> int:
+        return 1 << other_state(sector, ring == 0)
+
+    return SensorLayout(
+        name="sector-near-far",
+        state_names=STATE_NAMES,
+        wall_distances=(near, vr),
+        other_distances=(near, vr),
+        sectors=8,
+        wall_inputs=wall_inputs,
+        other_inputs=other_inputs,
+        nothing=NOTHING,
+    )
+
+
+#: The sensor layouts by name; add yours here (every one has 25 inputs).
+SENSOR_LAYOUTS: dict[str, Callable[[WorldParams], SensorLayout]] = {
+    "sector-near-far": sector_near_far,
+}
+DEFAULT_LAYOUT = "sector-near-far"
+
+
+def make_sensor_layout(name: str, params: WorldParams) -> SensorLayout:
+    """Build the named layout for ``params``; ValueError names the ones that exist."""
+    try:
+        factory = SENSOR_LAYOUTS[name]
+    except KeyError:
+        raise ValueError(
+            f"unknown sensor layout {name!r}: choose one of {', '.join(SENSOR_LAYOUTS)}"
+        ) from None
+    return factory(params)
+
+
 class Sensor:
-    """Computes both agents' input masks from their centres (distances centre to centre for
-    the other agent, centre to the wall line for walls; within means <= Vr)."""
+    """Computes both agents' input masks from their centres, by a layout's declarations
+    (distances centre to centre for the other agent, centre to the wall line for walls;
+    within means <=). Visibility (the other agent within Vr, for the detect and lose-sight
+    events) is the world's rule, the same for every layout."""
 
-    __slots__ = ("_arena", "_near", "_near2", "_vr", "_vr2")
+    __slots__ = (
+        "_arena",
+        "_half",
+        "_nothing",
+        "_other",
+        "_reach2",
+        "_rings2",
+        "_sectors",
+        "_top",
+        "_vr2",
+        "_wall_far",
+        "_wall_max",
+        "_wall_ts",
+        "_walls",
+        "_width",
+        "layout",
+    )
 
-    def __init__(self, params: WorldParams) -> None:
+    def __init__(self, params: WorldParams, layout: SensorLayout | None = None) -> None:
+        if layout is None:
+            layout = make_sensor_layout(DEFAULT_LAYOUT, params)
+        self.layout = layout
         self._arena = params.arena_size
-        self._vr = params.vr
         self._vr2 = params.vr * params.vr
-        self._near = params.near
-        self._near2 = params.near * params.near
+        ts = layout.wall_distances
+        self._wall_ts = list(ts)
+        self._wall_max = ts[-1] if ts else -math.inf
+        b = len(ts) + 1
+        # Every combination of the four bands, indexed ((N * b + E) * b + S) * b + W.
+        self._walls = tuple(
+            layout.wall_inputs((i // b**3, i // b**2 % b, i // b % b, i % b)) for i in range(b**4)
+        )
+        self._wall_far = self._walls[-1]  # every wall beyond the largest distance
+        self._rings2 = [d * d for d in layout.other_distances]
+        self._reach2 = self._rings2[-1] if self._rings2 else -1.0
+        n = max(layout.sectors, 1)
+        self._sectors = n
+        self._half = math.pi / n if layout.sectors else 0.0
+        self._width = 2 * math.pi / n
+        self._top = n // 2 if layout.sectors else 0
+        self._other = tuple(
+            layout.other_inputs(ring, sector)
+            for ring in range(len(layout.other_distances))
+            for sector in range(n)
+        )
+        self._nothing = 1 << layout.nothing
 
     def walls(self, x: float, y: float) -> int:
-        """Mask of the walls within Vr of the point (x, y)."""
-        # Unrolled (N, E, S, W): this runs twice per step and most points see no wall.
-        vr, near, arena, mask = self._vr, self._near, self._arena, 0
-        if arena - y <= vr:
-            mask |= 1 << 16 if arena - y <= near else 1 << 20
-        if arena - x <= vr:
-            mask |= 1 << 17 if arena - x <= near else 1 << 21
-        if y <= vr:
-            mask |= 1 << 18 if y <= near else 1 << 22
-        if x <= vr:
-            mask |= 1 << 19 if x <= near else 1 << 23
-        return mask
+        """Mask of the wall inputs of the point (x, y)."""
+        ts, top, arena = self._wall_ts, self._wall_max, self._arena
+        # Most points are far from every wall: one table entry (the same comparisons as the
+        # bisections below, t < distance).
+        if x > top and y > top and arena - x > top and arena - y > top:
+            return self._wall_far
+        b = len(ts) + 1
+        return self._walls[
+            ((bisect_left(ts, arena - y) * b + bisect_left(ts, arena - x)) * b
+             + bisect_left(ts, y)) * b + bisect_left(ts, x)
+        ]
 
     def sense(self, cx: float, cy: float, ex: float, ey: float) -> tuple[int, int, bool]:
         """(CA's input mask, EA's input mask, whether they see each other)."""
-        ca_mask = self.walls(cx, cy)
-        ea_mask = self.walls(ex, ey)
+        # ``walls`` inlined for both agents: this runs at every step that needs Python.
+        ts, top, arena, b, table = (
+            self._wall_ts, self._wall_max, self._arena, len(self._wall_ts) + 1, self._walls)
+        if cx > top and cy > top and arena - cx > top and arena - cy > top:
+            ca_mask = self._wall_far
+        else:
+            ca_mask = table[((bisect_left(ts, arena - cy) * b + bisect_left(ts, arena - cx)) * b
+                             + bisect_left(ts, cy)) * b + bisect_left(ts, cx)]
+        if ex > top and ey > top and arena - ex > top and arena - ey > top:
+            ea_mask = self._wall_far
+        else:
+            ea_mask = table[((bisect_left(ts, arena - ey) * b + bisect_left(ts, arena - ex)) * b
+                             + bisect_left(ts, ey)) * b + bisect_left(ts, ex)]
         dx = ex - cx
         dy = ey - cy
         d2 = dx * dx + dy * dy
-        visible = d2 <= self._vr2
-        if visible:
-            sector = int((math.atan2(dx, dy) + _EIGHTH) // _QUARTER) % 8
-            # The EA sees the CA in the opposite sector, by definition (no second atan2).
-            far = 0 if d2 <= self._near2 else 8
-            ca_mask |= 1 << (sector + far)
-            ea_mask |= 1 << ((sector + 4) % 8 + far)
+        if d2 <= self._reach2:
+            n = self._sectors
+            row = bisect_left(self._rings2, d2) * n
+            if self._half:
+                sector = int((math.atan2(dx, dy) + self._half) // self._width) % n
+                # The EA sees the CA in the opposite sector, by definition (no second atan2).
+                ca_mask |= self._other[row + sector]
+                ea_mask |= self._other[row + (sector + self._top) % n]
+            else:
+                ca_mask |= self._other[row]
+                ea_mask |= self._other[row]
         if not ca_mask:
-            ca_mask = 1 << NOTHING
+            ca_mask = self._nothing
         if not ea_mask:
-            ea_mask = 1 << NOTHING
-        return ca_mask, ea_mask, visible
+            ea_mask = self._nothing
+        return ca_mask, ea_mask, d2 <= self._vr2

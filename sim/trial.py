@@ -8,15 +8,28 @@ import functools
 import random
 from dataclasses import dataclass, field
 from enum import IntEnum
+from functools import reduce
+from itertools import repeat
+from operator import sub
 from typing import Protocol
 
 from sim.actions import N_ACTIONS, action_cost, velocity_table
 from sim.escape import EscapeStrategy
 from sim.params import WorldParams
-from sim.sensing import Sensor, inputs_of
+from sim.segments import MAX_SEGMENT, SegmentPlanner
+from sim.sensing import Sensor, SensorLayout, inputs_of
 from sim.world import World
 
-__all__ = ["Event", "Policy", "RandomPolicy", "Trajectory", "TrialResult", "run_trial"]
+__all__ = [
+    "Event",
+    "Policy",
+    "RandomPolicy",
+    "SegmentCheckError",
+    "Trajectory",
+    "TrialResult",
+    "prepare",
+    "run_trial",
+]
 
 
 class Event(IntEnum):
@@ -126,30 +139,48 @@ class _Rules:
     run, so it is built once per parameter set (``_rules``), not once per trial."""
 
     sensor: Sensor
+    planner: SegmentPlanner
     costs: tuple[float, ...]
     ca_velocity: tuple[tuple[float, float], ...]
     hold: int  # -1: never select for holding (hold_limit = 0)
     e_wall: float
+    #: The energy and every cost are integers below 2**53: the energy stays an integer and
+    #: ``energy - k * cost`` is the same float as k subtractions (all of them exact).
+    integral_energy: bool
     capture_events: tuple[Event, ...]
     see_events: tuple[Event, ...]
     lose_events: tuple[Event, ...]
     touch_event: bool
 
 
-@functools.lru_cache(maxsize=32)
-def _rules(params: WorldParams) -> _Rules:
-    """The per-run tables for ``params`` (frozen, so it can key the cache)."""
+def prepare(params: WorldParams, layout: SensorLayout | None = None) -> _Rules:
+    """The per-run tables for ``params`` and a sensor layout (by default the world's)."""
+    sensor = Sensor(params, layout)
+    energies = (params.e_ca0, params.e_run, params.e_walk, params.e_tired, params.e_wall)
     return _Rules(
-        sensor=Sensor(params),
+        sensor=sensor,
+        planner=SegmentPlanner(params, sensor.layout),
         costs=action_cost(params),
         ca_velocity=velocity_table(params.walk_speed, params.run_speed),
         hold=params.hold_limit if params.hold_limit > 0 else -1,
         e_wall=params.e_wall,
+        integral_energy=all(e.is_integer() and 0 <= e < 2.0**53 for e in energies),
         capture_events=(Event.CAPTURE,) if params.reward_capture else (),
         see_events=(Event.DETECT,) if params.reward_detect else (),
         lose_events=(Event.LOSE_SIGHT,) if params.reward_lose_sight else (),
         touch_event=params.reward_wall_touch,
     )
+
+
+@functools.lru_cache(maxsize=32)
+def _rules(params: WorldParams) -> _Rules:
+    """``prepare(params)``, once per parameter set (frozen, so it can key the cache)."""
+    return prepare(params)
+
+
+class SegmentCheckError(AssertionError):
+    """A step inside a segment changed something the segment planner promised it would not
+    (raised only in the check mode, ``run_trial(..., check_segments=True)``)."""
 
 
 def run_trial(
@@ -159,21 +190,49 @@ def run_trial(
     ea_rng: random.Random,
     *,
     record: bool = False,
+    segments: bool = True,
+    check_segments: bool = False,
 ) -> TrialResult:
     """Run one trial in a fresh world until the CA captures the EA or runs out of energy.
 
-    The hot loop reads each body's position once per step and writes a velocity only when the
-    action changed or a wall contact may have altered it (each pymunk access costs ~1.5 µs).
+    Every step that needs Python (a selection, a velocity write, a contact, a reward event,
+    the end) runs the step of DESIGN §2 in full. After it, unless ``segments`` is False, the
+    segment planner (``sim.segments``) gives the number of following steps that are certain
+    to need none of that, and those run as bare ``space.step`` calls with the energy charged
+    as step by step: the same result, float for float, as ``segments=False`` (the reference
+    step-by-step loop; ``record=True`` uses it too, to record every step). With
+    ``check_segments`` every step inside a segment is sensed anyway and the first input,
+    contact or energy that changed against the plan raises ``SegmentCheckError``.
     """
-    rules = _rules(params)
+    return _run(_rules(params), params, policy, escape, ea_rng, record=record,
+                segments=segments and not record, check=check_segments)
+
+
+def _run(
+    rules: _Rules,
+    params: WorldParams,
+    policy: Policy,
+    escape: EscapeStrategy,
+    ea_rng: random.Random,
+    *,
+    record: bool,
+    segments: bool,
+    check: bool,
+) -> TrialResult:
+    """``run_trial`` with its tables given (tests pass other sensor layouts this way)."""
     world = World(params)
-    space, ca_body, ea_body, log = world.space, world.ca, world.ea, world.log
+    space, log = world.space, world.log
     sensor, costs, hold, e_wall = rules.sensor, rules.costs, rules.hold, rules.e_wall
     ca_velocity = rules.ca_velocity
     ea_velocity = escape.velocity_table
     ea_moves = escape.uses_inputs
     capture_events, see_events = rules.capture_events, rules.see_events
     lose_events, touch_event = rules.lose_events, rules.touch_event
+    plan = rules.planner.plan
+    integral_energy = rules.integral_energy
+    raw = world.raw()
+    raw_step, handle, position, set_velocity = raw.step, raw.space, raw.position, raw.set_velocity
+    ca_handle, ea_handle = raw.ca, raw.ea
 
     energy = params.e_ca0
     cx, cy = params.ca_start
@@ -215,16 +274,23 @@ def run_trial(
             ea_held += 1
             prev_ea_mask = ea_mask
             if ea_write:
-                ea_body.velocity = ea_velocity[ea_action]
+                set_velocity(ea_handle, ea_velocity[ea_action])
             log.ea_dirty = False
         # 3. Act.
         if ca_write:
-            ca_body.velocity = ca_velocity[ca_action]
+            set_velocity(ca_handle, ca_velocity[ca_action])
         log.ca_dirty = False
-        space.step(1.0)
-        cx, cy = ca_body.position
+        if step > 1:
+            raw_step(handle, 1.0)
+        else:
+            space.step(1.0)
+        at = position(ca_handle)
+        cx = at.x
+        cy = at.y
         if ea_moves:
-            ex, ey = ea_body.position
+            at = position(ea_handle)
+            ex = at.x
+            ey = at.y
         # 4. Charge: the action's cost, plus E_- while touching a wall; never below 0.
         cost = costs[ca_action] + e_wall if log.ca_contacts > 0 else costs[ca_action]
         energy = energy - cost if energy > cost else 0.0
@@ -269,3 +335,74 @@ def run_trial(
                 events=tuple(history),
                 trajectory=trajectory,
             )
+        # A segment: the next steps, while nothing makes the loop above do more than step
+        # and charge. The velocities are the tables' (no contact since the last write: see
+        # docs/segments.md), the next step would not select (inputs unchanged, no hold limit
+        # reached), and the planner rules out every crossing, contact and the energy's end.
+        if (
+            segments
+            and ca_mask == prev_ca_mask
+            and not (log.ca_dirty or log.ca_contacts or log.ea_dirty or log.ea_contacts)
+            and (ea_mask == prev_ea_mask or not ea_moves)
+        ):
+            limit = MAX_SEGMENT
+            if hold > 0:
+                limit = hold - ca_held
+                if ea_moves and hold - ea_held < limit:
+                    limit = hold - ea_held
+            if limit > 0:
+                cost = costs[ca_action]
+                vcx, vcy = ca_velocity[ca_action]
+                vex, vey = ea_velocity[ea_action] if ea_moves else (0.0, 0.0)
+                k = plan(cx, cy, vcx, vcy, ex, ey, vex, vey, limit, energy, cost)
+                if k:
+                    if check:
+                        _check_segment(world, sensor, k, step, (vcx, vcy), (vex, vey),
+                                       (ca_mask, ea_mask, visible), energy, cost)
+                    else:
+                        for _ in repeat(None, k):
+                            raw_step(handle, 1.0)
+                    if integral_energy:
+                        energy -= k * cost
+                    else:
+                        energy = reduce(sub, repeat(cost, k), energy)
+                    step += k
+                    ca_held += k
+                    if ea_moves:
+                        ea_held += k
+
+
+def _check_segment(
+    world: World,
+    sensor: Sensor,
+    k: int,
+    step: int,
+    ca_velocity: tuple[float, float],
+    ea_velocity: tuple[float, float],
+    sensed: tuple[int, int, bool],
+    energy: float,
+    cost: float,
+) -> None:
+    """Play a planned segment of ``k`` steps one ``space.step`` at a time and raise
+    ``SegmentCheckError`` at the first step that changes what the plan said it would not:
+    an input of either agent, visibility, a contact or a velocity, or energy ending."""
+    ca, ea, log, space = world.ca, world.ea, world.log, world.space
+    for j in range(1, k + 1):
+        where = f"step {step + j} (segment of {k} after step {step})"
+        if tuple(ca.velocity) != ca_velocity or tuple(ea.velocity) != ea_velocity:
+            raise SegmentCheckError(f"{where}: velocities {tuple(ca.velocity)}, "
+                                    f"{tuple(ea.velocity)}, planned {ca_velocity}, {ea_velocity}")
+        if not energy > cost:
+            raise SegmentCheckError(f"{where}: energy {energy!r} would end at cost {cost!r}")
+        energy = energy - cost
+        space.step(1.0)
+        cx, cy = ca.position
+        ex, ey = ea.position
+        now = sensor.sense(cx, cy, ex, ey)
+        if now != sensed:
+            raise SegmentCheckError(f"{where}: sensed {now}, planned {sensed}, at CA "
+                                    f"({cx!r}, {cy!r}), EA ({ex!r}, {ey!r})")
+        if (log.captured or log.wall_touches or log.ca_contacts or log.ea_contacts
+                or log.ca_dirty or log.ea_dirty):
+            raise SegmentCheckError(f"{where}: a contact began or ended, at CA ({cx!r}, {cy!r}),"
+                                    f" EA ({ex!r}, {ey!r})")

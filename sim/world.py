@@ -3,14 +3,21 @@ collision handlers that only record what happened (the rules that act on it are 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import IntEnum
-from typing import Any
+from typing import Any, NamedTuple
 
 import pymunk
+import pymunk.space
+
+try:  # pymunk's own binding of Chipmunk, for the trial loop's hot path (see RawAccess)
+    from pymunk._chipmunk_cffi import lib as _chipmunk
+except ImportError:  # pragma: no cover - another pymunk build
+    _chipmunk = None
 
 from sim.params import WorldParams
 
-__all__ = ["CollisionType", "ContactLog", "World"]
+__all__ = ["CollisionType", "ContactLog", "RawAccess", "World"]
 
 
 class CollisionType(IntEnum):
@@ -55,6 +62,33 @@ class ContactLog:
     def ea_wall_separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         self.ea_contacts -= 1
         self.ea_dirty = True
+
+
+class RawAccess(NamedTuple):
+    """Chipmunk's own functions behind pymunk's ``space.step(1.0)``, ``body.position`` and
+    ``body.velocity = v``, with the handles they take: ``step(space, 1.0)``,
+    ``position(ca).x``, ``set_velocity(ca, (vx, vy))``. The same C calls pymunk makes, without
+    its Python wrappers (~0.5 µs each): ``Space.step`` adds bookkeeping for shapes added or
+    removed and callbacks registered during a step (none of which the world's callbacks do)
+    and checks new bodies' masses (which is why a trial's first step still goes through
+    ``space.step``). Falls back to those wrappers when pymunk's binding is not there, when
+    the space is threaded, or, for the step, when a subclass overrides ``step``.
+    """
+
+    step: Callable[[Any, float], Any]
+    space: Any
+    position: Callable[[Any], Any]
+    set_velocity: Callable[[Any, tuple[float, float]], Any]
+    ca: Any
+    ea: Any
+
+
+def _position(body: pymunk.Body) -> Any:
+    return body.position
+
+
+def _set_velocity(body: pymunk.Body, velocity: tuple[float, float]) -> None:
+    body.velocity = velocity
 
 
 class World:
@@ -103,6 +137,20 @@ class World:
             begin=log.ea_wall_begin,
             separate=log.ea_wall_separate,
         )
+
+    def raw(self) -> RawAccess:
+        """Direct access to Chipmunk for the trial loop's hot path (see ``RawAccess``)."""
+        space = self.space
+        handle = getattr(space, "_space", None)
+        ca, ea = getattr(self.ca, "_body", None), getattr(self.ea, "_body", None)
+        if _chipmunk is None or handle is None or ca is None or ea is None:
+            return RawAccess(type(space).step, space, _position, _set_velocity, self.ca, self.ea)
+        if type(space).step is pymunk.space.Space.step and not space.threaded:
+            step, handle = _chipmunk.cpSpaceStep, handle
+        else:  # a subclass that overrides step (tests count steps that way)
+            step, handle = type(space).step, space
+        return RawAccess(step, handle, _chipmunk.cpBodyGetPosition,
+                         _chipmunk.cpBodySetVelocity, ca, ea)
 
     def _add_body(self, position: tuple[float, float], kind: CollisionType) -> pymunk.Body:
         body = pymunk.Body(1.0, float("inf"))

@@ -1,0 +1,178 @@
+"""Segment planning: how many of the next steps are certain to need no Python at all (no input
+of either agent changes, no contact begins or ends, no hold limit and no energy runs out), so
+the trial loop can call ``space.step`` that many times with no reads or writes (issue 17,
+docs/segments.md).
+
+Between two such steps both bodies move at constant velocity, so each condition is the first
+crossing of a line or a circle by a point moving in a straight line. The planner gets the
+lines and circles from the sensor layout's declarations (``sim.sensing.SensorLayout``) and
+the world's own rules (the contact distances and Vr), never from the sensing code, and keeps
+a safety margin ``delta`` from every one of them that is many orders of magnitude above any
+rounding the simulation or the sensing can do. When a bound cannot be computed it answers 0.
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+
+from sim.params import WorldParams
+from sim.sensing import SensorLayout
+
+__all__ = ["MARGIN", "MAX_SEGMENT", "SegmentPlanner", "energy_steps"]
+
+#: The longest segment planned at once. It bounds the rounding a position can gather inside
+#: one segment: each ``p += v`` of pymunk errs by at most 2**-53 * |p|, so after at most
+#: 2**20 steps a coordinate is within 2**-33 * scale of p0 + k * v.
+MAX_SEGMENT = 1 << 20
+
+#: The safety margin, relative to the world's scale (arena side plus the largest declared
+#: distance): 2**-30 * scale, 8 times the worst rounding over a whole segment above, and far
+#: above the rounding of the sensing (a subtraction, a square, an atan2: ~1e-16 relative).
+MARGIN = 2.0**-30
+
+
+def energy_steps(energy: float, cost: float) -> int:
+    """How many steps are certain to start with ``energy > cost`` (so that none of them ends
+    the trial) when each subtracts ``cost`` from ``energy`` in floating point.
+
+    After j subtractions the energy is within j * 2**-53 * energy of ``energy - j * cost``;
+    the bound keeps two steps of headroom above that.
+
+    >>> energy_steps(10.0, 1.0), energy_steps(2000.0, 3.0), energy_steps(1.0, 3.0)
+    (7, 664, 0)
+    """
+    if not cost > 0.0:
+        return 0
+    n = int(energy / (cost * _COST_UP + energy * _ROUNDING)) - 2
+    return min(max(n, 0), MAX_SEGMENT)
+
+
+_COST_UP = 1.0 + 2.0**-50
+_ROUNDING = 2.0**-52
+
+
+class SegmentPlanner:
+    """The boundaries of one world and sensor layout, and ``plan``: how many steps both
+    agents can move at their velocities with nothing of interest happening.
+
+    The boundaries, for each agent's own centre: the lines at each declared wall distance and
+    at the radius (a wall contact) from each wall line; for the offset between the centres
+    (the same for both agents, up to its sign): the circles at each declared distance, at Vr
+    (detect, lose sight) and at twice the radius (capture), and, while within the layout's
+    reach, the lines through the origin along the sector boundaries (a line covers the ray
+    and its opposite, which is conservative for both agents).
+    """
+
+    __slots__ = ("delta", "lines", "normals", "radii", "reach")
+
+    def __init__(self, params: WorldParams, layout: SensorLayout) -> None:
+        arena, radius = params.arena_size, params.radius
+        walls = {radius, *layout.wall_distances}
+        #: Coordinates (x or y: the arena is a square) of the own-centre lines, sorted.
+        self.lines: tuple[float, ...] = tuple(sorted(walls | {arena - t for t in walls}))
+        radii = {2.0 * radius, params.vr, *layout.other_distances}
+        #: Radii of the circles around the offset's origin, sorted.
+        self.radii: tuple[float, ...] = tuple(sorted(radii))
+        self.reach = layout.reach if layout.sectors else 0.0
+        seen: set[float] = set()
+        normals = []
+        for b in layout.sector_bearings():
+            key = round(math.remainder(b, math.pi), 12)  # b and b + pi: one line
+            if key not in seen:
+                seen.add(key)
+                # The ray at bearing b points along (sin b, cos b); this is its normal.
+                normals.append((math.cos(b), -math.sin(b)))
+        self.normals: tuple[tuple[float, float], ...] = tuple(normals)
+        scale = arena + max(self.radii) + max(walls)
+        self.delta = scale * MARGIN
+
+    def plan(
+        self,
+        cx: float,
+        cy: float,
+        vcx: float,
+        vcy: float,
+        ex: float,
+        ey: float,
+        vex: float,
+        vey: float,
+        limit: int,
+        energy: float,
+        cost: float,
+    ) -> int:
+        """The number of steps, at most ``limit``, in which the CA at (cx, cy) moving by
+        (vcx, vcy) per step and the EA at (ex, ey) moving by (vex, vey) are certain to cross
+        no boundary, nor come within ``delta`` of one, and the CA's ``energy`` paying
+        ``cost`` a step is certain not to run out (``energy_steps``). 0 when they are within
+        ``delta`` of a boundary now (unless neither moves: then nothing changes, bit for
+        bit)."""
+        # energy_steps(energy, cost), inlined (cost > 0 is validated).
+        steps = int(energy / (cost * _COST_UP + energy * _ROUNDING)) - 2
+        if steps < limit:
+            if steps <= 0:
+                return 0
+            limit = steps
+        if not (vcx or vcy or vex or vey):
+            return limit  # p + 0.0 == p: nothing can change
+        delta = self.delta
+        k = float(limit)
+        lines = self.lines
+        top = len(lines)
+        # Own centres: the adjacent lines on either side; the one ahead bounds k. A coordinate
+        # that does not move (v == 0.0) stays the same float.
+        for p, v in ((cx, vcx), (cy, vcy), (ex, vex), (ey, vey)):
+            if v:
+                i = bisect_right(lines, p)
+                below = lines[i - 1] if i else -math.inf
+                above = lines[i] if i < top else math.inf
+                if p - below <= delta or above - p <= delta:
+                    return 0
+                gap = above - p if v > 0.0 else p - below
+                n = (gap - delta) / abs(v)
+                if n < k:
+                    k = n
+        # The offset between the centres, d + s * w after s steps. Circles: the outer one is
+        # left at the positive root of |d + s w|^2 = outer^2 (both of its forms below add
+        # non-negative terms: no cancellation). The inner one only when approaching (d.w < 0)
+        # with the closest approach inside it, and not before (|d| - inner) / |w| steps: the
+        # distance changes by at most |w| a step. Sector lines: the distance to a line is
+        # linear in s.
+        dx = ex - cx
+        dy = ey - cy
+        wx = vex - vcx
+        wy = vey - vcy
+        d2 = dx * dx + dy * dy
+        dist = math.sqrt(d2)
+        radii = self.radii
+        j = bisect_right(radii, dist)
+        if j == 0:
+            return 0  # within the contact distance: no segment
+        below = radii[j - 1] + delta
+        above = radii[j] - delta if j < len(radii) else math.inf
+        if dist <= below or dist >= above:
+            return 0
+        w2 = wx * wx + wy * wy
+        if w2:
+            dw = dx * wx + dy * wy
+            room = above * above - d2  # > 0
+            root = math.sqrt(dw * dw + w2 * room)
+            n = (root - dw) / w2 if dw < 0.0 else room / (dw + root)
+            # The closest approach may be inside (with slack for its rounding): Lipschitz.
+            if dw < 0.0 and d2 - dw * dw / w2 <= below * below + d2 * 2.0**-48:
+                inner = (dist - below) / math.sqrt(w2)
+                if inner < n:
+                    n = inner
+            if n < k:
+                k = n
+        if dist < self.reach:
+            for nx, ny in self.normals:
+                side = nx * dx + ny * dy
+                if abs(side) <= delta:
+                    return 0
+                rate = nx * wx + ny * wy
+                if side * rate < 0.0:
+                    n = (abs(side) - delta) / abs(rate)
+                    if n < k:
+                        k = n
+        return int(k)
