@@ -1,6 +1,8 @@
 """Microseconds per time step of a whole trial (both agents sensing and acting, a random CA
-policy) against a bare pymunk loop over the same two bodies, measured in one run; and what the
-profit-sharing learner adds on top of the random policy.
+policy), per EA, for the segment loop (``run_trial``'s default) and the step-by-step loop
+(``segments=False``), against a bare pymunk loop over the same two bodies (two velocity writes
+and ``space.step`` a step), measured in one run, interleaved; and what the profit-sharing
+learner adds on top of the random policy.
 
     python benchmarks/step_speed.py [--steps N] [--repeats R]
     python benchmarks/step_speed.py --baseline REV [--steps N] [--repeats R] [--chunks C]
@@ -33,10 +35,12 @@ TASKS = ("static", "flee", "random")
 
 
 def trial_us_per_step(
-    params: WorldParams, task: str, min_steps: int, seed: int, learner: bool = False
+    params: WorldParams, task: str, min_steps: int, seed: int, learner: bool = False,
+    **options: bool,
 ) -> float:
     """Per-step time of whole trials with a random CA policy, or with the profit-sharing
-    learner (kept across trials, as in a run)."""
+    learner (kept across trials, as in a run); ``options`` go to ``run_trial``
+    (``segments=False``: the step-by-step loop)."""
     steps = 0
     elapsed = 0.0
     trial = 0
@@ -52,7 +56,7 @@ def trial_us_per_step(
         start = time.perf_counter()
         if ps is not None:
             ps.begin_trial()
-        result = run_trial(params, policy, escape, ea_rng)
+        result = run_trial(params, policy, escape, ea_rng, **options)
         if ps is not None:
             ps.end_trial(result.success)
         elapsed += time.perf_counter() - start
@@ -71,6 +75,20 @@ def bare_us_per_step(params: WorldParams, steps: int) -> float:
         ca.velocity = (v, 0.0)
         ea.velocity = (0.0, v)
         space.step(1.0)
+    return (time.perf_counter() - start) / steps * 1e6
+
+
+def raw_us_per_step(params: WorldParams, steps: int) -> float:
+    """Chipmunk's step alone, as the segment loop calls it (the floor of a segment)."""
+    world = World(params)
+    world.ca.velocity = (0.5, 0.0)
+    world.ea.velocity = (0.0, 0.25)
+    world.space.step(1.0)
+    raw = world.raw()
+    step, handle = raw.step, raw.space
+    start = time.perf_counter()
+    for _ in range(steps):
+        step(handle, 1.0)
     return (time.perf_counter() - start) / steps * 1e6
 
 
@@ -195,22 +213,36 @@ def main() -> None:
     if args.baseline:
         compare_with(args.baseline, args.steps, args.repeats, args.chunks)
         return
-    params = WorldParams()
-    bare = statistics.median(bare_us_per_step(params, args.steps) for _ in range(args.repeats))
-    print(f"bare pymunk loop (2 velocity writes + space.step): {bare:6.2f} us/step")
-    for task in TASKS:
-        full = statistics.median(
-            trial_us_per_step(params, task, args.steps, seed) for seed in range(args.repeats)
-        )
-        learned = statistics.median(
-            trial_us_per_step(params, task, args.steps, seed, learner=True)
-            for seed in range(args.repeats)
-        )
-        print(f"trial loop, EA {task:<6}, random CA policy:      {full:6.2f} us/step"
-              f"   ratio to bare {full / bare:4.2f}")
-        print(f"trial loop, EA {task:<6}, profit-sharing CA:     {learned:6.2f} us/step"
-              f"   learner adds {learned / full - 1:+6.1%}")
+    report(args.steps, args.repeats)
 
+
+def report(steps: int, repeats: int) -> None:
+    """The segment loop, the step-by-step loop and the bare loop per EA, interleaved repeat
+    by repeat (the machine's speed drifts), medians of ``repeats``; then the learner."""
+    params = WorldParams()
+    names = ("segments", "step-by-step", "bare", "raw step", "learner")
+    got: dict[str, dict[str, list[float]]] = {t: {n: [] for n in names} for t in TASKS}
+    for seed in range(repeats):
+        for task in TASKS:
+            row = got[task]
+            row["segments"].append(trial_us_per_step(params, task, steps, seed))
+            row["step-by-step"].append(
+                trial_us_per_step(params, task, steps, seed, segments=False))
+            row["bare"].append(bare_us_per_step(params, steps))
+            row["raw step"].append(raw_us_per_step(params, steps))
+            row["learner"].append(trial_us_per_step(params, task, steps, seed, learner=True))
+        print(f"  repeat {seed + 1}/{repeats} done", file=sys.stderr, flush=True)
+    print(f"us/step, median of {repeats} interleaved repeats of >= {steps} steps; random CA "
+          "policy unless said")
+    print("'bare': 2 velocity writes + space.step a step (pymunk's API); 'raw step': "
+          "cpSpaceStep alone")
+    print(f"{'EA':<8}{'segments':>10}{'step-by-step':>14}{'bare':>8}{'raw step':>10}"
+          f"{'seg/bare':>10}{'seg/step':>10}{'PS learner':>12}")
+    for task in TASKS:
+        m = {n: statistics.median(v) for n, v in got[task].items()}
+        print(f"{task:<8}{m['segments']:>10.3f}{m['step-by-step']:>14.3f}{m['bare']:>8.3f}"
+              f"{m['raw step']:>10.3f}{m['segments'] / m['bare']:>10.3f}"
+              f"{m['segments'] / m['step-by-step']:>10.3f}{m['learner']:>12.3f}")
 
 if __name__ == "__main__":
     main()

@@ -64,13 +64,14 @@ class SegmentPlanner:
     and its opposite, which is conservative for both agents).
     """
 
-    __slots__ = ("delta", "lines", "normals", "radii", "reach")
+    __slots__ = ("_cells", "delta", "lines", "normals", "radii", "reach")
 
     def __init__(self, params: WorldParams, layout: SensorLayout) -> None:
         arena, radius = params.arena_size, params.radius
         walls = {radius, *layout.wall_distances}
         #: Coordinates (x or y: the arena is a square) of the own-centre lines, sorted.
         self.lines: tuple[float, ...] = tuple(sorted(walls | {arena - t for t in walls}))
+        self._cells = (-math.inf, *self.lines, math.inf)
         radii = {2.0 * radius, params.vr, *layout.other_distances}
         #: Radii of the circles around the offset's origin, sorted.
         self.radii: tuple[float, ...] = tuple(sorted(radii))
@@ -117,21 +118,47 @@ class SegmentPlanner:
             return limit  # p + 0.0 == p: nothing can change
         delta = self.delta
         k = float(limit)
-        lines = self.lines
-        top = len(lines)
-        # Own centres: the adjacent lines on either side; the one ahead bounds k. A coordinate
-        # that does not move (v == 0.0) stays the same float.
-        for p, v in ((cx, vcx), (cy, vcy), (ex, vex), (ey, vey)):
-            if v:
-                i = bisect_right(lines, p)
-                below = lines[i - 1] if i else -math.inf
-                above = lines[i] if i < top else math.inf
-                if p - below <= delta or above - p <= delta:
-                    return 0
-                gap = above - p if v > 0.0 else p - below
-                n = (gap - delta) / abs(v)
-                if n < k:
-                    k = n
+        # Own centres: the lines on either side of each moving coordinate must be more than
+        # delta away; the one ahead bounds k. A coordinate that does not move (v == 0.0)
+        # stays the same float. Unrolled over the four coordinates (this runs at every
+        # step that needs Python); ``cells`` has -inf and inf at its ends.
+        cells = self._cells
+        if vcx:
+            i = bisect_right(cells, cx)
+            lo = cx - cells[i - 1]
+            hi = cells[i] - cx
+            if lo <= delta or hi <= delta:
+                return 0
+            n = (hi - delta) / vcx if vcx > 0.0 else (lo - delta) / -vcx
+            if n < k:
+                k = n
+        if vcy:
+            i = bisect_right(cells, cy)
+            lo = cy - cells[i - 1]
+            hi = cells[i] - cy
+            if lo <= delta or hi <= delta:
+                return 0
+            n = (hi - delta) / vcy if vcy > 0.0 else (lo - delta) / -vcy
+            if n < k:
+                k = n
+        if vex:
+            i = bisect_right(cells, ex)
+            lo = ex - cells[i - 1]
+            hi = cells[i] - ex
+            if lo <= delta or hi <= delta:
+                return 0
+            n = (hi - delta) / vex if vex > 0.0 else (lo - delta) / -vex
+            if n < k:
+                k = n
+        if vey:
+            i = bisect_right(cells, ey)
+            lo = ey - cells[i - 1]
+            hi = cells[i] - ey
+            if lo <= delta or hi <= delta:
+                return 0
+            n = (hi - delta) / vey if vey > 0.0 else (lo - delta) / -vey
+            if n < k:
+                k = n
         # The offset between the centres, d + s * w after s steps. Circles: the outer one is
         # left at the positive root of |d + s w|^2 = outer^2 (both of its forms below add
         # non-negative terms: no cancellation). The inner one only when approaching (d.w < 0)

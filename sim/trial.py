@@ -6,12 +6,16 @@ from __future__ import annotations
 
 import functools
 import random
+from collections import deque
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from enum import IntEnum
 from functools import reduce
 from itertools import repeat
 from operator import sub
-from typing import Protocol
+from typing import Any, Protocol
+
+import pymunk
 
 from sim.actions import N_ACTIONS, action_cost, velocity_table
 from sim.escape import EscapeStrategy
@@ -151,6 +155,20 @@ class _Rules:
     see_events: tuple[Event, ...]
     lose_events: tuple[Event, ...]
     touch_event: bool
+    #: Worlds of finished trials, to be reset and reused (``World.reset``): a new World
+    #: costs ~150 µs, a reset one ~40. A stack, so threads never share a world.
+    idle_worlds: list[World] = field(default_factory=list, compare=False, repr=False)
+
+    def take_world(self, params: WorldParams) -> World:
+        """An idle world reset, or a new one. Worlds made before a test replaced
+        ``sim.trial.World`` or ``pymunk.Space`` are dropped, not reused."""
+        idle = self.idle_worlds
+        while idle:
+            world = idle.pop()
+            if type(world) is World and type(world.space) is pymunk.Space:
+                world.reset()
+                return world
+        return World(params)
 
 
 def prepare(params: WorldParams, layout: SensorLayout | None = None) -> _Rules:
@@ -176,6 +194,10 @@ def prepare(params: WorldParams, layout: SensorLayout | None = None) -> _Rules:
 def _rules(params: WorldParams) -> _Rules:
     """``prepare(params)``, once per parameter set (frozen, so it can key the cache)."""
     return prepare(params)
+
+
+#: Runs an iterator to its end, keeping nothing.
+_consume: Callable[[Iterable[Any]], None] = deque(maxlen=0).extend
 
 
 class SegmentCheckError(AssertionError):
@@ -220,7 +242,7 @@ def _run(
     check: bool,
 ) -> TrialResult:
     """``run_trial`` with its tables given (tests pass other sensor layouts this way)."""
-    world = World(params)
+    world = rules.take_world(params)
     space, log = world.space, world.log
     sensor, costs, hold, e_wall = rules.sensor, rules.costs, rules.hold, rules.e_wall
     ca_velocity = rules.ca_velocity
@@ -248,6 +270,10 @@ def _run(
         trajectory.add_state(cx, cy, ex, ey, energy)
 
     step = 0
+    # Steps after the current one that the last plan certified (0: none, or void since).
+    window = 0
+    seg_cost = 0.0
+    ca_v = ea_v = (0.0, 0.0)
     while True:
         step += 1
         # 1-2. Sense (masks from the last positions) and select. The CA block and the EA block
@@ -263,6 +289,7 @@ def _run(
                 ca_write = True
         ca_held += 1
         prev_ca_mask = ca_mask
+        ea_write = False
         if ea_moves:
             ea_write = log.ea_dirty or log.ea_contacts > 0
             if ea_mask != prev_ea_mask or ea_held == hold:
@@ -276,100 +303,116 @@ def _run(
             if ea_write:
                 set_velocity(ea_handle, ea_velocity[ea_action])
             log.ea_dirty = False
-        # 3. Act.
-        if ca_write:
-            set_velocity(ca_handle, ca_velocity[ca_action])
-        log.ca_dirty = False
-        if step > 1:
-            raw_step(handle, 1.0)
+        if window and not (ca_write or ea_write):
+            # A hold limit inside a certified segment, and both actions kept: this step is
+            # one of the segment's (the loop below would only step and charge).
+            if check:
+                _check_segment(world, sensor, 1, step - 1, ca_v, ea_v,
+                               (ca_mask, ea_mask, visible), energy, seg_cost)
+            else:
+                raw_step(handle, 1.0)
+            energy -= seg_cost
+            window -= 1
         else:
-            space.step(1.0)
-        at = position(ca_handle)
-        cx = at.x
-        cy = at.y
-        if ea_moves:
-            at = position(ea_handle)
-            ex = at.x
-            ey = at.y
-        # 4. Charge: the action's cost, plus E_- while touching a wall; never below 0.
-        cost = costs[ca_action] + e_wall if log.ca_contacts > 0 else costs[ca_action]
-        energy = energy - cost if energy > cost else 0.0
-        # 5. Events: contacts from the callbacks, detect / lose sight from visibility.
-        ca_mask, ea_mask, now_visible = sensor.sense(cx, cy, ex, ey)
-        captured = log.captured
-        touches = log.wall_touches
-        events: tuple[Event, ...] = ()
-        if captured or touches or now_visible != visible:
-            if captured:
-                events += capture_events
-            if now_visible and not visible:
-                events += see_events
-            if touches:
-                wall_touches += touches
-                if touch_event:
-                    events += (Event.WALL_TOUCH,) * touches
-                log.wall_touches = 0
-            if visible and not now_visible:
-                events += lose_events
-            visible = now_visible
-        # 6. Reward: one call with all of this step's events.
-        if events:
-            policy.reward(events)
-            history.extend((step, e) for e in events)
-        if trajectory is not None:
-            trajectory.add_state(cx, cy, ex, ey, energy)
-            trajectory.ca_action.append(ca_action)
-            trajectory.ea_action.append(ea_action if ea_moves else 0)
-            trajectory.ca_inputs.append(prev_ca_mask)
-            trajectory.events.append(events)
-            trajectory.wall_touches.append(touches)
-        # 7. End: a capture wins even when the energy ran out in the same step.
-        if captured or energy <= 0.0:
+            window = 0
+            # 3. Act.
+            if ca_write:
+                set_velocity(ca_handle, ca_velocity[ca_action])
+            log.ca_dirty = False
+            if step > 1:
+                raw_step(handle, 1.0)
+            else:
+                space.step(1.0)
+            at = position(ca_handle)
+            cx = at.x
+            cy = at.y
+            if ea_moves:
+                at = position(ea_handle)
+                ex = at.x
+                ey = at.y
+            # 4. Charge: the action's cost, plus E_- while touching a wall; never below 0.
+            cost = costs[ca_action] + e_wall if log.ca_contacts > 0 else costs[ca_action]
+            energy = energy - cost if energy > cost else 0.0
+            # 5. Events: contacts from the callbacks, detect / lose sight from visibility.
+            ca_mask, ea_mask, now_visible = sensor.sense(cx, cy, ex, ey)
+            captured = log.captured
+            touches = log.wall_touches
+            events: tuple[Event, ...] = ()
+            if captured or touches or now_visible != visible:
+                if captured:
+                    events += capture_events
+                if now_visible and not visible:
+                    events += see_events
+                if touches:
+                    wall_touches += touches
+                    if touch_event:
+                        events += (Event.WALL_TOUCH,) * touches
+                    log.wall_touches = 0
+                if visible and not now_visible:
+                    events += lose_events
+                visible = now_visible
+            # 6. Reward: one call with all of this step's events.
+            if events:
+                policy.reward(events)
+                history.extend((step, e) for e in events)
             if trajectory is not None:
-                trajectory.captured = captured
-            return TrialResult(
-                success=captured,
-                steps=step,
-                energy_left=energy,
-                wall_touches=wall_touches,
-                events=tuple(history),
-                trajectory=trajectory,
-            )
-        # A segment: the next steps, while nothing makes the loop above do more than step
-        # and charge. The velocities are the tables' (no contact since the last write: see
-        # docs/segments.md), the next step would not select (inputs unchanged, no hold limit
-        # reached), and the planner rules out every crossing, contact and the energy's end.
-        if (
-            segments
-            and ca_mask == prev_ca_mask
-            and not (log.ca_dirty or log.ca_contacts or log.ea_dirty or log.ea_contacts)
-            and (ea_mask == prev_ea_mask or not ea_moves)
-        ):
-            limit = MAX_SEGMENT
+                trajectory.add_state(cx, cy, ex, ey, energy)
+                trajectory.ca_action.append(ca_action)
+                trajectory.ea_action.append(ea_action if ea_moves else 0)
+                trajectory.ca_inputs.append(prev_ca_mask)
+                trajectory.events.append(events)
+                trajectory.wall_touches.append(touches)
+            # 7. End: a capture wins even when the energy ran out in the same step.
+            if captured or energy <= 0.0:
+                if trajectory is not None:
+                    trajectory.captured = captured
+                rules.idle_worlds.append(world)
+                return TrialResult(
+                    success=captured,
+                    steps=step,
+                    energy_left=energy,
+                    wall_touches=wall_touches,
+                    events=tuple(history),
+                    trajectory=trajectory,
+                )
+            # Plan a segment: the next steps, while nothing would make the loop above do
+            # more than step and charge. The velocities are the tables' (no contact since the
+            # last write: docs/segments.md); the next step would not select for a change of
+            # inputs; the planner rules out every crossing, contact and the energy's end.
+            if (
+                segments
+                and ca_mask == prev_ca_mask
+                and not (log.ca_dirty or log.ca_contacts or log.ea_dirty or log.ea_contacts)
+                and (ea_mask == prev_ea_mask or not ea_moves)
+            ):
+                seg_cost = costs[ca_action]
+                ca_v = ca_velocity[ca_action]
+                ea_v = ea_velocity[ea_action] if ea_moves else (0.0, 0.0)
+                window = plan(cx, cy, ca_v[0], ca_v[1], ex, ey, ea_v[0], ea_v[1], MAX_SEGMENT,
+                              energy, seg_cost)
+        # Run the certified steps up to the next hold limit (which must select: above).
+        if window:
+            n = window
             if hold > 0:
-                limit = hold - ca_held
-                if ea_moves and hold - ea_held < limit:
-                    limit = hold - ea_held
-            if limit > 0:
-                cost = costs[ca_action]
-                vcx, vcy = ca_velocity[ca_action]
-                vex, vey = ea_velocity[ea_action] if ea_moves else (0.0, 0.0)
-                k = plan(cx, cy, vcx, vcy, ex, ey, vex, vey, limit, energy, cost)
-                if k:
-                    if check:
-                        _check_segment(world, sensor, k, step, (vcx, vcy), (vex, vey),
-                                       (ca_mask, ea_mask, visible), energy, cost)
-                    else:
-                        for _ in repeat(None, k):
-                            raw_step(handle, 1.0)
-                    if integral_energy:
-                        energy -= k * cost
-                    else:
-                        energy = reduce(sub, repeat(cost, k), energy)
-                    step += k
-                    ca_held += k
-                    if ea_moves:
-                        ea_held += k
+                if hold - ca_held < n:
+                    n = hold - ca_held
+                if ea_moves and hold - ea_held < n:
+                    n = hold - ea_held
+            if n > 0:
+                if check:
+                    _check_segment(world, sensor, n, step, ca_v, ea_v,
+                                   (ca_mask, ea_mask, visible), energy, seg_cost)
+                else:  # n bare steps, looped in C (~0.1 µs a step less than a for loop)
+                    _consume(map(raw_step, repeat(handle, n), repeat(1.0, n)))
+                if integral_energy:
+                    energy -= n * seg_cost
+                else:
+                    energy = reduce(sub, repeat(seg_cost, n), energy)
+                step += n
+                ca_held += n
+                if ea_moves:
+                    ea_held += n
+                window -= n
 
 
 def _check_segment(
