@@ -270,8 +270,12 @@ def _run(
         trajectory.add_state(cx, cy, ex, ey, energy)
 
     step = 0
-    # Steps after the current one that the last plan certified (0: none, or void since).
+    # Segments. ``window``: steps from the current one on that the last plan certified at
+    # the current velocities (0: none, or void since). ``fresh``: (cx, cy, ex, ey) are the
+    # bodies' positions now (no bare step since they were read).
     window = 0
+    fresh = True
+    ran_out = False  # the last window ended by its own bound, not by a hold limit
     seg_cost = 0.0
     ca_v = ea_v = (0.0, 0.0)
     while True:
@@ -300,119 +304,127 @@ def _run(
                     ea_write = True
             ea_held += 1
             prev_ea_mask = ea_mask
-            if ea_write:
-                set_velocity(ea_handle, ea_velocity[ea_action])
-            log.ea_dirty = False
-        if window and not (ca_write or ea_write):
-            # A hold limit inside a certified segment, and both actions kept: this step is
-            # one of the segment's (the loop below would only step and charge).
-            if check:
-                _check_segment(world, sensor, 1, step - 1, ca_v, ea_v,
-                               (ca_mask, ea_mask, visible), energy, seg_cost)
-            else:
-                raw_step(handle, 1.0)
-            energy -= seg_cost
-            window -= 1
-        else:
-            window = 0
-            # 3. Act.
-            if ca_write:
-                set_velocity(ca_handle, ca_velocity[ca_action])
-            log.ca_dirty = False
-            if step > 1:
-                raw_step(handle, 1.0)
-            else:
-                space.step(1.0)
-            at = position(ca_handle)
-            cx = at.x
-            cy = at.y
-            if ea_moves:
-                at = position(ea_handle)
-                ex = at.x
-                ey = at.y
-            # 4. Charge: the action's cost, plus E_- while touching a wall; never below 0.
-            cost = costs[ca_action] + e_wall if log.ca_contacts > 0 else costs[ca_action]
-            energy = energy - cost if energy > cost else 0.0
-            # 5. Events: contacts from the callbacks, detect / lose sight from visibility.
-            ca_mask, ea_mask, now_visible = sensor.sense(cx, cy, ex, ey)
-            captured = log.captured
-            touches = log.wall_touches
-            events: tuple[Event, ...] = ()
-            if captured or touches or now_visible != visible:
-                if captured:
-                    events += capture_events
-                if now_visible and not visible:
-                    events += see_events
-                if touches:
-                    wall_touches += touches
-                    if touch_event:
-                        events += (Event.WALL_TOUCH,) * touches
-                    log.wall_touches = 0
-                if visible and not now_visible:
-                    events += lose_events
-                visible = now_visible
-            # 6. Reward: one call with all of this step's events.
-            if events:
-                policy.reward(events)
-                history.extend((step, e) for e in events)
-            if trajectory is not None:
-                trajectory.add_state(cx, cy, ex, ey, energy)
-                trajectory.ca_action.append(ca_action)
-                trajectory.ea_action.append(ea_action if ea_moves else 0)
-                trajectory.ca_inputs.append(prev_ca_mask)
-                trajectory.events.append(events)
-                trajectory.wall_touches.append(touches)
-            # 7. End: a capture wins even when the energy ran out in the same step.
-            if captured or energy <= 0.0:
-                if trajectory is not None:
-                    trajectory.captured = captured
-                rules.idle_worlds.append(world)
-                return TrialResult(
-                    success=captured,
-                    steps=step,
-                    energy_left=energy,
-                    wall_touches=wall_touches,
-                    events=tuple(history),
-                    trajectory=trajectory,
-                )
-            # Plan a segment: the next steps, while nothing would make the loop above do
-            # more than step and charge. The velocities are the tables' (no contact since the
-            # last write: docs/segments.md); the next step would not select for a change of
-            # inputs; the planner rules out every crossing, contact and the energy's end.
-            if (
-                segments
-                and ca_mask == prev_ca_mask
-                and not (log.ca_dirty or log.ca_contacts or log.ea_dirty or log.ea_contacts)
-                and (ea_mask == prev_ea_mask or not ea_moves)
-            ):
-                seg_cost = costs[ca_action]
-                ca_v = ca_velocity[ca_action]
-                ea_v = ea_velocity[ea_action] if ea_moves else (0.0, 0.0)
-                window = plan(cx, cy, ca_v[0], ca_v[1], ex, ey, ea_v[0], ea_v[1], MAX_SEGMENT,
-                              energy, seg_cost)
-        # Run the certified steps up to the next hold limit (which must select: above).
+        if ca_write or ea_write:
+            window = 0  # new velocities: the plan is void
+            ran_out = False
+        # Plan a segment from here, at this step's velocities: the steps, this one included,
+        # in which the loop below would only step and charge. The velocities are the
+        # tables' (no contact since the last write: docs/segments.md); the inputs are the
+        # ones just selected on; the planner rules out every crossing, contact and the
+        # energy's end. (Not at step 1, which must go through space.step; not straight
+        # after a window that ran out, whose end is a boundary.)
+        if (
+            not window
+            and segments
+            and not ran_out
+            and step > 1
+            and not (log.ca_dirty or log.ca_contacts or log.ea_dirty or log.ea_contacts)
+        ):
+            if not fresh:
+                at = position(ca_handle)
+                cx = at.x
+                cy = at.y
+                if ea_moves:
+                    at = position(ea_handle)
+                    ex = at.x
+                    ey = at.y
+                fresh = True
+            seg_cost = costs[ca_action]
+            ca_v = ca_velocity[ca_action]
+            ea_v = ea_velocity[ea_action] if ea_moves else (0.0, 0.0)
+            window = plan(cx, cy, ca_v[0], ca_v[1], ex, ey, ea_v[0], ea_v[1], MAX_SEGMENT,
+                          energy, seg_cost)
+        ran_out = False
+        # 3. Act.
+        if ea_write:
+            set_velocity(ea_handle, ea_velocity[ea_action])
+        if ca_write:
+            set_velocity(ca_handle, ca_velocity[ca_action])
+        log.ca_dirty = log.ea_dirty = False
         if window:
+            # This step and the certified ones after it, up to the next hold limit (whose
+            # step must select: above). No reads, no sensing, no events; the energy charged
+            # as the steps below would (repeated subtraction; k * cost where that is exact).
             n = window
             if hold > 0:
-                if hold - ca_held < n:
-                    n = hold - ca_held
-                if ea_moves and hold - ea_held < n:
-                    n = hold - ea_held
-            if n > 0:
-                if check:
-                    _check_segment(world, sensor, n, step, ca_v, ea_v,
-                                   (ca_mask, ea_mask, visible), energy, seg_cost)
-                else:  # n bare steps, looped in C (~0.1 µs a step less than a for loop)
-                    _consume(map(raw_step, repeat(handle, n), repeat(1.0, n)))
-                if integral_energy:
-                    energy -= n * seg_cost
-                else:
-                    energy = reduce(sub, repeat(seg_cost, n), energy)
-                step += n
-                ca_held += n
-                if ea_moves:
-                    ea_held += n
-                window -= n
+                if hold - ca_held + 1 < n:
+                    n = hold - ca_held + 1
+                if ea_moves and hold - ea_held + 1 < n:
+                    n = hold - ea_held + 1
+            if check:
+                _check_segment(world, sensor, n, step - 1, ca_v, ea_v,
+                               (ca_mask, ea_mask, visible), energy, seg_cost)
+            else:  # n bare steps, looped in C (~0.1 µs a step less than a for loop)
+                _consume(map(raw_step, repeat(handle, n), repeat(1.0, n)))
+            if integral_energy:
+                energy -= n * seg_cost
+            else:
+                energy = reduce(sub, repeat(seg_cost, n), energy)
+            step += n - 1
+            ca_held += n - 1
+            if ea_moves:
+                ea_held += n - 1
+            window -= n
+            ran_out = not window
+            fresh = False
+            continue
+        if step > 1:
+            raw_step(handle, 1.0)
+        else:
+            space.step(1.0)
+        at = position(ca_handle)
+        cx = at.x
+        cy = at.y
+        if ea_moves:
+            at = position(ea_handle)
+            ex = at.x
+            ey = at.y
+        fresh = True
+        # 4. Charge: the action's cost, plus E_- while touching a wall; never below 0.
+        cost = costs[ca_action] + e_wall if log.ca_contacts > 0 else costs[ca_action]
+        energy = energy - cost if energy > cost else 0.0
+        # 5. Events: contacts from the callbacks, detect / lose sight from visibility.
+        ca_mask, ea_mask, now_visible = sensor.sense(cx, cy, ex, ey)
+        captured = log.captured
+        touches = log.wall_touches
+        events: tuple[Event, ...] = ()
+        if captured or touches or now_visible != visible:
+            if captured:
+                events += capture_events
+            if now_visible and not visible:
+                events += see_events
+            if touches:
+                wall_touches += touches
+                if touch_event:
+                    events += (Event.WALL_TOUCH,) * touches
+                log.wall_touches = 0
+            if visible and not now_visible:
+                events += lose_events
+            visible = now_visible
+        # 6. Reward: one call with all of this step's events.
+        if events:
+            policy.reward(events)
+            history.extend((step, e) for e in events)
+        if trajectory is not None:
+            trajectory.add_state(cx, cy, ex, ey, energy)
+            trajectory.ca_action.append(ca_action)
+            trajectory.ea_action.append(ea_action if ea_moves else 0)
+            trajectory.ca_inputs.append(prev_ca_mask)
+            trajectory.events.append(events)
+            trajectory.wall_touches.append(touches)
+        # 7. End: a capture wins even when the energy ran out in the same step.
+        if captured or energy <= 0.0:
+            if trajectory is not None:
+                trajectory.captured = captured
+            rules.idle_worlds.append(world)
+            return TrialResult(
+                success=captured,
+                steps=step,
+                energy_left=energy,
+                wall_touches=wall_touches,
+                events=tuple(history),
+                trajectory=trajectory,
+            )
 
 
 def _check_segment(
