@@ -5,7 +5,8 @@ Imports nothing of the rest of the project."""
 from sim.actions import ACTION_NAMES, DIRECTIONS, N_ACTIONS, STAY, Gait
 from sim.escape import ESCAPE_STRATEGIES, EscapeStrategy, make_escape_strategy
 from sim.params import WorldParams
-from sim.sensing import N_STATES, NOTHING, STATE_NAMES, Sensor, inputs_of
+from sim.sensing import N_STATES, NOTHING, STATE_NAMES, Sensor, SensorLayout, inputs_of
+from sim.stepper import StepResult, TrialStepper
 from sim.trial import Event, Policy, RandomPolicy, Trajectory, TrialResult, run_trial
 from sim.world import CollisionType, World
 
@@ -25,8 +26,11 @@ __all__ = [
     "Policy",
     "RandomPolicy",
     "Sensor",
+    "SensorLayout",
+    "StepResult",
     "Trajectory",
     "TrialResult",
+    "TrialStepper",
     "World",
     "WorldParams",
     "inputs_of",
