@@ -215,16 +215,19 @@ def run_trial(
     segments: bool = True,
     check_segments: bool = False,
 ) -> TrialResult:
-    """Run one trial in a fresh world until the CA captures the EA or runs out of energy.
+    """Run one trial in a fresh world (or a reset one: the same) until the CA captures the
+    EA or runs out of energy.
 
-    Every step that needs Python (a selection, a velocity write, a contact, a reward event,
-    the end) runs the step of DESIGN §2 in full. After it, unless ``segments`` is False, the
-    segment planner (``sim.segments``) gives the number of following steps that are certain
-    to need none of that, and those run as bare ``space.step`` calls with the energy charged
-    as step by step: the same result, float for float, as ``segments=False`` (the reference
-    step-by-step loop; ``record=True`` uses it too, to record every step). With
-    ``check_segments`` every step inside a segment is sensed anyway and the first input,
-    contact or energy that changed against the plan raises ``SegmentCheckError``.
+    Each step selects as DESIGN §2 says. Then, unless ``segments`` is False, when no contact
+    is in force the segment planner (``sim.segments``) gives the number of steps, this one
+    included, certain to change no input, begin or end no contact and not end the trial;
+    those run as bare ``space.step`` calls up to the next hold limit, with the energy
+    charged as step by step. Every other step runs in full (step, read, charge, sense,
+    events, reward, end). The result is the same, float for float, as with
+    ``segments=False`` (the step-by-step loop, the reference; ``record=True`` uses it too,
+    to record every step); docs/segments.md says why. With ``check_segments`` every step
+    of a segment is sensed anyway and the first input, contact, velocity or energy that
+    differs from the plan raises ``SegmentCheckError``.
     """
     return _run(_rules(params), params, policy, escape, ea_rng, record=record,
                 segments=segments and not record, check=check_segments)
