@@ -131,6 +131,8 @@ class SegmentPlanner:
                 return 0
             n = (hi - delta) / vcx if vcx > 0.0 else (lo - delta) / -vcx
             if n < k:
+                if n < 1.0:
+                    return 0
                 k = n
         if vcy:
             i = bisect_right(cells, cy)
@@ -140,6 +142,8 @@ class SegmentPlanner:
                 return 0
             n = (hi - delta) / vcy if vcy > 0.0 else (lo - delta) / -vcy
             if n < k:
+                if n < 1.0:
+                    return 0
                 k = n
         if vex:
             i = bisect_right(cells, ex)
@@ -149,6 +153,8 @@ class SegmentPlanner:
                 return 0
             n = (hi - delta) / vex if vex > 0.0 else (lo - delta) / -vex
             if n < k:
+                if n < 1.0:
+                    return 0
                 k = n
         if vey:
             i = bisect_right(cells, ey)
@@ -158,6 +164,8 @@ class SegmentPlanner:
                 return 0
             n = (hi - delta) / vey if vey > 0.0 else (lo - delta) / -vey
             if n < k:
+                if n < 1.0:
+                    return 0
                 k = n
         # The offset between the centres, d + s * w after s steps. Circles: the outer one is
         # left at the positive root of |d + s w|^2 = outer^2 (both of its forms below add
@@ -182,15 +190,20 @@ class SegmentPlanner:
         w2 = wx * wx + wy * wy
         if w2:
             dw = dx * wx + dy * wy
-            room = above * above - d2  # > 0
-            root = math.sqrt(dw * dw + w2 * room)
-            n = (root - dw) / w2 if dw < 0.0 else room / (dw + root)
+            if above < math.inf:
+                room = above * above - d2  # > 0
+                root = math.sqrt(dw * dw + w2 * room)
+                n = (root - dw) / w2 if dw < 0.0 else room / (dw + root)
+            else:  # beyond the largest circle: only the inner one
+                n = math.inf
             # The closest approach may be inside (with slack for its rounding): Lipschitz.
             if dw < 0.0 and d2 - dw * dw / w2 <= below * below + d2 * 2.0**-48:
                 inner = (dist - below) / math.sqrt(w2)
                 if inner < n:
                     n = inner
             if n < k:
+                if n < 1.0:
+                    return 0
                 k = n
         if dist < self.reach:
             for nx, ny in self.normals:
@@ -201,5 +214,7 @@ class SegmentPlanner:
                 if side * rate < 0.0:
                     n = (abs(side) - delta) / abs(rate)
                     if n < k:
+                        if n < 1.0:
+                            return 0
                         k = n
         return int(k)
