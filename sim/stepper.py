@@ -165,32 +165,53 @@ class TrialStepper:
         for name, action in (("ca_action", ca_action), ("ea_action", ea_action)):
             if action is not None and not (isinstance(action, int) and 0 <= action < N_ACTIONS):
                 raise ValueError(f"{name} = {action!r}: must be an action index 0..16")
-        rules, world, log = self._rules, self._world, self._world.log
         # 2. Select (the CA's by the caller), then the EA's.
         if self.ca_must_select or ca_action != self.ca_action:
             self._ca_held = 0
         self._ca_held += 1
         self.ca_action = ca_action
-        if ea_action is None:
-            escape = self.escape
-            if escape is None:
-                raise ValueError("ea_action is None and this trial has no EA strategy")
-            if escape.uses_inputs:
-                if self.ea_must_select:
-                    ea_action = escape.select(inputs_of(self.ea_inputs), self._rng())
-                    self._ea_held = 0
-                else:
-                    ea_action = self.ea_action
-                self._ea_held += 1
-            else:
-                ea_action = STAY
-        else:
+        self.ea_action = ea_action = self._ea_plays(ea_action)
+        self._ca_changed = self._ea_changed = False
+        cx, cy, ex, ey = self._act(ca_action, ea_action)
+        events, touches = self._events(cx, cy, ex, ey)
+        return StepResult(
+            events=tuple(events),
+            wall_touches=touches,
+            ca_action=ca_action,
+            ea_action=ea_action,
+            ca_inputs=self.ca_inputs,
+            ea_inputs=self.ea_inputs,
+            visible=self.visible,
+            energy=self.energy,
+            captured=self.captured,
+            done=self.done,
+        )
+
+    def _ea_plays(self, ea_action: int | None) -> int:
+        """The EA's action of this step: the caller's, or its strategy's by the paper's rule
+        (a static EA stays); its hold counter follows."""
+        if ea_action is not None:
             if self.ea_must_select or ea_action != self.ea_action:
                 self._ea_held = 0
             self._ea_held += 1
-        self.ea_action = ea_action
-        self._ca_changed = self._ea_changed = False
-        # 3. Act: every step (a write of the velocity a body already has changes nothing).
+            return ea_action
+        escape = self.escape
+        if escape is None:
+            raise ValueError("ea_action is None and this trial has no EA strategy")
+        if not escape.uses_inputs:
+            return STAY
+        if self.ea_must_select:
+            ea_action = escape.select(inputs_of(self.ea_inputs), self._rng())
+            self._ea_held = 0
+        else:
+            ea_action = self.ea_action
+        self._ea_held += 1
+        return ea_action
+
+    def _act(self, ca_action: int, ea_action: int) -> tuple[float, float, float, float]:
+        """3. Act (every step: writing the velocity a body already has changes nothing) and
+        4. charge; the positions after the step."""
+        rules, world, log = self._rules, self._world, self._world.log
         world.ea.velocity = self._ea_velocity[ea_action]
         world.ca.velocity = rules.ca_velocity[ca_action]
         log.ca_dirty = log.ea_dirty = False
@@ -198,12 +219,16 @@ class TrialStepper:
         self.steps += 1
         cx, cy = world.ca.position
         ex, ey = world.ea.position
-        # 4. Charge.
         cost = rules.costs[ca_action]
         if log.ca_contacts > 0:
             cost += rules.e_wall
         self.energy = self.energy - cost if self.energy > cost else 0.0
-        # 5. Events.
+        return cx, cy, ex, ey
+
+    def _events(self, cx: float, cy: float, ex: float, ey: float) -> tuple[list[Event], int]:
+        """5. The step's events (in DESIGN §2's order) and wall touches; 7. whether it ends
+        (a capture wins even when the energy ran out in the same step)."""
+        rules, log = self._rules, self._world.log
         ca_inputs, ea_inputs, visible = rules.sensor.sense(cx, cy, ex, ey)
         self._ca_changed = ca_inputs != self.ca_inputs
         self._ea_changed = ea_inputs != self.ea_inputs
@@ -222,21 +247,9 @@ class TrialStepper:
             events.extend(rules.lose_events)
         self.ca_inputs, self.ea_inputs, self.visible = ca_inputs, ea_inputs, visible
         self.events.extend((self.steps, e) for e in events)
-        # 7. End: a capture wins even when the energy ran out in the same step.
         self.captured = captured
         self.done = captured or self.energy <= 0.0
-        return StepResult(
-            events=tuple(events),
-            wall_touches=touches,
-            ca_action=ca_action,
-            ea_action=ea_action,
-            ca_inputs=ca_inputs,
-            ea_inputs=ea_inputs,
-            visible=visible,
-            energy=self.energy,
-            captured=captured,
-            done=self.done,
-        )
+        return events, touches
 
     def _rng(self) -> random.Random:
         if self.ea_rng is None:
