@@ -104,10 +104,10 @@ def sample_data(columns: dict[str, list[str]]) -> DiscreteData:
 
 
 def learn_network(
-    columns: dict[str, list[str]], search: SearchParams, seed: int
+    columns: dict[str, list[str]], search: SearchParams, seed: int, *, boost_p0: bool = False,
 ) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
     """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
-    every node adjacent to R."""
+    every node adjacent to R (without the nodes whose best p is 0, unless ``boost_p0``)."""
     data = sample_data(columns)
     dag = learn_structure(
         data,
@@ -116,7 +116,8 @@ def learn_network(
         max_iter=search.max_iter,
         seed=seed,
     )
-    return data, dag, best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    best = best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    return data, dag, [b for b in best if boost_p0 or b.probability > 0.0]
 
 
 class Runner:
@@ -189,7 +190,8 @@ class Runner:
         before = learner.value_table()
         # The config's row definition (a fork may continue under another than its prefix's).
         columns = self.recorder.memory.columns(self.config.learning.sample_rows)
-        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
+        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed,
+                                        boost_p0=self.config.learning.boost_p0)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
         learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])

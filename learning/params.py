@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from sim.params import param
-from sim.validation import check_int, check_number
+from sim.validation import check_bool, check_int, check_number
 
 #: The strength S_ref at which a value learner's boost matches profit sharing's +r_im in
 #: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
@@ -56,6 +56,13 @@ class LearningParams:
     positive_reward: float = param(5.0, "reward for detect and capture (paper)", "> 0")
     negative_reward: float = param(-5.0, "reward for wall touch and lose sight (paper)", "< 0")
     r_im: float = param(100.0, "strength added to each boosted pair r_im (paper)", ">= 0")
+    boost_p0: bool = param(
+        False,
+        "boost a node even when its best p(R = positive | X = x) is 0 (reconstruction: round 1 "
+        "boosted eq. 4's literal argmax, true; no action of such a node raises the chance of "
+        "a positive reward, so by default it is not boosted)",
+        "true/false",
+    )
     reward_decay: float = param(
         0.9,
         "rewards scaled by reward_decay ** (consecutive successes); 1 = off (reconstruction)",
@@ -109,6 +116,7 @@ class LearningParams:
                                                    self.negative_reward, high=0.0,
                                                    high_open=True))
         set_(self, "r_im", check_number("learning.r_im", self.r_im, low=0.0))
+        check_bool("learning.boost_p0", self.boost_p0)
         set_(self, "reward_decay", check_number("learning.reward_decay", self.reward_decay,
                                                 low=0.0, high=1.0, low_open=True))
         set_(self, "alpha", check_number("learning.alpha", self.alpha, low=0.0, high=1.0,

@@ -44,7 +44,8 @@ def memory_study(memory: SampleMemory, config: Config, seed: int,
     edges at R, boosted pairs, how many rest on at most two samples or have p = 1."""
     rows = []
     for definition in SampleRows:
-        data, dag, best = learn_network(memory.columns(definition), config.bayes, search_seed)
+        data, dag, best = learn_network(memory.columns(definition), config.bayes, search_seed,
+                                        boost_p0=config.learning.boost_p0)
         rows.append(StructureRow(
             task=str(config.experiment.task), seed=seed, sample_rows=definition.value,
             n_samples=data.n_rows, edges=dag.number_of_edges(),

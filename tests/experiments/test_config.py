@@ -90,7 +90,7 @@ KEYS = {
             "hold_limit", "reward_capture", "reward_detect", "reward_wall_touch",
             "reward_lose_sight", "flee_weights", "flee_speed"],
     "learning": ["s_min", "s_max", "s0", "gamma", "c", "positive_reward", "negative_reward",
-                 "r_im", "reward_decay", "sample_rows", "alpha", "discount", "q0",
+                 "r_im", "boost_p0", "reward_decay", "sample_rows", "alpha", "discount", "q0",
                  "temperature", "temperature_decay", "temperature_min", "boost_reference"],
     "bayes": ["max_parents", "tabu_length", "max_iter"],
     "experiment": ["task", "method", "trials", "improve_at"],

@@ -105,3 +105,23 @@ def test_set_summary_leaves_sets_without_success_empty() -> None:
 def test_a_negative_seed_is_refused() -> None:
     with pytest.raises(ValueError, match="seed"):
         Runner(_config(), -1)
+
+
+def test_a_node_whose_best_p_is_zero_is_boosted_only_when_asked() -> None:
+    """State 3 decides the outcome only by being selected at all: never selected (none)
+    wins, actions 2 and 5 always lose. R depends on it (an edge), yet no action of it raises
+    p(R = positive): eq. 4's argmax is 0 for both, so by default nothing is boosted; with
+    learning.boost_p0 the literal argmax (the first of the tie, action 2) is, as in round 1."""
+    memory = SampleMemory(SampleRows.TRIAL)
+    for i in range(300):
+        row = [-1] * N_STATES
+        row[3] = (-1, 5, 2)[i % 3]
+        memory.add_trial(row, success=row[3] == -1)
+    for boost_p0, expected in ((False, []), (True, [(STATE_NAMES[3], ACTION_NAMES[2], 0.0)])):
+        config = _config('experiment.method="ps+bn"', "experiment.trials=4",
+                         f"learning.boost_p0={str(boost_p0).lower()}")
+        runner = Runner(config, 0)
+        runner.recorder.memory = memory
+        improvement = runner.improve()
+        assert improvement.edges_at_r == 1
+        assert [(b.state, b.action, b.probability) for b in improvement.boosted] == expected
