@@ -27,6 +27,7 @@ from experiments.cli_tune import add_tune_parser
 from experiments.config import Config, with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.provenance import code_fingerprint, package_version
+from learning import SampleRows
 
 __all__ = ["build_parser", "main"]
 
@@ -85,7 +86,23 @@ def cmd_paper(args: argparse.Namespace) -> None:
     with _as_usage_error():
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
-                      seed_start=args.seed_start, methods=learner_methods(learners))
+                      seed_start=args.seed_start, methods=learner_methods(learners),
+                      sample_rows=_sample_rows(args.sample_rows))
+
+
+def _sample_rows(text: str | None) -> tuple[SampleRows, ...]:
+    """--sample-rows: the definitions the runs with the improvement use (a family)."""
+    if text is None:
+        return ()
+
+    def parse(item: str, option: str) -> SampleRows:
+        try:
+            return SampleRows(item)
+        except ValueError:
+            raise ValueError(f"{option} {item!r}: must be one of "
+                             f"{', '.join(r.value for r in SampleRows)}") from None
+
+    return tuple(_split_list(text, parse, "--sample-rows"))
 
 
 def _learner(text: str, option: str) -> str:
@@ -164,6 +181,10 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")
+    p.add_argument("--sample-rows", metavar="LIST",
+                   help="run the improvement once per sample-row definition, e.g. "
+                        "trial,episode_newest, beside the same runs without it: a family, "
+                        "judged together in the report (default: learning.sample_rows)")
     p.add_argument("--learners", default="ps", metavar="LIST",
                    help="learners, each run without and with the improvement, e.g. ps,q,sarsa "
                         "or mymod:MyLearner (default ps: the paper's PM and PM1)")

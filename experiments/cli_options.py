@@ -16,9 +16,9 @@ __all__ = ["BATCH_TRIALS", "UsageError", "add_batch_options", "add_config_option
            "add_run_options", "as_usage_error", "check_seed", "config_from_args",
            "given_options", "single_run_config"]
 
-#: Trials when neither --trials nor a config sets them: a quick look by default (the
-#: paper's 2000 for ``structure``, whose point is Table 4).
-BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000}
+#: Trials when neither --trials nor a config sets them: the paper's schedule (2000, the
+#: improvement after 1000) for ``paper`` and ``structure``, a quick look for ``sweep``.
+BATCH_TRIALS = {"paper": 2000, "sweep": 600, "structure": 2000}
 
 
 class UsageError(Exception):

@@ -18,14 +18,14 @@ from typing import Any
 
 from bayes.params import SearchParams
 from experiments.methods import PS, MethodSpec, Task
-from learning import LearningParams
+from learning import LearningParams, SampleRows
 from sim import WorldParams
 from sim.params import param
 from sim.validation import check_bool, check_int
 
 __all__ = ["SECTIONS", "Config", "ExperimentParams", "config_hash", "describe_keys",
            "known_keys", "load_config", "parse_assignment", "plain", "read_toml", "to_dict",
-           "to_toml", "toml_value", "with_method", "with_task"]
+           "to_toml", "toml_value", "with_method", "with_sample_rows", "with_task"]
 
 
 @dataclass(frozen=True)
@@ -102,6 +102,12 @@ def with_method(config: Config, method: MethodSpec | str) -> Config:
     return dataclasses.replace(
         config, experiment=dataclasses.replace(config.experiment,
                                                method=MethodSpec.parse(method)))
+
+
+def with_sample_rows(config: Config, rows: SampleRows | str) -> Config:
+    """``config`` with ``learning.sample_rows`` set (validated)."""
+    return dataclasses.replace(
+        config, learning=dataclasses.replace(config.learning, sample_rows=SampleRows(rows)))
 
 
 def plain(value: Any) -> Any:

@@ -14,8 +14,8 @@ from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
+from experiments.config import Config
 from experiments.jobs import Job, JobOutcome, continue_job, pair_job
-from experiments.methods import MethodSpec
 
 __all__ = ["cluster_client", "continue_from", "run_pairs_on_dask", "summary_of",
            "worker_count"]
@@ -39,11 +39,11 @@ def summary_of(outcome: JobOutcome) -> JobOutcome:
     return dataclasses.replace(outcome, prefix=None)
 
 
-def continue_from(outcome: JobOutcome, method: MethodSpec, out: Path,
+def continue_from(outcome: JobOutcome, config: Config, out: Path,
                   show_trials: bool = False) -> JobOutcome:
     """``continue_job`` from the prefix a stage-1 outcome carries (run on a worker)."""
     assert outcome.prefix is not None
-    return continue_job(outcome.prefix, method, out, show_trials)
+    return continue_job(outcome.prefix, config, out, show_trials)
 
 
 def run_pairs_on_dask(client: Any, jobs: Sequence[Job], *, desc: str,
@@ -52,11 +52,11 @@ def run_pairs_on_dask(client: Any, jobs: Sequence[Job], *, desc: str,
     from distributed import wait
     from tqdm import tqdm
 
-    bar = tqdm(total=sum(len(job.methods) for job in jobs), desc=desc, unit="run",
+    bar = tqdm(total=sum(job.n_runs for job in jobs), desc=desc, unit="run",
                file=sys.stderr, disable=quiet, dynamic_ncols=True)
     merged: list[JobOutcome | None] = [None] * len(jobs)
     waiting = deque(range(len(jobs)))
-    ready: deque[tuple[int, MethodSpec]] = deque()
+    ready: deque[tuple[int, Config]] = deque()
     stage1: dict[int, Any] = {}  # prefixes kept on the cluster while continuations need them
     left: dict[int, int] = {}  # continuations of a prefix not yet finished
     pending: dict[Any, int] = {}
@@ -65,9 +65,9 @@ def run_pairs_on_dask(client: Any, jobs: Sequence[Job], *, desc: str,
             slots = max(1, sum(client.nthreads().values()))  # the cluster may scale
             while len(pending) < slots and (ready or waiting):
                 if ready:
-                    index, method = ready.popleft()
+                    index, config = ready.popleft()
                     job = jobs[index]
-                    future = client.submit(continue_from, stage1[index], method, job.out,
+                    future = client.submit(continue_from, stage1[index], config, job.out,
                                            job.show_trials, pure=False)
                 else:
                     index = waiting.popleft()

@@ -1,8 +1,8 @@
-"""Jobs for the executors: one seed of one config, run for one or more methods. When a
-learner runs both with and without the improvement, their shared prefix (trials
-1..improve_at) runs once (stage 1) and each method continues from it in a job of its own
-(stage 2, in parallel), which gives the same files as separate runs (DESIGN §5). Jobs skip
-runs already complete on disk (resume)."""
+"""Jobs for the executors: one seed of one config, run for one or more methods (and, with the
+improvement, one or more sample-row definitions). When several runs of one learner are to
+run, their shared prefix (trials 1..improve_at) runs once (stage 1) and each run continues
+from it in a job of its own (stage 2, in parallel), which gives the same files as separate
+runs (DESIGN §5). Jobs skip runs already complete on disk (resume)."""
 
 from __future__ import annotations
 
@@ -15,24 +15,42 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from experiments.config import Config, with_method
+from experiments.config import Config, with_method, with_sample_rows
 from experiments.methods import PAPER_METHODS, MethodSpec
 from experiments.progress import trial_bar
 from experiments.rundir import is_complete, run_dir_name, write_run
 from experiments.runner import Runner, run
+from learning import SampleRows
 
 __all__ = ["Job", "JobOutcome", "continue_job", "pair_job", "run_pairs", "slots_for"]
 
 
 @dataclass(frozen=True)
 class Job:
-    """Run ``config`` with ``seed`` for each of ``methods`` into ``out``."""
+    """Run ``config`` with ``seed`` for each of ``methods`` into ``out``; a method with the
+    improvement once per definition of ``sample_rows`` (none given: the config's)."""
 
     config: Config
     seed: int
     out: Path
     methods: tuple[MethodSpec, ...] = PAPER_METHODS
     show_trials: bool = False  # a progress bar over trials (serial runs only)
+    sample_rows: tuple[SampleRows, ...] = ()
+
+    def configs(self) -> list[Config]:
+        """The config of every run of the job, in method (then definition) order."""
+        found = []
+        for method in self.methods:
+            config = with_method(self.config, method)
+            if method.bn and self.sample_rows:
+                found += [with_sample_rows(config, rows) for rows in self.sample_rows]
+            else:
+                found.append(config)
+        return found
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.configs())
 
 
 @dataclass
@@ -46,7 +64,7 @@ class JobOutcome:
     job_seconds: float = 0.0
     trial_loop_seconds: float = 0.0
     prefix: Runner | None = None
-    continuations: tuple[MethodSpec, ...] = ()
+    continuations: tuple[Config, ...] = ()
 
     def add(self, part: JobOutcome) -> None:
         """Add a continuation's outcome (the job's folder names come from stage 1)."""
@@ -55,66 +73,66 @@ class JobOutcome:
         self.trial_loop_seconds += part.trial_loop_seconds
 
 
-def _paired(todo: Sequence[MethodSpec]) -> tuple[MethodSpec, ...]:
-    """The methods of ``todo`` that share a prefix: one learner with and without the BN."""
-    for method in todo:
-        twin = method.with_bn(not method.bn)
-        if not method.bn and twin in todo:
-            return (method, twin)
-    return ()
+def _sharing(todo: Sequence[Config]) -> list[Config]:
+    """The runs of ``todo`` that share a prefix: the first learner with more than one run to
+    do (its plain run, with or without the improvement, under any row definition)."""
+    for config in todo:
+        learner = config.experiment.method.learner
+        same = [c for c in todo if c.experiment.method.learner == learner]
+        if len(same) > 1:
+            return same
+    return []
 
 
 def pair_job(job: Job) -> JobOutcome:
-    """Stage 1 of a job: run into ``job.out`` whatever of its methods is not complete there.
-    A learner to run with and without the improvement runs only its shared prefix here, and
-    the outcome carries the Runner: stage 2 (``continue_job``, one job per method, in
-    parallel) finishes them. A top-level function, so a process pool or a Dask worker can
-    take it."""
+    """Stage 1 of a job: run into ``job.out`` whatever of its runs is not complete there.
+    Runs of one learner share their prefix: it runs here, and the outcome carries the Runner:
+    stage 2 (``continue_job``, one job per run, in parallel) finishes them. A top-level
+    function, so a process pool or a Dask worker can take it."""
     start = time.perf_counter()
-    configs = {m: with_method(job.config, m) for m in job.methods}
-    names = {m: run_dir_name(c, job.seed) for m, c in configs.items()}
-    todo = [m for m in job.methods if not is_complete(job.out / names[m])]
-    outcome = JobOutcome(folders=[names[m] for m in job.methods])
+    configs = job.configs()
+    names = [run_dir_name(c, job.seed) for c in configs]
+    todo = [c for c, n in zip(configs, names, strict=True) if not is_complete(job.out / n)]
+    outcome = JobOutcome(folders=names)
     task = job.config.experiment.task
-    paired = _paired(todo)
-    if paired:
-        plain = configs[paired[0]]
-        split = configs[paired[1]].experiment.split
-        update, close = trial_bar(split, f"{task} {paired[0]}|{paired[1]} s{job.seed} prefix",
-                                   job.show_trials)
+    shared = _sharing(todo)
+    if shared:
+        plain = with_method(shared[0], shared[0].experiment.method.with_bn(False))
+        split = plain.experiment.split
+        update, close = trial_bar(split, f"{task} {plain.experiment.method}… s{job.seed} "
+                                         "prefix", job.show_trials)
         try:
             runner = Runner(plain, job.seed)
             runner.run_trials(split, progress=update)
         finally:
             close()
-        outcome.prefix, outcome.continuations = runner, paired
+        outcome.prefix, outcome.continuations = runner, tuple(shared)
         outcome.trial_loop_seconds = runner.trial_seconds
-    for method in (m for m in todo if m not in paired):
-        update, close = trial_bar(configs[method].experiment.trials,
-                                   f"{task} {method} s{job.seed}", job.show_trials)
+    for config in (c for c in todo if c not in shared):
+        update, close = trial_bar(config.experiment.trials,
+                                  f"{task} {config.experiment.method} s{job.seed}",
+                                  job.show_trials)
         try:
-            result = run(configs[method], job.seed, progress=update)
+            result = run(config, job.seed, progress=update)
         finally:
             close()
-        write_run(result, job.out)
-        outcome.ran.append(names[method])
+        outcome.ran.append(write_run(result, job.out).name)
         outcome.trial_loop_seconds += result.timing["trial_loop_seconds"]
     outcome.job_seconds = time.perf_counter() - start
     return outcome
 
 
-def continue_job(prefix: Runner, method: MethodSpec, out: Path,
+def continue_job(prefix: Runner, config: Config, out: Path,
                  show_trials: bool = False) -> JobOutcome:
-    """Stage 2: finish one method from a shared prefix (with the BN, the improvement first;
-    without it, the shadow network) and write its run; the same files as a separate run of
-    that method."""
+    """Stage 2: finish one run from a shared prefix (with the BN, the improvement first;
+    without it, the shadow network) and write it; the same files as a separate run of
+    ``config``."""
     start = time.perf_counter()
     done = prefix.trial_seconds
-    config = with_method(prefix.config, method)
     runner = prefix.fork(config)  # never the prefix itself: a serial executor shares it
     exp = config.experiment
-    update, close = trial_bar(exp.trials - runner.done, f"{exp.task} {method} s{runner.seed}",
-                               show_trials)
+    update, close = trial_bar(exp.trials - runner.done,
+                              f"{exp.task} {exp.method} s{runner.seed}", show_trials)
     try:
         runner.advance(exp.trials, progress=update)  # the improvement (or shadow) first
     finally:
@@ -153,19 +171,19 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     client = cluster_client(executor)
     if client is not None:  # its own bound, and prefixes that stay on the cluster
         return run_pairs_on_dask(client, jobs, desc=desc, quiet=quiet)
-    bar = tqdm(total=sum(len(job.methods) for job in jobs), desc=desc, unit="run",
+    bar = tqdm(total=sum(job.n_runs for job in jobs), desc=desc, unit="run",
                file=sys.stderr, disable=quiet, dynamic_ncols=True)
     merged: list[JobOutcome | None] = [None] * len(jobs)
     waiting = deque(range(len(jobs)))  # stage-1 jobs not yet submitted
-    ready: deque[tuple[int, Runner, MethodSpec]] = deque()  # continuations not yet submitted
+    ready: deque[tuple[int, Runner, Config]] = deque()  # continuations not yet submitted
     pending: dict[Future[JobOutcome], int] = {}
     try:
         while waiting or ready or pending:
             while len(pending) < slots and (ready or waiting):
                 if ready:
-                    index, prefix, method = ready.popleft()
+                    index, prefix, config = ready.popleft()
                     job = jobs[index]
-                    future = executor.submit(continue_job, prefix, method, job.out,
+                    future = executor.submit(continue_job, prefix, config, job.out,
                                              job.show_trials)
                 else:
                     index = waiting.popleft()

@@ -24,7 +24,7 @@ from experiments.metrics import set_summary
 from experiments.provenance import result_version, versions
 from experiments.runner import Improvement, RunResult, TrialRecord, sample_data
 from experiments.tables import csv_text
-from learning import REWARD_NODE
+from learning import REWARD_NODE, SampleRows
 from sim import ACTION_NAMES, STATE_NAMES
 
 __all__ = [
@@ -183,6 +183,16 @@ class RunData:
         return self.config.experiment.split
 
     @property
+    def sample_rows(self) -> SampleRows:
+        return self.config.learning.sample_rows
+
+    @property
+    def arm(self) -> tuple[MethodSpec, SampleRows | None]:
+        """What the run compares as: its method, and with the improvement its row
+        definition (runs without it are the same trials under any definition)."""
+        return (self.method, self.sample_rows if self.method.bn else None)
+
+    @property
     def edges(self) -> list[tuple[str, str]]:
         return [] if self.bn is None else self.bn.edges
 
@@ -259,10 +269,12 @@ def load_runs(out: Path, names: Iterable[str] | None = None) -> list[RunData]:
 
 
 def _shared_part(config: Config) -> dict[str, dict[str, Any]]:
-    """The config without task and method (what the runs of one report share)."""
+    """The config without task, method and sample-row definition (what the runs of one
+    report share: a family compares definitions on the same runs without the BN)."""
     plain = to_dict(config)
     plain["experiment"] = {k: v for k, v in plain["experiment"].items()
                            if k not in ("task", "method")}
+    plain["learning"] = {k: v for k, v in plain["learning"].items() if k != "sample_rows"}
     return plain
 
 
@@ -276,9 +288,9 @@ def check_one_config(runs: Sequence[RunData], out: Path) -> None:
         n = len({json.dumps(s, sort_keys=True) for s in shared})
         raise ValueError(f"{out} holds runs of {n} different configs (they differ in "
                          f"{', '.join(differ)}); give each config its own --out folder")
-    seen: dict[tuple[Task, MethodSpec, int], str] = {}
+    seen: dict[tuple[Task, MethodSpec, SampleRows | None, int], str] = {}
     for r in runs:
-        twin = seen.setdefault((r.task, r.method, r.seed), r.name)
+        twin = seen.setdefault((r.task, *r.arm, r.seed), r.name)
         if twin != r.name:
             raise ValueError(f"{out} holds two runs of task {r.task}, {r.method}, seed "
                              f"{r.seed}: {twin} and {r.name} (from different code "

@@ -22,6 +22,7 @@ from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.rundir import load_runs
 from experiments.videos import record_report_videos
 from experiments.workspace import clean_stray_temp
+from learning import SampleRows
 
 __all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",
            "timing_summary"]
@@ -51,10 +52,12 @@ def learner_methods(learners: Sequence[str]) -> tuple[MethodSpec, ...]:
 
 
 def paper_jobs(base: Config, seeds: int, out: Path, *, show_trials: bool = False,
-               seed_start: int = 0,
-               methods: Sequence[MethodSpec] = PAPER_METHODS) -> list[Job]:
-    """One job per (task, seed), seeds ``seed_start .. seed_start + seeds - 1``."""
-    return [Job(with_task(base, task), seed, out, tuple(methods), show_trials)
+               seed_start: int = 0, methods: Sequence[MethodSpec] = PAPER_METHODS,
+               sample_rows: Sequence[SampleRows] = ()) -> list[Job]:
+    """One job per (task, seed), seeds ``seed_start .. seed_start + seeds - 1``; with
+    ``sample_rows``, the runs with the improvement once per definition."""
+    return [Job(with_task(base, task), seed, out, tuple(methods), show_trials,
+                tuple(sample_rows))
             for seed in range(seed_start, seed_start + seeds) for task in TASK_ORDER]
 
 
@@ -79,7 +82,8 @@ def timing_summary(outcomes: Sequence[JobOutcome], wall: float,
 def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
               scheduler: str | None = None, quiet: bool = False,
               videos: bool = False, seed_start: int = 0,
-              methods: Sequence[MethodSpec] = PAPER_METHODS) -> PaperOutcome:
+              methods: Sequence[MethodSpec] = PAPER_METHODS,
+              sample_rows: Sequence[SampleRows] = ()) -> PaperOutcome:
     """Run (or resume) the paper's experiment into ``out`` and write its report (every
     method of ``methods``: the paper's ps and ps+bn, or more learners); with
     ``videos``, the first and last successful trial of each task x method (its lowest seed)
@@ -98,7 +102,7 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
         clean_stray_temp(out)
         serial = workers == 1 and scheduler is None
         jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet,
-                          seed_start=seed_start, methods=methods)
+                          seed_start=seed_start, methods=methods, sample_rows=sample_rows)
         outcomes = run_pairs(executor, jobs, desc="paper runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
         wall_runs = time.perf_counter() - start
@@ -118,10 +122,12 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
 def paper_command(base: Config, seeds: int, out: Path, *, workers: int,
                   scheduler: str | None = None, quiet: bool = False,
                   videos: bool = False, seed_start: int = 0,
-                  methods: Sequence[MethodSpec] = PAPER_METHODS) -> PaperOutcome:
+                  methods: Sequence[MethodSpec] = PAPER_METHODS,
+                  sample_rows: Sequence[SampleRows] = ()) -> PaperOutcome:
     """``run_paper`` and a summary on the terminal."""
     outcome = run_paper(base, seeds, out, workers=workers, scheduler=scheduler, quiet=quiet,
-                        videos=videos, seed_start=seed_start, methods=methods)
+                        videos=videos, seed_start=seed_start, methods=methods,
+                        sample_rows=sample_rows)
     t = outcome.timing
     skipped = len(outcome.folders) - len(outcome.ran)
     print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "
@@ -129,5 +135,10 @@ def paper_command(base: Config, seeds: int, out: Path, *, workers: int,
           f" over {t['workers']} workers), "
           + (f"videos {t['videos_seconds']:.1f} s, " if videos else "")
           + f"report {t['report_seconds']:.1f} s")
+    idle = [r.name for r in load_runs(out, outcome.folders)
+            if r.bn is not None and not r.bn.boosted]
+    if idle:
+        print(f"{len(idle)} runs with the improvement boosted nothing (after improve_at "
+              f"they are their runs without it): {', '.join(idle)}")
     print(f"wrote {out / REPORT_FILE} and {out / HTML_FILE}")
     return outcome

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.atomic import write_atomic
+from experiments.family import definitions, family_section, main_runs
 from experiments.methods import Task
 from experiments.metrics import (
     set_summary,
@@ -35,6 +36,8 @@ __all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "build_report", "render_repo
 REPORT_FILE = "report.md"
 HTML_FILE = "report.html"
 SETS_FILE = "sets.csv"
+#: Fewer seeds than this make the paired table an illustration (the bootstrap's minimum).
+ILLUSTRATION_SEEDS = 10
 SET_COLUMNS = ("run", "task", "method", "seed", "set", "trials", "success_rate",
                "mean_steps_success", "mean_steps_all", "edges_at_r")
 
@@ -61,10 +64,30 @@ def _intro(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
     return lines
 
 
+def _caveats(runs: Sequence[RunData]) -> list[str]:
+    """What the paired table cannot say: with few seeds it is an illustration; a run whose
+    improvement boosted nothing is the run without it, trial for trial."""
+    lines = []
+    seeds = len({r.seed for r in runs})
+    if seeds < ILLUSTRATION_SEEDS:
+        lines += ["", f"With {seeds} seed{'s' if seeds != 1 else ''} this comparison is an "
+                      "illustration, too few seeds for a verdict; the pre-registered test "
+                      "(docs/preregistration.md) decides on fresh seeds."]
+    idle = sorted(r.name for r in runs if r.bn is not None and not r.bn.boosted)
+    if idle:
+        n_bn = sum(1 for r in runs if r.bn is not None)
+        lines += ["", f"{len(idle)} of {n_bn} runs with the improvement boosted nothing (no "
+                      "edge at R, or no neighbour of R with p > 0): after improve_at each "
+                      "is its run without the improvement, trial for trial: "
+                      + ", ".join(idle) + "."]
+    return lines
+
+
 def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
-                  videos: Sequence[str] = ()) -> str:
+                  videos: Sequence[str] = (), family: Sequence[str] = ()) -> str:
     """The report as Markdown (no timings, so it is the same bytes for the same runs);
-    ``videos`` are the lines of its video section (``experiments.videos``)."""
+    ``videos`` are the lines of its video section (``experiments.videos``), ``family`` of
+    the pre-registered family's (``experiments.family``)."""
     tasks = [t for t in Task if any(r.task == t for r in runs)]
     split = runs[0].split
     lines = _intro(runs, tasks)
@@ -88,7 +111,7 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
               "interval of the mean (scipy.stats.bootstrap, 9999 resamples, seeded; from "
               f"{BOOTSTRAP_MIN_SEEDS} seeds up) and the probability of improvement, the "
               "share of seeds whose run with the improvement did better (ties count ½).", "",
-              *paired_table(runs, tasks)]
+              *paired_table(runs, tasks), *_caveats(runs), *family]
     if len({r.method.learner for r in runs}) > 1:
         lines += ["", "## Learners: success rate after improve_at, without and with the "
                       "improvement", "", *learners_table(runs, tasks)]
@@ -139,12 +162,14 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
     from experiments.html_report import report_html
     from experiments.videos import video_section
 
-    runs = load_runs(out, names)
-    if not runs:
+    all_runs = load_runs(out, names)
+    if not all_runs:
         raise ValueError(f"no complete run folders in {out}")
-    check_one_config(runs, out)
+    check_one_config(all_runs, out)
+    runs, family = main_runs(all_runs), len(definitions(all_runs)) > 1
     written = [out / SETS_FILE]
-    write_atomic(written[0], sets_csv(runs))
+    write_atomic(written[0], sets_csv(all_runs, {r.name: {"learning.sample_rows": str(
+        r.sample_rows)} for r in all_runs} if family else None))
     figure_names: list[str] = []
     if figures:
         from experiments.figures import paper_figures
@@ -152,7 +177,8 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
         paths = paper_figures(runs, out)
         figure_names = [p.name for p in paths]
         written += paths
-    markdown = render_report(runs, figure_names, video_section(runs, out))
+    markdown = render_report(runs, figure_names, video_section(runs, out),
+                             family_section(all_runs) if family else [])
     write_atomic(out / REPORT_FILE, markdown)
     write_atomic(out / HTML_FILE, report_html(markdown, out, "pursuit-bn report"))
     return [*written, out / REPORT_FILE, out / HTML_FILE]

@@ -315,3 +315,31 @@ def test_paper_with_learners_runs_each_with_and_without_the_improvement(
     assert main(["paper", "--learners", "ps,nope", "--quiet", "--out",
                  str(tmp_path / "x")]) == 2
     assert not (tmp_path / "x").exists()
+
+
+def test_a_family_shares_its_runs_without_the_improvement(tmp_path: Path) -> None:
+    """paper --sample-rows trial,episode_newest: per task and seed one ps run and one ps+bn
+    run per definition (from one prefix, the same bytes as separate runs), and the report
+    judges the six comparisons together (tests under 100 trials)."""
+    out = tmp_path / "family"
+    tiny = ["--trials", "20", "--set", "sim.e_ca0=150", "--quiet"]
+    assert main(["paper", "--sample-rows", "trial,episode_newest", "--seeds", "2", *tiny,
+                 "--workers", "1", "--out", str(out)]) == 0
+    names = sorted(d.name.rsplit("-", 1)[0] for d in _run_folders(out))
+    assert names == sorted([f"{t}-ps-s{s}" for t in "abc" for s in (0, 1)]
+                           + [f"{t}-ps+bn-s{s}" for t in "abc" for s in (0, 1)] * 2)
+    report = (out / "report.md").read_text()
+    assert "## The family: every task × sample-row definition, Holm-adjusted" in report
+    for task in "abc":
+        for rows in ("trial", "episode_newest"):
+            assert f"| ({task}) {rows} | 2 |" in report
+    with open(out / "sets.csv", newline="") as handle:
+        rows_of = {r["run"]: r["learning.sample_rows"] for r in csv.DictReader(handle)}
+    assert sorted(set(rows_of.values())) == ["episode_newest", "trial"]
+    # The episode_newest run continued from the shared prefix is the separate run's bytes.
+    assert main(["run", "--task", "b", "--method", "ps+bn", "--seed", "1", *tiny, "--set",
+                 'learning.sample_rows="episode_newest"', "--out", str(tmp_path / "one")]) == 0
+    (separate,) = (tmp_path / "one").iterdir()
+    forked = out / separate.name
+    for name in ("trials.csv", "strengths.csv", "samples.csv", "run.json"):
+        assert (separate / name).read_bytes() == (forked / name).read_bytes(), name
