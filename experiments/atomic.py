@@ -1,19 +1,45 @@
 """Atomic file output: every file and run folder is written under a temporary name beside its
 place and renamed into place only when complete, so a crash or kill never leaves a file that
-a later command would trust. Temporaries are named ``.<name>.<random>.tmp``."""
+a later command would trust. Temporaries are named ``.pursuit-bn-<name>.<random>.tmp``, so
+that a cleanup can tell them from anything else in the folder (``is_temporary``) and never
+removes a file this program did not make."""
 
 from __future__ import annotations
 
 import os
+import re
+import secrets
 import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["TEMP_SUFFIX", "atomic_folder", "atomic_path", "write_atomic"]
+from experiments import interrupts
 
+__all__ = ["TEMP_PREFIX", "TEMP_SUFFIX", "atomic_folder", "atomic_path", "is_temporary",
+           "remove_folder", "temp_name", "write_atomic"]
+
+TEMP_PREFIX = ".pursuit-bn-"
 TEMP_SUFFIX = ".tmp"
+# tempfile's random part: 8 characters of [a-z0-9_].
+_TEMPORARY = re.compile(rf"^{re.escape(TEMP_PREFIX)}.+\.[a-z0-9_]{{8}}{re.escape(TEMP_SUFFIX)}$")
+
+
+def temp_name(name: str) -> tuple[str, str]:
+    """The (prefix, suffix) of a temporary for ``name``, as given to ``tempfile``."""
+    return f"{TEMP_PREFIX}{name}.", TEMP_SUFFIX
+
+
+def is_temporary(path: Path) -> bool:
+    """Whether ``path`` is named like a temporary of this program.
+
+    >>> is_temporary(Path(".pursuit-bn-report.md.k3j_9x0a.tmp"))
+    True
+    >>> is_temporary(Path(".cache.tmp")), is_temporary(Path(".pursuit-bn-x.tmp"))
+    (False, False)
+    """
+    return _TEMPORARY.match(path.name) is not None
 
 
 @contextmanager
@@ -29,12 +55,14 @@ def atomic_path(path: Path) -> Iterator[Path]:
     (['a.txt'], 'done')
     """
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TEMP_SUFFIX)
+    prefix, suffix = temp_name(path.name)
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=suffix)
     os.close(fd)
     tmp = Path(name)
     try:
         yield tmp
         tmp.chmod(0o644)  # mkstemp makes it private to the user
+        interrupts.check()  # an interrupt swallowed on the way never lets a file appear
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
@@ -53,10 +81,12 @@ def atomic_folder(path: Path) -> Iterator[Path]:
     without an error, removed otherwise. When ``path`` already exists (another worker
     finished the same folder first) the new copy is dropped and ``path`` kept."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=TEMP_SUFFIX))
+    prefix, suffix = temp_name(path.name)
+    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=prefix, suffix=suffix))
     try:
         tmp.chmod(0o755)
         yield tmp
+        interrupts.check()
         try:
             os.rename(tmp, path)
         except OSError:
@@ -66,3 +96,13 @@ def atomic_folder(path: Path) -> Iterator[Path]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def remove_folder(folder: Path) -> None:
+    """Remove a folder of ours: first renamed to a temporary name (so that no command reads
+    it again, even if the removal is interrupted: a later cleanup finishes it), then
+    deleted."""
+    prefix, suffix = temp_name(folder.name)
+    doomed = folder.with_name(f"{prefix}{secrets.token_hex(4)}{suffix}")
+    os.rename(folder, doomed)
+    shutil.rmtree(doomed, ignore_errors=True)

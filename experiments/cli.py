@@ -79,7 +79,8 @@ def cmd_run(args: argparse.Namespace) -> None:
     from experiments.commands.run import run_command
 
     config = _single_run_config(args, trials=args.trials)
-    run_command(config, _seed(args.seed), args.out, quiet=args.quiet)
+    with _as_usage_error():
+        run_command(config, _seed(args.seed), args.out, quiet=args.quiet)
 
 
 def cmd_record(args: argparse.Namespace) -> None:
@@ -97,7 +98,8 @@ def cmd_record(args: argparse.Namespace) -> None:
 def cmd_config(args: argparse.Namespace) -> None:
     from experiments.commands.config import config_command
 
-    config_command(args.toml)
+    with _as_usage_error():
+        config_command(args.toml)
 
 
 def _batch_config(args: argparse.Namespace) -> Config:
@@ -123,10 +125,10 @@ def cmd_paper(args: argparse.Namespace) -> None:
 
 
 def cmd_report(args: argparse.Namespace) -> None:
-    from experiments.commands.report import REPORT_FILE, build_report
+    from experiments.commands.report import REPORT_FILE, report_command
 
     with _as_usage_error():
-        written = build_report(args.dir, figures=not args.no_figures)
+        written = report_command(args.dir, figures=not args.no_figures)
     print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}")
 
 
@@ -261,17 +263,24 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    from experiments.interrupts import Interrupted, handle_signals
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        args.func(args)
+        with handle_signals():
+            args.func(args)
     except UsageError as exc:
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except OSError as exc:  # a file that cannot be written or read, after the checks
+        print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as exc:
+        code = exc.exit_code if isinstance(exc, Interrupted) else 130
         print(f"pursuit-bn {args.command}: interrupted; nothing incomplete was kept",
               file=sys.stderr)
-        return 130
+        return code
     return 0
 
 

@@ -6,11 +6,14 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from typing import Any, TypeVar
+
+from experiments.lifeline import worker_init
 
 __all__ = [
     "CLUSTER_HINT",
@@ -18,6 +21,7 @@ __all__ = [
     "default_workers",
     "open_executor",
     "run_jobs",
+    "stop_workers",
 ]
 
 T = TypeVar("T")
@@ -70,16 +74,34 @@ def open_executor(workers: int, scheduler: str | None = None) -> Iterator[Execut
         yield SerialExecutor()
     else:
         # "spawn": workers start clean (no forked locks or half-initialised state) and the
-        # pool is built here, never at import time.
+        # pool is built here, never at import time. Workers die with this process
+        # (experiments.lifeline); the pool spawns them from the thread that submits, so the
+        # kernel's parent-death signal is safe when that is the main thread.
+        main = threading.current_thread() is threading.main_thread()
         pool = ProcessPoolExecutor(max_workers=workers,
-                                   mp_context=multiprocessing.get_context("spawn"))
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=worker_init, initargs=(os.getpid(), main))
         try:
             yield pool
         except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
+            stop_workers(pool)
             raise
         else:
             pool.shutdown(wait=True)
+
+
+def stop_workers(pool: ProcessPoolExecutor, timeout: float = 5.0) -> None:
+    """End a pool now: queued jobs cancelled, running ones killed (their temporaries are
+    never trusted), and wait until the workers are gone, so nothing more is written."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    for process in processes:
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    deadline = time.monotonic() + timeout
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
 
 
 def run_jobs(
@@ -93,11 +115,10 @@ def run_jobs(
 ) -> list[T]:
     """Submit ``fn(*job)`` for every job and return the results in job order, with a
     progress bar over finished jobs on stderr."""
-    from tqdm import tqdm
+    from experiments.progress import progress_bar
 
     job_list = list(jobs)
-    bar = tqdm(total=len(job_list), desc=desc, unit=unit, file=sys.stderr, disable=quiet,
-               dynamic_ncols=True)
+    bar = progress_bar(len(job_list), desc, unit, show=not quiet)
     try:
         if isinstance(executor, SerialExecutor):
             # One job at a time, so the bar moves while the rest wait.

@@ -7,7 +7,6 @@ runs already complete on disk (resume)."""
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -17,7 +16,7 @@ from pathlib import Path
 
 from experiments.config import Config, with_method
 from experiments.methods import PAPER_METHODS, MethodSpec
-from experiments.progress import trial_bar
+from experiments.progress import progress_bar, trial_bar
 from experiments.rundir import is_complete, run_dir_name, write_run
 from experiments.runner import Runner, run
 
@@ -144,12 +143,9 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     At most ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
     finished, and so written to disk, as early as they can be (an interrupted command loses
     at most the jobs in flight), and no prefixes pile up in memory."""
-    from tqdm import tqdm
-
     if slots < 1:
         raise ValueError(f"slots = {slots!r}: must be >= 1")
-    bar = tqdm(total=sum(len(job.methods) for job in jobs), desc=desc, unit="run",
-               file=sys.stderr, disable=quiet, dynamic_ncols=True)
+    bar = progress_bar(sum(len(job.methods) for job in jobs), desc, "run", show=not quiet)
     merged: list[JobOutcome | None] = [None] * len(jobs)
     waiting = deque(range(len(jobs)))  # stage-1 jobs not yet submitted
     ready: deque[tuple[int, Runner, MethodSpec]] = deque()  # continuations not yet submitted

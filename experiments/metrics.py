@@ -6,9 +6,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
-from experiments.runner import TrialRecord
+if TYPE_CHECKING:  # trial_log needs SetSummary from here
+    from experiments.trial_log import TrialRecord
 
 __all__ = [
     "SET_SIZE",
@@ -41,6 +42,7 @@ class SetSummary:
 def success_rate(records: Sequence[TrialRecord]) -> float | None:
     """Fraction of successful trials; None for no trials.
 
+    >>> from experiments.trial_log import TrialRecord
     >>> success_rate([TrialRecord(1, True, 5, 0.0, 0, 1, 0), TrialRecord(2, False, 9, 0.0,
     ...                                                                    0, 0, 0)])
     0.5
@@ -58,6 +60,7 @@ def mean_steps_success(records: Sequence[TrialRecord]) -> float | None:
 def set_summary(records: Sequence[TrialRecord], set_size: int = SET_SIZE) -> list[SetSummary]:
     """The summary of each set of ``set_size`` consecutive trials (the last may be short).
 
+    >>> from experiments.trial_log import TrialRecord
     >>> rows = [TrialRecord(t, t % 2 == 0, 10 * t, 0.0, 0, 0, 0) for t in (1, 2, 3)]
     >>> set_summary(rows, 2)[0]
     SetSummary(set=1, trials=2, success_rate=0.5, mean_steps_success=20.0, mean_steps_all=15.0)

@@ -1,8 +1,9 @@
 """The run folder (DESIGN §5b): ``<task>-<method>-s<seed>-<hash>`` holding ``trials.csv``,
-``strengths*.csv``, ``samples.csv``, ``run.json`` and ``timing.json``; written whole into a
-temporary folder and renamed into place, and read back into a typed ``RunData`` that holds a
-real ``Config``. Every file but ``timing.json`` is the same bytes for the same (config, seed,
-code)."""
+``strengths*.csv``, ``samples.csv``, ``run.json``, ``timing.json`` and, written last,
+``manifest.json`` (the size and sha256 of every other file but timing.json: the proof that
+the folder is complete and unaltered); written whole into a temporary folder and renamed into
+place, and read back into a typed ``RunData`` that holds a real ``Config``. Every file but
+``timing.json`` is the same bytes for the same (config, seed, code)."""
 
 from __future__ import annotations
 
@@ -16,13 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from experiments.atomic import atomic_folder
+from experiments.atomic import atomic_folder, remove_folder
 from experiments.config import Config, build_config, config_hash, to_dict
+from experiments.manifest import MANIFEST_FILE, manifest_problem, write_manifest
 from experiments.methods import MethodSpec, Task
-from experiments.metrics import set_summary
 from experiments.provenance import result_version, versions
-from experiments.runner import RunResult, TrialRecord
+from experiments.runner import RunResult
 from experiments.tables import csv_text
+from experiments.trial_log import TrialRecord
 from learning import REWARD_NODE
 from sim import ACTION_NAMES, STATE_NAMES
 
@@ -30,11 +32,17 @@ __all__ = [
     "RUN_FILE",
     "BnSummary",
     "RunData",
+    "RunHead",
+    "check_folders",
     "check_one_config",
     "is_complete",
+    "is_run_folder",
+    "load_head",
     "load_run",
     "load_runs",
     "run_dir_name",
+    "run_folders",
+    "run_problem",
     "write_run",
 ]
 
@@ -50,17 +58,24 @@ def run_dir_name(config: Config, seed: int) -> str:
             f"{config_hash(config, result_version())}")
 
 
+def run_problem(folder: Path) -> str | None:
+    """What makes ``folder`` not a complete, unaltered run folder, in words (None when it
+    is one): missing, or its manifest disagrees with its files."""
+    if not folder.is_dir():
+        return "it does not exist"
+    return manifest_problem(folder)
+
+
 def is_complete(folder: Path) -> bool:
-    """A run folder exists only once complete (it is renamed into place whole)."""
-    return (folder / RUN_FILE).is_file()
+    """Whether ``folder`` is a complete run folder whose files are as written."""
+    return run_problem(folder) is None
 
 
-def trials_csv(records: Sequence[TrialRecord]) -> str:
-    """One row per trial (success as 0/1)."""
-    names = [f.name for f in dataclasses.fields(TrialRecord)]
-    rows = [[int(v) if isinstance(v, bool) else v for v in dataclasses.astuple(r)]
-            for r in records]
-    return csv_text(names, rows)
+def is_run_folder(path: Path) -> bool:
+    """A folder that is, or was meant to be, a run folder (not hidden: an interrupted write
+    is never one): it holds a run.json, a manifest or a trials.csv."""
+    return (path.is_dir() and not path.name.startswith(".")
+            and any((path / n).exists() for n in (RUN_FILE, MANIFEST_FILE, TRIALS_FILE)))
 
 
 def strengths_csv(strengths: np.ndarray) -> str:
@@ -82,7 +97,7 @@ def run_json(result: RunResult) -> dict[str, Any]:
         "seed": result.seed,
         "versions": versions(),
         "improve_at": result.config.experiment.split,
-        "sets": [dataclasses.asdict(s) for s in set_summary(result.records)],
+        "sets": [dataclasses.asdict(s) for s in result.sets],
     }
     imp = result.improvement
     if imp is not None:
@@ -96,10 +111,10 @@ def run_json(result: RunResult) -> dict[str, Any]:
 
 
 def write_run(result: RunResult, out: Path) -> Path:
-    """Write a run's files into ``out/<run folder>`` atomically; returns the folder. When the
-    folder already exists (another worker finished the same run) it is left as it is."""
+    """Write a run's files into ``out/<run folder>`` atomically, the manifest last; returns
+    the folder. When the folder already exists (another worker finished the same run) it is
+    left as it is."""
     files = {
-        TRIALS_FILE: trials_csv(result.records),
         "strengths.csv": strengths_csv(result.strengths),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
@@ -109,9 +124,13 @@ def write_run(result: RunResult, out: Path) -> Path:
         files["samples.csv"] = samples_csv(result.improvement.samples)
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
+    if final.exists() and not is_complete(final):
+        remove_folder(final)  # broken: made again
     with atomic_folder(final) as tmp:
+        result.log.copy_to(tmp / TRIALS_FILE)
         for name, text in files.items():
             (tmp / name).write_text(text)
+        write_manifest(tmp)
     return final
 
 
@@ -165,47 +184,97 @@ class RunData:
 
 
 def load_trials(folder: Path) -> list[TrialRecord]:
-    """``trials.csv`` of a run folder as records."""
-    with open(folder / TRIALS_FILE, newline="") as handle:
-        return [
-            TrialRecord(
-                trial=int(row["trial"]),
-                success=row["success"] == "1",
-                steps=int(row["steps"]),
-                energy_left=float(row["energy_left"]),
-                wall_touches=int(row["wall_touches"]),
-                positive_rewards=int(row["positive_rewards"]),
-                negative_rewards=int(row["negative_rewards"]),
-            )
-            for row in csv.DictReader(handle)
-        ]
+    """``trials.csv`` of a run folder as records; ValueError naming the file."""
+    path = folder / TRIALS_FILE
+    try:
+        with open(path, newline="") as handle:
+            return [
+                TrialRecord(
+                    trial=int(row["trial"]),
+                    success=row["success"] == "1",
+                    steps=int(row["steps"]),
+                    energy_left=float(row["energy_left"]),
+                    wall_touches=int(row["wall_touches"]),
+                    positive_rewards=int(row["positive_rewards"]),
+                    negative_rewards=int(row["negative_rewards"]),
+                )
+                for row in csv.DictReader(handle)
+            ]
+    except OSError as exc:
+        raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError, csv.Error) as exc:
+        raise ValueError(f"{path} is not a trials table ({exc})") from None
+
+
+@dataclass(frozen=True)
+class RunHead:
+    """A run folder's name, config and seed (its run.json only)."""
+
+    name: str
+    config: Config
+    seed: int
+
+    @property
+    def task(self) -> Task:
+        return self.config.experiment.task
+
+    @property
+    def method(self) -> MethodSpec:
+        return self.config.experiment.method
+
+
+def _run_info(folder: Path) -> tuple[RunHead, dict[str, Any]]:
+    path = folder / RUN_FILE
+    try:
+        info = json.loads(path.read_text())
+        head = RunHead(folder.name, build_config(info["config"]), int(info["seed"]))
+    except OSError as exc:
+        raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path} is not a run's description ({exc})") from None
+    return head, info
+
+
+def load_head(folder: Path) -> RunHead:
+    """A run folder's name, config and seed; ValueError naming the file it cannot read."""
+    return _run_info(folder)[0]
 
 
 def load_run(folder: Path) -> RunData:
-    """Read a complete run folder; ValueError naming the folder when it cannot be read."""
+    """Read a complete run folder; ValueError naming the file when it cannot be read."""
+    head, info = _run_info(folder)
     try:
-        info = json.loads((folder / RUN_FILE).read_text())
-        config = build_config(info["config"])
         bn = info.get("bn")
         summary = None if bn is None else BnSummary(
             int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
             list(bn["boosted"]))
-        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), summary)
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"run folder {folder} cannot be read: {exc}") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{folder / RUN_FILE}: its bn block cannot be read ({exc})") from None
+    return RunData(folder.name, head.config, head.seed, load_trials(folder), summary)
+
+
+def check_folders(out: Path, folders: Sequence[Path]) -> None:
+    """ValueError naming every one of ``folders`` that is not a complete, unaltered run
+    folder, and what is wrong with it."""
+    problems = [f"{f.name} ({problem})" for f in folders
+                if (problem := run_problem(f)) is not None]
+    if problems:
+        raise ValueError(f"{out} has incomplete or altered run folders: {'; '.join(problems)}"
+                         " -- rerun the command that wrote them (it redoes them) or remove "
+                         "them")
+
+
+def run_folders(out: Path) -> list[Path]:
+    """Every run folder in ``out`` (complete or not; see ``is_run_folder``), by name."""
+    return [p for p in sorted(out.iterdir()) if is_run_folder(p)] if out.is_dir() else []
 
 
 def load_runs(out: Path, names: Iterable[str] | None = None) -> list[RunData]:
-    """The complete run folders in ``out`` (all, or those named), sorted by task, method,
-    seed. Hidden and ``.tmp`` folders (an interrupted write) are never read."""
-    if names is None:
-        folders = [p for p in sorted(out.iterdir()) if p.is_dir()
-                   and not p.name.startswith(".") and is_complete(p)] if out.is_dir() else []
-    else:
-        folders = [out / n for n in names]
-        missing = [f.name for f in folders if not is_complete(f)]
-        if missing:
-            raise ValueError(f"incomplete run folders in {out}: {', '.join(missing)}")
+    """The run folders in ``out`` (all, or those named), sorted by task, method, seed; every
+    one is checked against its manifest first (ValueError naming each bad one). Hidden
+    folders (an interrupted write) are never read."""
+    folders = run_folders(out) if names is None else [out / n for n in names]
+    check_folders(out, folders)
     runs = [load_run(f) for f in folders]
     return sorted(runs, key=lambda r: (r.task, r.method, r.seed, r.name))
 
@@ -218,7 +287,7 @@ def _shared_part(config: Config) -> dict[str, dict[str, Any]]:
     return plain
 
 
-def check_one_config(runs: Sequence[RunData], out: Path) -> None:
+def check_one_config(runs: Sequence[RunData | RunHead], out: Path) -> None:
     """ValueError when the runs differ in anything but task, method and seed, or when two
     runs share task, method and seed (e.g. folders left by older code)."""
     shared = [_shared_part(r.config) for r in runs]

@@ -15,6 +15,8 @@ import numpy as np
 
 from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
+from experiments.metrics import SetSummary
+from experiments.trial_log import TrialLog, TrialRecord
 from learning import NONE, POSITIVE, REWARD_NODE, ProfitSharing, SampleMemory
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
 from sim.validation import check_int
@@ -29,19 +31,6 @@ __all__ = [
     "run",
     "seed_streams",
 ]
-
-
-@dataclass(frozen=True)
-class TrialRecord:
-    """One row of ``trials.csv``."""
-
-    trial: int
-    success: bool
-    steps: int
-    energy_left: float
-    wall_touches: int
-    positive_rewards: int
-    negative_rewards: int
 
 
 @dataclass(frozen=True)
@@ -75,15 +64,26 @@ class Improvement:
 
 @dataclass
 class RunResult:
-    """Everything a run produced; ``experiments.rundir`` writes it to disk."""
+    """Everything a run produced; ``experiments.rundir`` writes it to disk. The trials are in
+    ``log`` (on disk, not in memory: ``records`` reads them back)."""
 
     config: Config
     seed: int
-    records: list[TrialRecord]
+    log: TrialLog
     strengths: np.ndarray
     improvement: Improvement | None
     timing: dict[str, float]
     trajectories: dict[int, Trajectory] = field(default_factory=dict)
+
+    @property
+    def records(self) -> list[TrialRecord]:
+        """Every trial's row, read back from the log."""
+        return self.log.records()
+
+    @property
+    def sets(self) -> list[SetSummary]:
+        """The per-set summary (from the log's sums; no rows are read)."""
+        return self.log.summaries()
 
 
 def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
@@ -124,7 +124,7 @@ class Runner:
         ca_rng, self.ea_rng, self.search_seed = seed_streams(seed)
         self.learner = ProfitSharing(config.learning, ca_rng)
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
-        self.records: list[TrialRecord] = []
+        self.log = TrialLog()
         self.trajectories: dict[int, Trajectory] = {}
         self.improvement: Improvement | None = None
         self.trial_seconds = 0.0
@@ -132,7 +132,12 @@ class Runner:
     @property
     def done(self) -> int:
         """Trials run so far."""
-        return len(self.records)
+        return len(self.log)
+
+    @property
+    def records(self) -> list[TrialRecord]:
+        """The rows of the trials run so far, read back from the log."""
+        return self.log.records()
 
     def fork(self, config: Config) -> Runner:
         """A copy of this runner's state that continues under ``config`` (same seed)."""
@@ -156,7 +161,7 @@ class Runner:
             learner.begin_trial()
             result = run_trial(params, learner, escape, ea_rng, record=keep)
             learner.end_trial(result.success)
-            self.records.append(TrialRecord(
+            self.log.append(TrialRecord(
                 trial=trial,
                 success=result.success,
                 steps=result.steps,
@@ -195,11 +200,11 @@ class Runner:
         return self.improvement
 
     def result(self) -> RunResult:
-        """What the run produced so far."""
+        """What the run produced so far (its log is this runner's, not a copy)."""
         return RunResult(
             config=self.config,
             seed=self.seed,
-            records=list(self.records),
+            log=self.log,
             strengths=self.learner.strength_array(),
             improvement=self.improvement,
             timing={

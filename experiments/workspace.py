@@ -1,26 +1,106 @@
-"""An output folder shared by a command's runs and reports: removing what an interrupted
-command left behind (temporaries are never trusted: a file or run folder exists only after
-its rename)."""
+"""An output folder shared by a command's runs and reports: checked before anything is
+computed, held by one command at a time (an exclusive lock for the command's life), and rid
+of the temporaries an interrupted command of this program left (temporaries are never
+trusted: a file or run folder exists only after its rename)."""
 
 from __future__ import annotations
 
+import os
+import shlex
 import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
 
-from experiments.atomic import TEMP_SUFFIX
+from experiments.atomic import is_temporary, temp_name, write_atomic
 
-__all__ = ["clean_stray_temp"]
+__all__ = ["LOCK_FILE", "OWNER_FILE", "FolderInUse", "check_writable", "clean_stray_temp",
+           "command_line", "output_folder"]
+
+LOCK_FILE = ".pursuit-bn.lock"
+OWNER_FILE = ".pursuit-bn.owner"
+#: Subfolders where commands write files of their own (and so may leave temporaries).
+SUBFOLDERS = ("figures",)
 
 
-def clean_stray_temp(out: Path) -> list[Path]:
-    """Remove the ``.*.tmp`` folders/files an interrupted command left in ``out``. Call it
-    only when no other command writes into ``out``."""
+class FolderInUse(ValueError):
+    """Another command holds the output folder."""
+
+
+def clean_stray_temp(folder: Path) -> list[Path]:
+    """Remove the temporaries (``.pursuit-bn-*.tmp``) an interrupted command of this program
+    left in ``folder``, and nothing else. Call it only while holding the folder's lock."""
     removed = []
-    if out.is_dir():
-        for path in sorted(out.glob(f".*{TEMP_SUFFIX}")):
-            if path.is_dir():
+    if folder.is_dir():
+        for path in sorted(p for p in folder.iterdir() if is_temporary(p)):
+            if path.is_dir() and not path.is_symlink():
                 shutil.rmtree(path, ignore_errors=True)
             else:
                 path.unlink(missing_ok=True)
             removed.append(path)
     return removed
+
+
+def check_writable(folder: Path, option: str = "--out") -> None:
+    """Make ``folder`` (and its parents) and check that a file can be written there;
+    ValueError in one line naming the folder otherwise."""
+    for parent in (folder, *folder.parents):
+        if parent.exists() and not parent.is_dir():
+            what = "is" if parent == folder else f"is under {parent}, which is"
+            raise ValueError(f"{option} {folder} {what} a file, not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{option} {folder}: cannot create it ({exc.strerror})") from None
+    try:
+        prefix, suffix = temp_name("write-check")
+        fd, name = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
+        os.close(fd)
+        os.unlink(name)
+    except OSError as exc:
+        raise ValueError(f"{option} {folder}: cannot write there ({exc.strerror})") from None
+
+
+def command_line() -> str:
+    """This process's command as a user would type it."""
+    argv = list(sys.argv)
+    if argv and Path(argv[0]).name in ("cli.py", "pursuit-bn", "__main__.py"):
+        argv[0] = "pursuit-bn"
+    return shlex.join(argv)
+
+
+def _holder(folder: Path) -> str:
+    try:
+        return (folder / OWNER_FILE).read_text().strip() or "another command"
+    except OSError:
+        return "another command"
+
+
+@contextmanager
+def output_folder(folder: Path, option: str = "--out") -> Iterator[Path]:
+    """Hold ``folder`` for the block: checked writable, locked against every other command
+    of this program (``FolderInUse``, saying in one line who holds it), and cleaned of
+    this program's stray temporaries (in it and in its ``figures``)."""
+    from filelock import FileLock, Timeout
+
+    check_writable(folder, option)
+    lock = FileLock(str(folder / LOCK_FILE), timeout=0)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise FolderInUse(f"{option} {folder} is in use by {_holder(folder)}; wait for it "
+                          f"to end or give another {option}") from None
+    try:
+        since = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime())
+        write_atomic(folder / OWNER_FILE, f"pid {os.getpid()} ({command_line()}), since "
+                                          f"{since}\n")
+        for place in (folder, *(folder / sub for sub in SUBFOLDERS)):
+            clean_stray_temp(place)
+        yield folder
+    finally:
+        with suppress(OSError):
+            (folder / OWNER_FILE).unlink()
+        lock.release()

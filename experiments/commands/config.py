@@ -8,6 +8,7 @@ from pathlib import Path
 
 from experiments.atomic import write_atomic
 from experiments.config import describe_keys, to_toml
+from experiments.workspace import check_writable
 
 __all__ = ["config_command"]
 
@@ -19,6 +20,9 @@ def config_command(toml: Path | None) -> None:
         if str(toml) == "-":
             sys.stdout.write(text)
         else:
+            if toml.is_dir():
+                raise ValueError(f"--toml {toml} is a folder; give a file name")
+            check_writable(toml.parent, f"--toml {toml}: folder")
             write_atomic(toml, text)
             print(f"wrote {toml}")
         return

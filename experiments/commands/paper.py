@@ -18,7 +18,8 @@ from experiments.config import Config, with_method, with_task
 from experiments.executors import open_executor
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import PAPER_METHODS, Task
-from experiments.workspace import clean_stray_temp
+from experiments.resume import prepare_out
+from experiments.workspace import output_folder
 
 __all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",
            "timing_summary"]
@@ -72,21 +73,20 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
             with_method(with_task(base, task), method)
     out = out.resolve()  # workers (Dask) may run in another folder
     start = time.perf_counter()
-    with open_executor(workers, scheduler) as executor:
+    with open_executor(workers, scheduler) as executor, output_folder(out):
         # The executor is open (workers and scheduler are valid) before anything is
-        # written; stray temporaries of an interrupted command are never trusted anyway.
-        out.mkdir(parents=True, exist_ok=True)
-        clean_stray_temp(out)
+        # written; then the folder is ours until the report is written.
         serial = workers == 1 and scheduler is None
         jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet)
+        prepare_out(out, jobs, one_config=True)
         outcomes = run_pairs(executor, jobs, desc="paper runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
-    wall_runs = time.perf_counter() - start
-    folders = [name for o in outcomes for name in o.folders]
-    reports = build_report(out, folders)
-    timing = timing_summary(outcomes, wall_runs, workers)
-    timing["report_seconds"] = time.perf_counter() - start - wall_runs
-    write_atomic(out / TIMING_FILE, json.dumps(timing, indent=2) + "\n")
+        wall_runs = time.perf_counter() - start
+        folders = [name for o in outcomes for name in o.folders]
+        reports = build_report(out, folders)
+        timing = timing_summary(outcomes, wall_runs, workers)
+        timing["report_seconds"] = time.perf_counter() - start - wall_runs
+        write_atomic(out / TIMING_FILE, json.dumps(timing, indent=2) + "\n")
     return PaperOutcome(folders, [n for o in outcomes for n in o.ran], reports, timing)
 
 

@@ -27,8 +27,10 @@ from experiments.provenance import package_version
 from experiments.rundir import RunData, check_one_config, load_runs
 from experiments.stats import format_estimate, format_p, mean_ci, paired_comparison
 from experiments.tables import csv_text, markdown_table
+from experiments.workspace import output_folder
 
-__all__ = ["REPORT_FILE", "SETS_FILE", "build_report", "render_report", "sets_csv"]
+__all__ = ["REPORT_FILE", "SETS_FILE", "build_report", "render_report", "report_command",
+           "sets_csv"]
 
 REPORT_FILE = "report.md"
 SETS_FILE = "sets.csv"
@@ -244,7 +246,8 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
                  figures: bool = True) -> list[Path]:
     """Write report.md, sets.csv and (optionally) the figures from the run folders in
     ``out`` (all of them, or those named). Raises ValueError when there is nothing to
-    report or the runs do not share one config."""
+    report, a run folder is incomplete or altered, or the runs do not share one config; all
+    of it is checked before anything is written."""
     runs = load_runs(out, names)
     if not runs:
         raise ValueError(f"no complete run folders in {out}")
@@ -261,3 +264,13 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
     write_atomic(out / REPORT_FILE, render_report(runs, figure_names))
     written.append(out / REPORT_FILE)
     return written
+
+
+def report_command(folder: Path, *, figures: bool = True) -> list[Path]:
+    """``build_report`` of every run folder in ``folder``, holding it while it writes."""
+    if not folder.exists():
+        raise ValueError(f"no complete run folders in {folder} (it does not exist)")
+    if not folder.is_dir():
+        raise ValueError(f"DIR {folder} is a file, not a folder of run folders")
+    with output_folder(folder, option="DIR"):
+        return build_report(folder, figures=figures)

@@ -17,6 +17,7 @@ from experiments.paper_reference import PAPER_EDGES_AT_R
 from experiments.runner import Runner, learn_network
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
+from experiments.workspace import output_folder
 from learning import REWARD_NODE, SampleMemory, SampleRows
 
 __all__ = ["StructureRow", "memory_study", "structure_command", "structure_csv",
@@ -94,11 +95,11 @@ def structure_command(configs: Sequence[Config], seeds: int, out: Path, *, worke
     """The study for every config (one per task) and seed; writes structure.csv and
     structure.md into ``out`` and prints the table."""
     jobs = [(config, seed) for config in configs for seed in range(seeds)]
-    with open_executor(workers, scheduler) as executor:
+    with open_executor(workers, scheduler) as executor, output_folder(out):
         results = run_jobs(executor, structure_study, jobs, desc="structure", quiet=quiet)
-    rows = [row for result in results for row in result]
-    table = summarize(rows, paper=PAPER_EDGES_AT_R)
-    write_atomic(out / "structure.csv", structure_csv(rows))
-    write_atomic(out / "structure.md", table)
+        rows = [row for result in results for row in result]
+        table = summarize(rows, paper=PAPER_EDGES_AT_R)
+        write_atomic(out / "structure.csv", structure_csv(rows))
+        write_atomic(out / "structure.md", table)
     print(table, end="")
     print(f"wrote {out / 'structure.csv'} and {out / 'structure.md'}")

@@ -15,13 +15,14 @@ from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
 from experiments.config import Config, load_config, parse_assignment, toml_value, with_method
 from experiments.executors import open_executor
-from experiments.jobs import Job, run_pairs, slots_for
+from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import MethodSpec, Task
 from experiments.metrics import after, success_rate
+from experiments.resume import prepare_out
 from experiments.rundir import RunData, load_runs
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
-from experiments.workspace import clean_stray_temp
+from experiments.workspace import output_folder
 
 __all__ = ["SWEEP_FILE", "TABLE_FILE", "SweepPoint", "expand_grid", "parse_sweeps",
            "run_sweep", "sweep_command", "sweep_points", "sweep_table"]
@@ -164,14 +165,19 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
         for method in methods:
             with_method(point.config, method)
     out = out.resolve()
-    with open_executor(workers, scheduler) as executor:
-        out.mkdir(parents=True, exist_ok=True)
-        clean_stray_temp(out)
+    with open_executor(workers, scheduler) as executor, output_folder(out):
         serial = workers == 1 and scheduler is None
         jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
                 for p in points for seed in range(seeds)]
+        prepare_out(out, jobs)
         outcomes = run_pairs(executor, jobs, desc="sweep runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
+        return _write_sweep(out, points, seeds, outcomes)
+
+
+def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
+                 outcomes: Sequence[JobOutcome]) -> list[Path]:
+    """sweep.csv, sweep.md and the figures of the runs the jobs made."""
     # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
     # of the process that ran them).
     params_of = {name: job_point.params

@@ -18,7 +18,7 @@ def test_run_writes_its_files_and_prints_the_sets(tmp_path: Path,
     code = main(["run", "--task", "a", "--method", "ps", "--seed", "1", "--trials", "30",
                  "--out", str(tmp_path), "--quiet", "--set", "sim.vr=120"])
     assert code == 0
-    (folder,) = tmp_path.iterdir()
+    (folder,) = [p for p in tmp_path.iterdir() if not p.name.startswith(".")]  # not the lock
     assert folder.name.startswith("a-ps-s1-")
     data = json.loads((folder / "run.json").read_text())
     assert data["config"]["sim"]["vr"] == 120.0
