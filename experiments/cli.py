@@ -102,11 +102,20 @@ def cmd_config(args: argparse.Namespace) -> None:
         config_command(args.toml)
 
 
+#: The most seeds one command may run (each is a job held in memory until it runs).
+MAX_SEEDS = 100_000
+
+
 def _batch_config(args: argparse.Namespace) -> Config:
-    if args.seeds < 1:
-        raise UsageError(f"--seeds {args.seeds}: must be an integer >= 1")
+    from experiments.executors import max_workers
+
+    if not 1 <= args.seeds <= MAX_SEEDS:
+        raise UsageError(f"--seeds {args.seeds}: must be an integer in 1..{MAX_SEEDS}")
     if args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
+    if args.scheduler is None and args.workers > max_workers():
+        raise UsageError(f"--workers {args.workers}: at most {max_workers()} here (4 per "
+                         "core: more only slow the runs down and each takes memory)")
     return _config(args, {"experiment.trials": BATCH_TRIALS[args.command]}, _trials(args))
 
 
@@ -263,13 +272,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    from experiments.interrupts import Interrupted, handle_signals
+    from experiments.interrupts import Interrupted, check, handle_signals
 
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         with handle_signals():
             args.func(args)
+            check()  # an interrupt Python swallowed on the way still counts
     except UsageError as exc:
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -23,9 +23,14 @@ from sim import WorldParams
 from sim.params import param
 from sim.validation import check_int
 
-__all__ = ["SECTIONS", "Config", "ExperimentParams", "config_hash", "describe_keys",
+__all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash", "describe_keys",
            "known_keys", "load_config", "parse_assignment", "plain", "read_toml", "to_dict",
            "to_toml", "toml_value", "with_method", "with_task"]
+
+
+#: The most trials one run may have: 10^7 short trials take about a day on one core (and
+#: the paper's trials, hundreds of steps each, far longer); more is surely a typo.
+MAX_TRIALS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -36,7 +41,7 @@ class ExperimentParams:
                        "a, b, c")
     method: MethodSpec = param(PS, "ps = profit sharing (PM), ps+bn = with the BN (PM1)",
                                "ps, ps+bn")
-    trials: int = param(2000, "trials per run (paper: 2000)", "integer >= 1")
+    trials: int = param(2000, "trials per run (paper: 2000)", f"1..{MAX_TRIALS}")
     improve_at: int | None = param(
         None, "the BN improvement after this trial; default trials // 2 (paper: 1000)",
         "1..trials-1",
@@ -47,6 +52,9 @@ class ExperimentParams:
         set_(self, "task", Task.parse(self.task))
         set_(self, "method", MethodSpec.parse(self.method))
         check_int("experiment.trials", self.trials, low=1)
+        if self.trials > MAX_TRIALS:
+            raise ValueError(f"experiment.trials = {self.trials}: at most {MAX_TRIALS} per run "
+                             "(10^7 short trials take about a day on one core)")
         if self.improve_at is None:
             set_(self, "improve_at", self.trials // 2)
         if self.method.bn and self.trials < 2:

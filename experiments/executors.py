@@ -19,6 +19,7 @@ __all__ = [
     "CLUSTER_HINT",
     "SerialExecutor",
     "default_workers",
+    "max_workers",
     "open_executor",
     "run_jobs",
     "stop_workers",
@@ -32,6 +33,11 @@ CLUSTER_HINT = "pip install 'pursuit-bn[cluster]'"
 def default_workers() -> int:
     """All cores of this machine."""
     return os.cpu_count() or 1
+
+
+def max_workers() -> int:
+    """The most local workers a command takes: 4 per core."""
+    return 4 * default_workers()
 
 
 class SerialExecutor(Executor):

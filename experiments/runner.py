@@ -5,6 +5,7 @@ trial ``improve_at``. Everything random comes from the seed."""
 from __future__ import annotations
 
 import copy
+import gc
 import random
 import time
 from collections.abc import Callable
@@ -101,8 +102,13 @@ def learn_network(
     columns: dict[str, list[str]], search: SearchParams, seed: int
 ) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
     """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
-    every node adjacent to R."""
+    every node adjacent to R. No rows (e.g. no reward event before ``improve_at`` under an
+    episode row definition) give a network without edges, and nothing to boost."""
     data = DiscreteData.from_columns(columns, states=SampleMemory.states())
+    if data.n_rows == 0:
+        empty = nx.DiGraph()
+        empty.add_nodes_from(data.names)
+        return data, empty, []
     dag = learn_structure(
         data,
         max_parents=search.max_parents or None,  # 0 = no limit
@@ -156,10 +162,23 @@ class Runner:
         check_int("upto", upto, low=self.done, high=self.config.experiment.trials)
         params, learner, escape, ea_rng = self.config.sim, self.learner, self.escape, self.ea_rng
         start = time.perf_counter()
+        collecting = gc.isenabled()
         for trial in range(self.done + 1, upto + 1):
             keep = record is not None and record(trial)
             learner.begin_trial()
-            result = run_trial(params, learner, escape, ea_rng, record=keep)
+            # A trial's world (a pymunk space, ~180 KB of C memory) is a reference cycle,
+            # freed only by the cycle collector. Collected during the trial it would be
+            # promoted to an old generation, whose collections are rare (and rarer the more
+            # live objects there are), so hundreds of dead worlds would pile up: memory that
+            # grows with the run. Without collections during the trial it is still young
+            # after it, and a young collection (cheap) frees it at once.
+            gc.disable()
+            try:
+                result = run_trial(params, learner, escape, ea_rng, record=keep)
+            finally:
+                if collecting:
+                    gc.enable()
+                    gc.collect(0)
             learner.end_trial(result.success)
             self.log.append(TrialRecord(
                 trial=trial,

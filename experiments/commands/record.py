@@ -10,6 +10,7 @@ from experiments.config import Config, config_hash
 from experiments.progress import trial_bar
 from experiments.provenance import result_version
 from experiments.runner import TrialRecord, run
+from experiments.workspace import check_writable
 from renderers import VideoLabel, VideoOptions, render_trial
 
 __all__ = ["SELECTORS", "parse_trials", "record_command", "record_trials", "resolve_trials",
@@ -109,6 +110,7 @@ def record_command(config: Config, seed: int, trials: str, out: Path, *, suffix:
                    options: VideoOptions, quiet: bool = False) -> list[Path]:
     """Parse the trial list, record the videos into ``out`` and print their paths."""
     items = parse_trials(trials, config.experiment.trials)
+    check_writable(out)  # before the replay, not after it
     exp = config.experiment
     passes = 2 if any(isinstance(i, str) for i in items) else 1
     update, close = trial_bar(passes * exp.trials, f"{exp.task} {exp.method} s{seed}",

@@ -1,0 +1,66 @@
+"""Peak memory (RSS) of `pursuit-bn run` against its number of trials: each run in a fresh
+subprocess, short trials (little energy) so that 10^5 of them take a minute or so, for each
+method; the growth from the fewest to the most trials is what must stay small (issue 11,
+item 13: under 20 MB from 10^3 to 10^5).
+
+    python benchmarks/memory.py [--trials 1000 10000 100000] [--methods ps ps+bn]
+                                [--energy 20] [--limit-mb 20]
+
+Linux/macOS (``os.wait4``'s ``ru_maxrss``: KB on Linux, bytes on macOS).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def peak_rss_mb(argv: list[str]) -> tuple[float, float]:
+    """Run ``argv`` (cwd = the checkout) to its end; its peak RSS in MB and wall seconds."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(argv, cwd=ROOT, stdout=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(argv)} failed with exit code {proc.returncode}")
+    scale = 1 / 1024 if sys.platform.startswith("linux") else 1 / 1024 ** 2
+    return usage.ru_maxrss * scale, time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, nargs="+", default=[1000, 10_000, 100_000])
+    parser.add_argument("--methods", nargs="+", default=["ps", "ps+bn"])
+    parser.add_argument("--energy", type=float, default=20.0,
+                        help="sim.e_ca0: the CA's energy, so the trials' length (default 20)")
+    parser.add_argument("--limit-mb", type=float, default=20.0,
+                        help="the largest growth allowed (default 20 MB); exit 1 above it")
+    args = parser.parse_args()
+    failed = False
+    for method in args.methods:
+        peaks = []
+        for trials in args.trials:
+            with tempfile.TemporaryDirectory(prefix="memory_") as out:
+                argv = [sys.executable, "-m", "experiments.cli", "run", "--task", "a",
+                        "--method", method, "--trials", str(trials), "--set",
+                        f"sim.e_ca0={args.energy}", "--quiet", "--out", out]
+                peak, seconds = peak_rss_mb(argv)
+            peaks.append(peak)
+            print(f"{method:>6} {trials:>8} trials: peak RSS {peak:7.1f} MB ({seconds:.0f} s)",
+                  flush=True)
+        growth = peaks[-1] - peaks[0]
+        failed |= growth > args.limit_mb
+        print(f"{method:>6} growth from {args.trials[0]} to {args.trials[-1]} trials: "
+              f"{growth:+.1f} MB (limit {args.limit_mb:.0f} MB)", flush=True)
+    raise SystemExit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()

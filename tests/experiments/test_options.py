@@ -1,0 +1,125 @@
+"""Where two places set one key, the value the user wrote wins over a default they did not
+write, and two values the user wrote that disagree are refused (issue 11, item 1); a --set
+value is exactly one TOML value (item 11); a sweep's repeated values are compared as values
+(item 12); the library refuses an ``upto`` beyond the run (item 14); absurd sizes are refused
+up front (further failures)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from experiments.cli import main
+
+SHORT = "[experiment]\ntrials = 100\n\n[sim]\ne_ca0 = 20\n"
+QUICK = ["--seeds", "1", "--workers", "1", "--quiet"]
+
+
+@pytest.fixture
+def t100(tmp_path: Path) -> Path:
+    path = tmp_path / "t100.toml"
+    path.write_text(SHORT)
+    return path
+
+
+def _trials_of_runs(out: Path) -> set[int]:
+    return {json.loads((d / "run.json").read_text())["config"]["experiment"]["trials"]
+            for d in out.glob("[abc]-*")}
+
+
+def test_paper_takes_the_trials_of_its_config_file_and_of_set(
+        t100: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "paper"
+    assert main(["paper", "--config", str(t100), *QUICK, "--out", str(out)]) == 0
+    assert _trials_of_runs(out) == {100}
+    assert all(len((d / "trials.csv").read_text().splitlines()) == 101
+               for d in out.glob("[abc]-*"))
+    capsys.readouterr()
+    # --set gives the same config: every run is found complete.
+    assert main(["paper", "--set", "experiment.trials=100", "--set", "sim.e_ca0=20", *QUICK,
+                 "--out", str(out)]) == 0
+    assert "0 runs done, 6 already complete" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("command", ["paper", "sweep", "structure"])
+def test_an_option_that_disagrees_with_set_is_refused(
+        command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    extra = ["--sweep", "sim.vr=[140]"] if command == "sweep" else []
+    assert main([command, "--trials", "50", "--set", "experiment.trials=100", *extra, *QUICK,
+                 "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--trials 50" in err and "disagree" in err, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("source", ["config", "set"])
+def test_sweep_takes_the_trials_of_its_config_file_and_of_set(
+        source: str, t100: Path, tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    given = (["--config", str(t100)] if source == "config"
+             else ["--set", "experiment.trials=100", "--set", "sim.e_ca0=20"])
+    assert main(["sweep", "--task", "a", "--method", "ps", "--sweep", "sim.vr=[140]", *given,
+                 *QUICK, "--out", str(out)]) == 0
+    assert _trials_of_runs(out) == {100}
+    with open(out / "sweep.csv", newline="") as handle:
+        assert [r["trials"] for r in csv.DictReader(handle)] == ["100"]  # one set of 100
+
+
+@pytest.mark.parametrize("source", ["config", "set"])
+def test_structure_takes_the_trials_of_its_config_file_and_of_set(
+        source: str, t100: Path, tmp_path: Path) -> None:
+    out = tmp_path / "structure"
+    given = (["--config", str(t100)] if source == "config"
+             else ["--set", "experiment.trials=100", "--set", "sim.e_ca0=20"])
+    assert main(["structure", "--task", "a", *given, *QUICK, "--out", str(out)]) == 0
+    with open(out / "structure.csv", newline="") as handle:
+        rows = {r["sample_rows"]: r for r in csv.DictReader(handle)}
+    assert rows["trial"]["n_samples"] == "50"  # one row per trial up to improve_at = 100 // 2
+
+
+def test_a_set_value_with_more_toml_lines_is_refused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["run", "--trials", "5", "--set", "sim.vr=100\n[sim]\nradius=1", "--quiet",
+                 "--out", str(out)]) == 2
+    assert "more than one TOML value" in capsys.readouterr().err
+    assert main(["sweep", "--sweep", "sim.vr=[100]\n[sim]\nradius=1", *QUICK, "--trials",
+                 "5", "--out", str(out)]) == 2
+    assert "more than one TOML value" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_sweep_values_that_are_equal_as_numbers_repeat(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["sweep", "--sweep", "sim.vr=[100,100.0]", *QUICK, "--trials", "5",
+                 "--out", str(out)]) == 2
+    assert "the values repeat" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_run_refuses_upto_beyond_the_runs_trials() -> None:
+    from experiments.config import load_config
+    from experiments.runner import run
+
+    config = load_config(overrides=["experiment.trials=10"])
+    with pytest.raises(ValueError, match=r"^upto = 12: must be an integer >= 1 and <= 10"):
+        run(config, 0, upto=12)
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["run", "--trials", "1000000000000"], "experiment.trials = 1000000000000: at most"),
+    (["paper", "--seeds", "1000000000"], "--seeds 1000000000: must be an integer in"),
+    (["paper", "--workers", "100000"], "--workers 100000: at most"),
+])
+def test_absurd_sizes_are_refused_at_once(argv: list[str], match: str, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main([*argv, "--quiet", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and match in err, err
+    assert not out.exists()
