@@ -23,6 +23,7 @@ from experiments.manifest import MANIFEST_FILE, manifest_problem, write_manifest
 from experiments.methods import MethodSpec, Task
 from experiments.provenance import result_version, versions
 from experiments.runner import RunResult
+from experiments.samples import write_samples_csv
 from experiments.tables import csv_text
 from experiments.trial_log import TrialRecord
 from learning import REWARD_NODE
@@ -85,11 +86,6 @@ def strengths_csv(strengths: np.ndarray) -> str:
     return csv_text(["state", *ACTION_NAMES], rows)
 
 
-def samples_csv(columns: dict[str, list[str]]) -> str:
-    """The BN's sample rows, one column per node."""
-    return csv_text(list(columns), zip(*columns.values(), strict=True))
-
-
 def run_json(result: RunResult) -> dict[str, Any]:
     """run.json: the resolved config, seed, versions, the split, per-set summary, the BN."""
     data: dict[str, Any] = {
@@ -121,13 +117,14 @@ def write_run(result: RunResult, out: Path) -> Path:
     if result.improvement is not None:
         files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
         files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
-        files["samples.csv"] = samples_csv(result.improvement.samples)
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     if final.exists() and not is_complete(final):
         remove_folder(final)  # broken: made again
     with atomic_folder(final) as tmp:
         result.log.copy_to(tmp / TRIALS_FILE)
+        if result.improvement is not None:
+            write_samples_csv(result.improvement.samples, tmp / "samples.csv")
         for name, text in files.items():
             (tmp / name).write_text(text)
         write_manifest(tmp)

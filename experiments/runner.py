@@ -17,8 +17,9 @@ import numpy as np
 from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
 from experiments.metrics import SetSummary
+from experiments.samples import sample_data
 from experiments.trial_log import TrialLog, TrialRecord
-from learning import NONE, POSITIVE, REWARD_NODE, ProfitSharing, SampleMemory
+from learning import NONE, POSITIVE, REWARD_NODE, ProfitSharing
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
 from sim.validation import check_int
 
@@ -54,7 +55,7 @@ class Improvement:
     boosted: list[BoostedPair]
     strengths_before: np.ndarray
     strengths_after: np.ndarray
-    samples: dict[str, list[str]]
+    samples: DiscreteData
     search_seconds: float
 
     @property
@@ -99,16 +100,15 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
 
 
 def learn_network(
-    columns: dict[str, list[str]], search: SearchParams, seed: int
-) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
-    """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
-    every node adjacent to R. No rows (e.g. no reward event before ``improve_at`` under an
-    episode row definition) give a network without edges, and nothing to boost."""
-    data = DiscreteData.from_columns(columns, states=SampleMemory.states())
+    data: DiscreteData, search: SearchParams, seed: int
+) -> tuple[nx.DiGraph, list[BestValue]]:
+    """The network MDL learns from the sample rows, and eq. 4's best action of every node
+    adjacent to R. No rows (e.g. no reward event before ``improve_at`` under an episode row
+    definition) give a network without edges, and nothing to boost."""
     if data.n_rows == 0:
         empty = nx.DiGraph()
         empty.add_nodes_from(data.names)
-        return data, empty, []
+        return empty, []
     dag = learn_structure(
         data,
         max_parents=search.max_parents or None,  # 0 = no limit
@@ -116,7 +116,7 @@ def learn_network(
         max_iter=search.max_iter,
         seed=seed,
     )
-    return data, dag, best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    return dag, best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
 
 
 class Runner:
@@ -201,8 +201,8 @@ class Runner:
         start = time.perf_counter()
         learner = self.learner
         before = learner.strength_array()
-        columns = learner.memory.columns()
-        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
+        data = sample_data(learner.memory)
+        dag, best = learn_network(data, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
         learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
@@ -213,7 +213,7 @@ class Runner:
                                  int(b.n_samples)) for b in best],
             strengths_before=before,
             strengths_after=learner.strength_array(),
-            samples=columns,
+            samples=data,
             search_seconds=time.perf_counter() - start,
         )
         return self.improvement

@@ -15,6 +15,7 @@ from experiments.executors import open_executor, run_jobs
 from experiments.methods import PS, Task
 from experiments.paper_reference import PAPER_EDGES_AT_R
 from experiments.runner import Runner, learn_network
+from experiments.samples import sample_data
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
 from experiments.workspace import output_folder
@@ -45,7 +46,8 @@ def memory_study(memory: SampleMemory, config: Config, seed: int,
     edges at R, boosted pairs, how many rest on at most two samples or have p = 1."""
     rows = []
     for definition in SampleRows:
-        data, dag, best = learn_network(memory.columns(definition), config.bayes, search_seed)
+        data = sample_data(memory, definition)
+        dag, best = learn_network(data, config.bayes, search_seed)
         rows.append(StructureRow(
             task=str(config.experiment.task), seed=seed, sample_rows=definition.value,
             n_samples=data.n_rows, edges=dag.number_of_edges(),
