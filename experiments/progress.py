@@ -32,11 +32,12 @@ class LineBar:
         self.total, self.desc, self.unit, self.leave = total, desc, unit, leave
         self.interval = LINE_SECONDS if interval is None else interval
         self.file = file
-        self.done = 0
+        self.done = self.shown = 0
         self.start = self.last = time.monotonic()
         self.closed = False
 
     def _line(self) -> None:
+        self.shown = self.done
         pct = f" ({100 * self.done / self.total:.0f}%)" if self.total else ""
         print(f"{self.desc}: {self.done}/{self.total} {self.unit}s{pct}, "
               f"{time.monotonic() - self.start:.0f} s", file=self.file or sys.stderr,
@@ -50,7 +51,7 @@ class LineBar:
             self._line()
 
     def close(self) -> None:
-        if not self.closed and self.leave and self.done:
+        if not self.closed and self.leave and self.done != self.shown:
             self._line()
         self.closed = True
 
