@@ -6,90 +6,42 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, TypeVar
 
 from experiments.cli_options import (
     BATCH_TRIALS,
+    UsageError,
     add_batch_options,
     add_run_options,
+    as_usage_error,
+    batch_config,
+    chosen,
+    given_trials,
+    refuse_written,
+    seed_of,
+    single_run_config,
 )
-from experiments.config import Config, load_config, with_method, with_task
+from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 
 __all__ = ["build_parser", "main"]
 
-T = TypeVar("T")
-
-
-class UsageError(Exception):
-    """A problem with what the user asked for: printed as one line, exit code 2."""
-
-
-@contextmanager
-def _as_usage_error() -> Iterator[None]:
-    """A ValueError raised while checking what the user asked for is a usage error."""
-    try:
-        yield
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-
-
-def _config(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
-            options: dict[str, tuple[str, Any]] | None = None) -> Config:
-    """Config from --config and --set, the command's ``defaults`` under them and its
-    explicit options (dotted key -> (option text, value)) over them."""
-    with _as_usage_error():
-        return load_config(args.config, args.overrides, defaults=defaults, options=options)
-
-
-def _given(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
-    """The options the user gave, by dotted key (``experiment__task`` = experiment.task)."""
-    return {key.replace("__", "."): value for key, value in options.items()
-            if value is not None}
-
-
-def _seed(value: int) -> int:
-    if value < 0:
-        raise UsageError(f"--seed {value}: must be an integer >= 0")
-    return value
-
-
-def _split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T]:
-    items = [t.strip() for t in text.split(",") if t.strip()]
-    if not items:
-        raise UsageError(f"{option} {text!r}: give a comma-separated list")
-    with _as_usage_error():
-        parsed = [parse(t, option) for t in items]
-    if len(set(parsed)) != len(parsed):
-        raise UsageError(f"{option} {text!r}: each value once")
-    return parsed
-
-
-def _single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
-    return _config(args, options=_given(
-        experiment__task=None if args.task is None else ("--task", args.task),
-        experiment__method=None if args.method is None else ("--method", args.method),
-        experiment__trials=None if trials is None else (f"--trials {trials}", trials)))
-
-
 def cmd_run(args: argparse.Namespace) -> None:
     from experiments.commands.run import run_command
 
-    config = _single_run_config(args, trials=args.trials)
-    with _as_usage_error():
-        run_command(config, _seed(args.seed), args.out, quiet=args.quiet)
+    config = single_run_config(args, trials=args.trials)
+    with as_usage_error():
+        run_command(config, seed_of(args.seed), args.out, quiet=args.quiet)
 
 
 def cmd_record(args: argparse.Namespace) -> None:
     from experiments.commands.record import record_command
     from renderers import VideoOptions
 
-    config = _single_run_config(args)
-    seed = _seed(args.seed)
-    with _as_usage_error():
+    config = single_run_config(args)
+    seed = seed_of(args.seed)
+    with as_usage_error():
         options = VideoOptions(fps=args.fps, frame_skip=args.frame_skip, scale=args.scale)
         record_command(config, seed, args.trials, args.out, suffix=f".{args.format}",
                        options=options, quiet=args.quiet)
@@ -98,37 +50,18 @@ def cmd_record(args: argparse.Namespace) -> None:
 def cmd_config(args: argparse.Namespace) -> None:
     from experiments.commands.config import config_command
 
-    with _as_usage_error():
+    with as_usage_error():
         config_command(args.toml)
-
-
-#: The most seeds one command may run (each is a job held in memory until it runs).
-MAX_SEEDS = 100_000
-
-
-def _batch_config(args: argparse.Namespace) -> Config:
-    from experiments.executors import max_workers
-
-    if not 1 <= args.seeds <= MAX_SEEDS:
-        raise UsageError(f"--seeds {args.seeds}: must be an integer in 1..{MAX_SEEDS}")
-    if args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
-    if args.scheduler is None and args.workers > max_workers():
-        raise UsageError(f"--workers {args.workers}: at most {max_workers()} here (4 per "
-                         "core: more only slow the runs down and each takes memory)")
-    return _config(args, {"experiment.trials": BATCH_TRIALS[args.command]}, _trials(args))
-
-
-def _trials(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
-    return _given(experiment__trials=None if args.trials is None
-                  else (f"--trials {args.trials}", args.trials))
 
 
 def cmd_paper(args: argparse.Namespace) -> None:
     from experiments.commands.paper import paper_command
 
-    config = _batch_config(args)
-    with _as_usage_error():
+    with as_usage_error():
+        for key in ("experiment.task", "experiment.method"):
+            refuse_written(args, key, "paper runs every task with ps and ps+bn")
+    config = batch_config(args)
+    with as_usage_error():
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet)
 
@@ -136,7 +69,7 @@ def cmd_paper(args: argparse.Namespace) -> None:
 def cmd_report(args: argparse.Namespace) -> None:
     from experiments.commands.report import REPORT_FILE, report_command
 
-    with _as_usage_error():
+    with as_usage_error():
         written = report_command(args.dir, figures=not args.no_figures)
     print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}")
 
@@ -144,16 +77,16 @@ def cmd_report(args: argparse.Namespace) -> None:
 def cmd_sweep(args: argparse.Namespace) -> None:
     from experiments.commands.sweep import parse_sweeps, sweep_command, sweep_points
 
-    _batch_config(args)  # the options and the fixed config are valid
-    tasks = _split_list(args.task, Task.parse, "--task")
-    methods = _split_list(args.method, MethodSpec.parse, "--method")
+    batch_config(args)  # the options and the fixed config are valid
+    tasks = chosen(args, "task", Task.parse, [Task.B])
+    methods = chosen(args, "method", MethodSpec.parse, list(PAPER_METHODS))
     if not args.sweeps:
         raise UsageError("give at least one --sweep KEY=[V1, V2, ...]")
-    with _as_usage_error():
+    with as_usage_error():
         sweeps = parse_sweeps(args.sweeps, args.overrides)
         points = sweep_points(sweeps, tasks, args.config, args.overrides,
                               defaults={"experiment.trials": BATCH_TRIALS["sweep"]},
-                              options=_trials(args))
+                              options=given_trials(args))
         sweep_command(points, methods, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet)
 
@@ -161,9 +94,12 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 def cmd_structure(args: argparse.Namespace) -> None:
     from experiments.commands.structure import structure_command
 
-    base = with_method(_batch_config(args), PAPER_METHODS[0])
-    configs = [with_task(base, t) for t in _split_list(args.task, Task.parse, "--task")]
-    with _as_usage_error():
+    with as_usage_error():
+        refuse_written(args, "experiment.method", "structure compares the row definitions "
+                       "on ps data only", allowed=PAPER_METHODS[0].name)
+    base = with_method(batch_config(args), PAPER_METHODS[0])
+    configs = [with_task(base, t) for t in chosen(args, "task", Task.parse, [Task.A, Task.C])]
+    with as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
                           scheduler=args.scheduler, quiet=args.quiet)
 
@@ -235,9 +171,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "row per run x set, swept keys as columns), OUT/sweep.md and "
                     "OUT/figures/ (success rate after improve_at vs each key; a heatmap "
                     "when two are swept).")
-    p.add_argument("--task", default="b", help="task(s), e.g. b or a,b,c (default b)")
-    p.add_argument("--method", default="ps,ps+bn",
-                   help="method(s): ps, ps+bn or ps,ps+bn (default ps,ps+bn)")
+    p.add_argument("--task", help="task(s), e.g. b or a,b,c (default: the config's, else b)")
+    p.add_argument("--method", help="method(s): ps, ps+bn or ps,ps+bn (default: the "
+                                    "config's, else ps,ps+bn)")
     p.add_argument("--sweep", action="append", default=[], dest="sweeps",
                    metavar="KEY=TOML_ARRAY",
                    help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; keys as "
@@ -251,8 +187,8 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "the same episodes under every sample-row definition, and write "
                     "OUT/structure.csv and OUT/structure.md (edges at R beside the paper's "
                     "Table 4). Nothing after improve_at is run.")
-    p.add_argument("--task", default="a,c",
-                   help="task(s), e.g. a,c (default a,c: Table 4's tasks)")
+    p.add_argument("--task", help="task(s), e.g. a,c (default: the config's, else a,c: "
+                                  "Table 4's tasks)")
     add_batch_options(p, "structure", seeds=5)
     p.set_defaults(func=cmd_structure)
 

@@ -1,18 +1,146 @@
 """The options several ``pursuit-bn`` commands share: the config (``--config``, ``--set``),
-one run's task, method and seed, and a batch's seeds, trials, workers and output folder."""
+one run's task, method and seed, and a batch's seeds, trials, workers and output folder; and
+how they become a config. A value the user wrote (a config file, ``--set``, an option) always
+beats a default they did not; two they wrote that disagree are refused."""
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, TypeVar
 
+from experiments.config import Config, load_config, parse_assignment, plain, read_toml
 from experiments.methods import PAPER_METHODS, Task
 
-__all__ = ["BATCH_TRIALS", "add_batch_options", "add_config_options", "add_run_options"]
+__all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
+           "add_config_options", "add_run_options", "as_usage_error", "batch_config", "chosen",
+           "given_trials", "refuse_written", "seed_of", "single_run_config", "written_value"]
+
+T = TypeVar("T")
 
 #: Trials when neither --trials nor a config sets them: a quick look by default (the
 #: paper's 2000 for ``structure``, whose point is Table 4).
 BATCH_TRIALS = {"paper": 600, "sweep": 600, "structure": 2000}
+#: The most seeds one command may run (each is a job held in memory until it runs).
+MAX_SEEDS = 100_000
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: printed as one line, exit code 2."""
+
+
+@contextmanager
+def as_usage_error() -> Iterator[None]:
+    """A ValueError raised while checking what the user asked for is a usage error."""
+    try:
+        yield
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _config(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
+            options: dict[str, tuple[str, Any]] | None = None) -> Config:
+    """Config from --config and --set, the command's ``defaults`` under them and its
+    explicit options (dotted key -> (option text, value)) over them."""
+    with as_usage_error():
+        return load_config(args.config, args.overrides, defaults=defaults, options=options)
+
+
+def _given(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
+    """The options the user gave, by dotted key (``experiment__task`` = experiment.task)."""
+    return {key.replace("__", "."): value for key, value in options.items()
+            if value is not None}
+
+
+def seed_of(value: int) -> int:
+    """``--seed``, checked."""
+    if value < 0:
+        raise UsageError(f"--seed {value}: must be an integer >= 0")
+    return value
+
+
+def single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
+    """The config of ``run`` and ``record``: their --task, --method, --trials over the rest."""
+    return _config(args, options=_given(
+        experiment__task=None if args.task is None else ("--task", args.task),
+        experiment__method=None if args.method is None else ("--method", args.method),
+        experiment__trials=None if trials is None else (f"--trials {trials}", trials)))
+
+
+def given_trials(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
+    """--trials as an explicit option, when given."""
+    return _given(experiment__trials=None if args.trials is None
+                  else (f"--trials {args.trials}", args.trials))
+
+
+def batch_config(args: argparse.Namespace) -> Config:
+    """A batch command's config (its trials default under the user's values), after checking
+    --seeds and --workers."""
+    from experiments.executors import max_workers
+
+    if not 1 <= args.seeds <= MAX_SEEDS:
+        raise UsageError(f"--seeds {args.seeds}: must be an integer in 1..{MAX_SEEDS}")
+    if args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
+    if args.scheduler is None and args.workers > max_workers():
+        raise UsageError(f"--workers {args.workers}: at most {max_workers()} here (4 per "
+                         "core: more only slow the runs down and each takes memory)")
+    return _config(args, {"experiment.trials": BATCH_TRIALS[args.command]}, given_trials(args))
+
+
+def written_value(args: argparse.Namespace, key: str, *, file: bool = True,
+                  ) -> tuple[str, Any] | None:
+    """(where, value) of ``key`` as the user wrote it: the last --set of it, else (with
+    ``file``) the config file's; None when neither sets it."""
+    for text in reversed(args.overrides):
+        name, value = parse_assignment(text)
+        if name == key:
+            return f"--set {text.strip()}", value
+    if file and args.config is not None:
+        section, _, name = key.partition(".")
+        table = read_toml(args.config).get(section)
+        if isinstance(table, dict) and name in table:
+            return f"{key} = {table[name]!r} of {args.config}", table[name]
+    return None
+
+
+def refuse_written(args: argparse.Namespace, key: str, why: str,
+                   allowed: Any = None) -> None:
+    """ValueError when a --set gives ``key`` (other than ``allowed``) to a command that sets
+    it itself (a config file's value, like any default, gives way to the command's)."""
+    written = written_value(args, key, file=False)
+    if written is not None and (allowed is None or plain(written[1]) != allowed):
+        raise ValueError(f"{written[0]} cannot apply: {why} (leave {key} out)")
+
+
+def chosen(args: argparse.Namespace, option: str, parse: Callable[[str, str], T],
+           default: Sequence[T]) -> list[T]:
+    """A comma-separated --task or --method list; when not given, the value the user wrote
+    (--set, else the config file), else ``default``. An option and a --set that disagree are
+    refused; an option beats the file."""
+    key = f"experiment.{option}"
+    with as_usage_error():
+        text = getattr(args, option)
+        if text is None:
+            written = written_value(args, key)
+            return [parse(str(written[1]), key)] if written else list(default)
+        values = _split_list(text, parse, f"--{option}")
+        fixed = written_value(args, key, file=False)
+        if fixed is not None and [parse(str(fixed[1]), key)] != values:
+            raise ValueError(f"--{option} {text} and {fixed[0]} disagree; give one of them")
+    return values
+
+
+def _split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T]:
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise ValueError(f"{option} {text!r}: give a comma-separated list")
+    parsed = [parse(t, option) for t in items]
+    if len(set(parsed)) != len(parsed):
+        raise ValueError(f"{option} {text!r}: each value once")
+    return parsed
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:

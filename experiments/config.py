@@ -28,8 +28,7 @@ __all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash"
            "to_toml", "toml_value", "with_method", "with_task"]
 
 
-#: The most trials one run may have: 10^7 short trials take about a day on one core (and
-#: the paper's trials, hundreds of steps each, far longer); more is surely a typo.
+#: The most trials of a run: 10^7 short ones take a day on one core; more is surely a typo.
 MAX_TRIALS = 10_000_000
 
 
@@ -51,10 +50,8 @@ class ExperimentParams:
         set_ = object.__setattr__
         set_(self, "task", Task.parse(self.task))
         set_(self, "method", MethodSpec.parse(self.method))
-        check_int("experiment.trials", self.trials, low=1)
-        if self.trials > MAX_TRIALS:
-            raise ValueError(f"experiment.trials = {self.trials}: at most {MAX_TRIALS} per run "
-                             "(10^7 short trials take about a day on one core)")
+        if check_int("experiment.trials", self.trials, low=1) > MAX_TRIALS:
+            raise ValueError(f"experiment.trials = {self.trials}: at most {MAX_TRIALS} a run")
         if self.improve_at is None:
             set_(self, "improve_at", self.trials // 2)
         if self.method.bn and self.trials < 2:

@@ -6,23 +6,19 @@ of other code (its report would mix them)."""
 
 from __future__ import annotations
 
+import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from experiments.atomic import remove_folder
-from experiments.config import with_method
+from experiments.config import Config, to_dict, with_method
 from experiments.jobs import Job
-from experiments.rundir import (
-    RunHead,
-    check_one_config,
-    load_head,
-    run_dir_name,
-    run_folders,
-    run_problem,
-)
+from experiments.methods import MethodSpec, Task
+from experiments.rundir import RunData, RunHead, load_head, run_dir_name, run_folders, run_problem
 
-__all__ = ["planned_runs", "prepare_out"]
+__all__ = ["check_one_config", "planned_runs", "prepare_out"]
 
 
 def planned_runs(jobs: Sequence[Job]) -> list[RunHead]:
@@ -33,6 +29,33 @@ def planned_runs(jobs: Sequence[Job]) -> list[RunHead]:
             config = with_method(job.config, method)
             heads.append(RunHead(run_dir_name(config, job.seed), config, job.seed))
     return heads
+
+
+def _shared_part(config: Config) -> dict[str, dict[str, Any]]:
+    """The config without task and method (what the runs of one report share)."""
+    plain = to_dict(config)
+    plain["experiment"] = {k: v for k, v in plain["experiment"].items()
+                           if k not in ("task", "method")}
+    return plain
+
+
+def check_one_config(runs: Sequence[RunData | RunHead], out: Path) -> None:
+    """ValueError when the runs differ in anything but task, method and seed, or when two
+    runs share task, method and seed (e.g. folders left by older code)."""
+    shared = [_shared_part(r.config) for r in runs]
+    if any(s != shared[0] for s in shared):
+        differ = sorted({f"{section}.{key}" for s in shared for section, table in s.items()
+                         for key, value in table.items() if shared[0][section][key] != value})
+        n = len({json.dumps(s, sort_keys=True) for s in shared})
+        raise ValueError(f"{out} holds runs of {n} different configs (they differ in "
+                         f"{', '.join(differ)}); give each config its own --out folder")
+    seen: dict[tuple[Task, MethodSpec, int], str] = {}
+    for r in runs:
+        twin = seen.setdefault((r.task, r.method, r.seed), r.name)
+        if twin != r.name:
+            raise ValueError(f"{out} holds two runs of task {r.task}, {r.method}, seed "
+                             f"{r.seed}: {twin} and {r.name} (from different code "
+                             "versions?); give each its own --out folder")
 
 
 def _check_others(out: Path, planned: Sequence[RunHead]) -> None:

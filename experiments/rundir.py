@@ -35,7 +35,6 @@ __all__ = [
     "RunData",
     "RunHead",
     "check_folders",
-    "check_one_config",
     "is_complete",
     "is_run_folder",
     "load_head",
@@ -274,30 +273,3 @@ def load_runs(out: Path, names: Iterable[str] | None = None) -> list[RunData]:
     check_folders(out, folders)
     runs = [load_run(f) for f in folders]
     return sorted(runs, key=lambda r: (r.task, r.method, r.seed, r.name))
-
-
-def _shared_part(config: Config) -> dict[str, dict[str, Any]]:
-    """The config without task and method (what the runs of one report share)."""
-    plain = to_dict(config)
-    plain["experiment"] = {k: v for k, v in plain["experiment"].items()
-                           if k not in ("task", "method")}
-    return plain
-
-
-def check_one_config(runs: Sequence[RunData | RunHead], out: Path) -> None:
-    """ValueError when the runs differ in anything but task, method and seed, or when two
-    runs share task, method and seed (e.g. folders left by older code)."""
-    shared = [_shared_part(r.config) for r in runs]
-    if any(s != shared[0] for s in shared):
-        differ = sorted({f"{section}.{key}" for s in shared for section, table in s.items()
-                         for key, value in table.items() if shared[0][section][key] != value})
-        n = len({json.dumps(s, sort_keys=True) for s in shared})
-        raise ValueError(f"{out} holds runs of {n} different configs (they differ in "
-                         f"{', '.join(differ)}); give each config its own --out folder")
-    seen: dict[tuple[Task, MethodSpec, int], str] = {}
-    for r in runs:
-        twin = seen.setdefault((r.task, r.method, r.seed), r.name)
-        if twin != r.name:
-            raise ValueError(f"{out} holds two runs of task {r.task}, {r.method}, seed "
-                             f"{r.seed}: {twin} and {r.name} (from different code "
-                             "versions?); give each its own --out folder")

@@ -24,7 +24,8 @@ from experiments.metrics import (
 )
 from experiments.paper_reference import PAPER_EDGES_AT_R, paper_steps
 from experiments.provenance import package_version
-from experiments.rundir import RunData, check_one_config, load_runs
+from experiments.resume import check_one_config
+from experiments.rundir import RunData, load_runs
 from experiments.stats import format_estimate, format_p, mean_ci, paired_comparison
 from experiments.tables import csv_text, markdown_table
 from experiments.workspace import output_folder

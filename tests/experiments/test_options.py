@@ -112,7 +112,8 @@ def test_run_refuses_upto_beyond_the_runs_trials() -> None:
 
 
 @pytest.mark.parametrize(("argv", "match"), [
-    (["run", "--trials", "1000000000000"], "experiment.trials = 1000000000000: at most"),
+    (["run", "--trials", "1000000000000"],
+     "experiment.trials = 1000000000000: at most 10000000 a run"),
     (["paper", "--seeds", "1000000000"], "--seeds 1000000000: must be an integer in"),
     (["paper", "--workers", "100000"], "--workers 100000: at most"),
 ])
@@ -120,6 +121,38 @@ def test_absurd_sizes_are_refused_at_once(argv: list[str], match: str, tmp_path:
                                           capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
     assert main([*argv, "--quiet", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and match in err, err
+    assert not out.exists()
+
+
+def test_sweep_takes_the_task_and_method_the_user_wrote(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert main(["sweep", "--set", 'experiment.task="a"', "--set", 'experiment.method="ps"',
+                 "--sweep", "sim.vr=[140]", "--trials", "5", "--set", "sim.e_ca0=20", *QUICK,
+                 "--out", str(out)]) == 0
+    assert sorted(p.name.split("-s0")[0] for p in out.glob("[abc]-*")) == ["a-ps"]
+    config = tmp_path / "c.toml"
+    config.write_text('[experiment]\ntask = "c"\n')
+    assert main(["structure", "--config", str(config), "--trials", "10", "--set",
+                 "sim.e_ca0=20", *QUICK, "--out", str(out)]) == 0
+    with open(out / "structure.csv", newline="") as handle:
+        assert {r["task"] for r in csv.DictReader(handle)} == {"c"}
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["sweep", "--task", "b", "--set", 'experiment.task="a"', "--sweep", "sim.vr=[140]"],
+     "--task b and --set experiment.task=\"a\" disagree"),
+    (["sweep", "--method", "ps+bn", "--set", 'experiment.method="ps"', "--sweep",
+      "sim.vr=[140]"], "--method ps+bn and --set experiment.method=\"ps\" disagree"),
+    (["paper", "--set", 'experiment.task="b"'], "paper runs every task"),
+    (["structure", "--set", 'experiment.method="ps+bn"'], "structure compares"),
+])
+def test_a_task_or_method_the_command_cannot_take_is_refused(
+        argv: list[str], match: str, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main([*argv, *QUICK, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and match in err, err
     assert not out.exists()
