@@ -11,7 +11,7 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager, suppress
 from pathlib import Path
 
@@ -22,8 +22,6 @@ __all__ = ["LOCK_FILE", "OWNER_FILE", "FolderInUse", "check_writable", "clean_st
 
 LOCK_FILE = ".pursuit-bn.lock"
 OWNER_FILE = ".pursuit-bn.owner"
-#: Subfolders where commands write files of their own (and so may leave temporaries).
-SUBFOLDERS = ("figures",)
 
 
 class FolderInUse(ValueError):
@@ -44,9 +42,9 @@ def clean_stray_temp(folder: Path) -> list[Path]:
     return removed
 
 
-def check_writable(folder: Path, option: str = "--out") -> None:
-    """Make ``folder`` (and its parents) and check that a file can be written there;
-    ValueError in one line naming the folder otherwise."""
+def check_writable(folder: Path, option: str = "--out", subfolders: Sequence[str] = ()) -> None:
+    """Make ``folder`` (and its parents) and check that a file can be written there and that
+    none of ``subfolders`` is a file; ValueError in one line naming the place otherwise."""
     for parent in (folder, *folder.parents):
         if parent.exists() and not parent.is_dir():
             what = "is" if parent == folder else f"is under {parent}, which is"
@@ -62,6 +60,9 @@ def check_writable(folder: Path, option: str = "--out") -> None:
         os.unlink(name)
     except OSError as exc:
         raise ValueError(f"{option} {folder}: cannot write there ({exc.strerror})") from None
+    for sub in subfolders:
+        if (folder / sub).exists() and not (folder / sub).is_dir():
+            raise ValueError(f"{option} {folder}: {folder / sub} is a file, not a folder")
 
 
 def command_line() -> str:
@@ -80,13 +81,15 @@ def _holder(folder: Path) -> str:
 
 
 @contextmanager
-def output_folder(folder: Path, option: str = "--out") -> Iterator[Path]:
-    """Hold ``folder`` for the block: checked writable, locked against every other command
-    of this program (``FolderInUse``, saying in one line who holds it), and cleaned of
-    this program's stray temporaries (in it and in its ``figures``)."""
+def output_folder(folder: Path, option: str = "--out",
+                  subfolders: Sequence[str] = ()) -> Iterator[Path]:
+    """Hold ``folder`` for the block: checked writable (and its ``subfolders`` folders, when
+    there), locked against every other command of this program (``FolderInUse``, saying in
+    one line who holds it), and cleaned of this program's stray temporaries (in it and in
+    its ``subfolders``)."""
     from filelock import FileLock, Timeout
 
-    check_writable(folder, option)
+    check_writable(folder, option, subfolders)
     lock = FileLock(str(folder / LOCK_FILE), timeout=0)
     try:
         lock.acquire()
@@ -97,7 +100,7 @@ def output_folder(folder: Path, option: str = "--out") -> Iterator[Path]:
         since = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime())
         write_atomic(folder / OWNER_FILE, f"pid {os.getpid()} ({command_line()}), since "
                                           f"{since}\n")
-        for place in (folder, *(folder / sub for sub in SUBFOLDERS)):
+        for place in (folder, *(folder / sub for sub in subfolders)):
             clean_stray_temp(place)
         yield folder
     finally:

@@ -16,6 +16,7 @@ from experiments.atomic import write_atomic
 from experiments.commands.report import REPORT_FILE, build_report
 from experiments.config import Config, with_method, with_task
 from experiments.executors import open_executor
+from experiments.figures import FIGURES
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import PAPER_METHODS, Task
 from experiments.resume import prepare_out
@@ -73,7 +74,7 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
             with_method(with_task(base, task), method)
     out = out.resolve()  # workers (Dask) may run in another folder
     start = time.perf_counter()
-    with open_executor(workers, scheduler) as executor, output_folder(out):
+    with open_executor(workers, scheduler) as executor, output_folder(out, subfolders=[FIGURES]):
         # The executor is open (workers and scheduler are valid) before anything is
         # written; then the folder is ours until the report is written.
         serial = workers == 1 and scheduler is None

@@ -12,6 +12,7 @@ from typing import Any
 
 from experiments.atomic import write_atomic
 from experiments.config import SECTIONS, plain, to_dict
+from experiments.figures import FIGURES
 from experiments.methods import MethodSpec, Task
 from experiments.metrics import (
     SET_SIZE,
@@ -273,5 +274,5 @@ def report_command(folder: Path, *, figures: bool = True) -> list[Path]:
         raise ValueError(f"no complete run folders in {folder} (it does not exist)")
     if not folder.is_dir():
         raise ValueError(f"DIR {folder} is a file, not a folder of run folders")
-    with output_folder(folder, option="DIR"):
+    with output_folder(folder, option="DIR", subfolders=[FIGURES]):
         return build_report(folder, figures=figures)

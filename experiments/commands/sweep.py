@@ -15,6 +15,7 @@ from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
 from experiments.config import Config, load_config, parse_assignment, toml_value, with_method
 from experiments.executors import open_executor
+from experiments.figures import FIGURES
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import MethodSpec, Task
 from experiments.metrics import after, success_rate
@@ -165,7 +166,7 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
         for method in methods:
             with_method(point.config, method)
     out = out.resolve()
-    with open_executor(workers, scheduler) as executor, output_folder(out):
+    with open_executor(workers, scheduler) as executor, output_folder(out, subfolders=[FIGURES]):
         serial = workers == 1 and scheduler is None
         jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
                 for p in points for seed in range(seeds)]
@@ -193,7 +194,7 @@ def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
                                          keys))
     from experiments.figures import sweep_figures
 
-    written += sweep_figures(runs, params_of, keys, out / "figures", _success_after,
+    written += sweep_figures(runs, params_of, keys, out / FIGURES, _success_after,
                              "success rate after improve_at")
     return written
 

@@ -25,7 +25,8 @@ def _sweep(out: Path) -> list[str]:
             "--workers", "1", *TINY, "--out", str(out)]
 
 
-def test_only_this_programs_temporaries_are_removed(tmp_path: Path) -> None:
+def test_only_this_programs_temporaries_are_removed(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
     (out / ".cache.tmp").mkdir(parents=True)  # the user's
     (out / ".notes.abcdefgh.tmp").write_text("mine")
@@ -35,6 +36,8 @@ def test_only_this_programs_temporaries_are_removed(tmp_path: Path) -> None:
     (out / OURS / "trials.csv").write_text("trial\n")
     (out / "figures" / ".pursuit-bn-sweep_sim.vr.png.ab_cd123.tmp").write_bytes(b"")
     assert main(_sweep(out)) == 0
+    assert capsys.readouterr().out.rstrip().endswith(" and 1 figure")  # one PNG, not "2"
+    assert [p.name for p in (out / "figures").glob("*.png")] == ["sweep_sim.vr.png"]
     assert (out / ".cache.tmp").is_dir() and (out / ".notes.abcdefgh.tmp").exists()
     assert (out / "figures" / ".draft.tmp").read_text() == "mine too"
     assert not list(out.rglob(".pursuit-bn-*.tmp"))
@@ -94,6 +97,14 @@ def test_an_output_place_that_is_no_folder_is_refused_before_any_run(
     assert "Traceback" not in err
     assert time.monotonic() - started < 5  # refused, not computed first
     assert (tmp_path / "a-file").read_text() == "the user's"
+
+
+def test_a_figures_file_where_the_figures_go_is_refused_before_any_run(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "figures").write_text("the user's")
+    assert main(["paper", "--seeds", "1", "--workers", "1", *TINY, "--out", str(tmp_path)]) == 2
+    assert "figures is a file, not a folder" in capsys.readouterr().err
+    assert not list(tmp_path.glob("[abc]-*"))
 
 
 def test_config_toml_onto_a_folder_and_report_of_a_file_are_refused(
