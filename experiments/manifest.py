@@ -56,13 +56,16 @@ def _listed(folder: Path) -> dict[str, Any] | str:
     """The manifest's files, or what is wrong with the manifest."""
     path = folder / MANIFEST_FILE
     if not path.is_file():
-        return f"it has no {MANIFEST_FILE} (written last: the folder was never finished)"
+        return (f"it has no {MANIFEST_FILE}, written last: never finished, or written by an "
+                "older pursuit-bn")
     try:
         files = json.loads(path.read_text())["files"]
         if not isinstance(files, dict) or not all(
                 isinstance(v, dict) and isinstance(v.get("size"), int)
                 and isinstance(v.get("sha256"), str) for v in files.values()):
             raise ValueError("no size and sha256 per file")
+        if any(Path(name).name != name or name.startswith(".") for name in files):
+            raise ValueError("it names a file outside the folder")
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
         return f"its {MANIFEST_FILE} cannot be read ({exc})"
     return files

@@ -86,7 +86,7 @@ def test_report_names_the_file_it_cannot_read(tmp_path: Path,
     (stray / "run.json").write_text("{}\n")  # a run.json but no trials.csv, no manifest
     assert main(["report", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "notes (it has no manifest.json" in err, err
+    assert len(err.splitlines()) == 1 and "notes (it has no manifest.json," in err, err
     assert "Traceback" not in err and not (tmp_path / "sets.csv").exists()
 
 
