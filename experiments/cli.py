@@ -9,49 +9,49 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from experiments.cli_inspect import add_inspect_parsers
 from experiments.cli_options import (
     BATCH_TRIALS,
     UsageError,
     add_batch_options,
+    add_config_options,
     add_run_options,
     as_usage_error,
     batch_config,
+    check_seed,
     chosen,
+    config_from_args,
     given_trials,
     refuse_written,
-    seed_of,
     single_run_config,
 )
 from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
+from experiments.provenance import code_fingerprint, package_version
 
 __all__ = ["build_parser", "main"]
+
 
 def cmd_run(args: argparse.Namespace) -> None:
     from experiments.commands.run import run_command
 
     config = single_run_config(args, trials=args.trials)
     with as_usage_error():
-        run_command(config, seed_of(args.seed), args.out, quiet=args.quiet)
+        if args.record is not None:
+            from experiments.recording import parse_trials
 
-
-def cmd_record(args: argparse.Namespace) -> None:
-    from experiments.commands.record import record_command
-    from renderers import VideoOptions
-
-    config = single_run_config(args)
-    seed = seed_of(args.seed)
-    with as_usage_error():
-        options = VideoOptions(fps=args.fps, frame_skip=args.frame_skip, scale=args.scale)
-        record_command(config, seed, args.trials, args.out, suffix=f".{args.format}",
-                       options=options, quiet=args.quiet)
+            parse_trials(args.record, config.experiment.trials)
+        run_command(config, check_seed(args.seed), args.out, quiet=args.quiet,
+                    record=args.record)
 
 
 def cmd_config(args: argparse.Namespace) -> None:
     from experiments.commands.config import config_command
 
+    given = args.config is not None or bool(args.overrides)
+    config = config_from_args(args) if given else None
     with as_usage_error():
-        config_command(args.toml)
+        config_command(args.toml, config)
 
 
 def cmd_paper(args: argparse.Namespace) -> None:
@@ -63,15 +63,16 @@ def cmd_paper(args: argparse.Namespace) -> None:
     config = batch_config(args)
     with as_usage_error():
         paper_command(config, args.seeds, args.out, workers=args.workers,
-                      scheduler=args.scheduler, quiet=args.quiet)
+                      scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
+                      seed_start=args.seed_start)
 
 
 def cmd_report(args: argparse.Namespace) -> None:
-    from experiments.commands.report import REPORT_FILE, report_command
+    from experiments.commands.report import HTML_FILE, REPORT_FILE, report_command
 
     with as_usage_error():
         written = report_command(args.dir, figures=not args.no_figures)
-    print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}")
+    print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}, {args.dir / HTML_FILE}")
 
 
 def cmd_sweep(args: argparse.Namespace) -> None:
@@ -88,7 +89,8 @@ def cmd_sweep(args: argparse.Namespace) -> None:
                               defaults={"experiment.trials": BATCH_TRIALS["sweep"]},
                               options=given_trials(args))
         sweep_command(points, methods, args.seeds, args.out, workers=args.workers,
-                      scheduler=args.scheduler, quiet=args.quiet)
+                      scheduler=args.scheduler, quiet=args.quiet, metric=args.metric,
+                      seed_start=args.seed_start)
 
 
 def cmd_structure(args: argparse.Namespace) -> None:
@@ -101,7 +103,8 @@ def cmd_structure(args: argparse.Namespace) -> None:
     configs = [with_task(base, t) for t in chosen(args, "task", Task.parse, [Task.A, Task.C])]
     with as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
-                          scheduler=args.scheduler, quiet=args.quiet)
+                          scheduler=args.scheduler, quiet=args.quiet,
+                          seed_start=args.seed_start)
 
 
 # -- the parser -------------------------------------------------------------------------------
@@ -114,45 +117,33 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
     p.add_argument("--trials", type=int, help="number of trials (default: config, 2000)")
     p.add_argument("--out", type=Path, default=Path("results"),
                    help="folder for the run folder (default: results)")
+    p.add_argument("--record", metavar="LIST",
+                   help="also write MP4 videos of these trials into OUT/videos, from the "
+                        "same pass (as record --trials, e.g. 1,last-success)")
     add_run_options(p)
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("record", help="write videos of chosen trials of a run",
-                       description="Replay a run's schedule headless (only the chosen trials "
-                                   "record a trajectory) and write one video per chosen "
-                                   "trial into OUT, named <task>-<method>-s<seed>-<config "
-                                   "hash>-t<trial>.")
-    p.add_argument("--trials", required=True, metavar="LIST",
-                   help="trial numbers and/or selectors, comma-separated, e.g. 1,1000,2000 or "
-                        "last-success (selectors: first-success, last-success, "
-                        "first-failure, last-failure, fastest-success)")
-    p.add_argument("--out", type=Path, default=Path("videos"),
-                   help="folder for the videos (default: videos)")
-    p.add_argument("--format", choices=["mp4", "gif"], default="mp4",
-                   help="video format (default mp4)")
-    p.add_argument("--fps", type=float, default=30.0, help="frames per second (30)")
-    p.add_argument("--frame-skip", type=int, default=1,
-                   help="draw every k-th step (1); first and last always drawn")
-    p.add_argument("--scale", type=float, default=1.0,
-                   help="pixels per world unit (1.0 gives 500 px of arena)")
-    add_run_options(p)
-    p.set_defaults(func=cmd_record)
-
     p = sub.add_parser("config", help="list every config key, or write the defaults",
                        description="Print every key with its default, allowed range and "
-                                   "meaning.")
+                                   "meaning; with --config or --set, print the config they "
+                                   "resolve to, as TOML.")
     p.add_argument("--toml", type=Path, metavar="FILE",
-                   help="write the defaults as a TOML file to start from ('-' = stdout)")
+                   help="write the defaults (or the resolved config) as a TOML file "
+                        "('-' = stdout)")
+    add_config_options(p)
     p.set_defaults(func=cmd_config)
 
 
 def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "paper", help="the paper's experiment: tasks a, b, c x ps, ps+bn x seeds, and report",
-        description="Run tasks a, b, c with ps and ps+bn for seeds 0..N-1 (per task and "
+        description="Run tasks a, b, c with ps and ps+bn for seeds S..S+N-1 (per task and "
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")
+    p.add_argument("--videos", action="store_true",
+                   help="also replay the first and last successful trial of each task x "
+                        "method (lowest seed) into OUT/videos, shown in OUT/report.html")
     add_batch_options(p, "paper", seeds=2)
     p.set_defaults(func=cmd_paper)
 
@@ -169,8 +160,8 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
         description="Run every combination of the --sweep values for each task, method and "
                     "seed, skip runs already complete in OUT, and write OUT/sweep.csv (one "
                     "row per run x set, swept keys as columns), OUT/sweep.md and "
-                    "OUT/figures/ (success rate after improve_at vs each key; a heatmap "
-                    "when two are swept).")
+                    "OUT/figures/ (--metric against each key; a heatmap when two are "
+                    "swept).")
     p.add_argument("--task", help="task(s), e.g. b or a,b,c (default: the config's, else b)")
     p.add_argument("--method", help="method(s): ps, ps+bn or ps,ps+bn (default: the "
                                     "config's, else ps,ps+bn)")
@@ -178,6 +169,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                    metavar="KEY=TOML_ARRAY",
                    help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; keys as "
                         "in --set)")
+    p.add_argument("--metric", choices=["success", "steps", "edges"], default="success",
+                   help="what the plots show: success rate (default), mean steps of the "
+                        "successful trials (both after improve_at), or edges at R")
     add_batch_options(p, "sweep", seeds=2)
     p.set_defaults(func=cmd_sweep)
 
@@ -200,9 +194,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Profit sharing supported by an MDL Bayesian network (Kitakoshi et al.) "
                     "in a pymunk pursuit world.",
     )
+    parser.add_argument("--version", action="version",
+                        version=f"pursuit-bn {package_version()} (code {code_fingerprint()})")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     _add_run_parsers(sub)
     _add_batch_parsers(sub)
+    add_inspect_parsers(sub)
     return parser
 
 

@@ -1,7 +1,7 @@
 """The options several ``pursuit-bn`` commands share: the config (``--config``, ``--set``),
 one run's task, method and seed, and a batch's seeds, trials, workers and output folder; and
 how they become a config. A value the user wrote (a config file, ``--set``, an option) always
-beats a default they did not; two they wrote that disagree are refused."""
+beats a default they did not; an option and a --set that disagree are refused."""
 
 from __future__ import annotations
 
@@ -15,8 +15,9 @@ from experiments.config import Config, load_config, parse_assignment, plain, rea
 from experiments.methods import PAPER_METHODS, Task
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
-           "add_config_options", "add_run_options", "as_usage_error", "batch_config", "chosen",
-           "given_trials", "refuse_written", "seed_of", "single_run_config", "written_value"]
+           "add_config_options", "add_run_options", "as_usage_error", "batch_config",
+           "check_seed", "chosen", "config_from_args", "given_options", "given_trials",
+           "refuse_written", "single_run_config", "written_value"]
 
 T = TypeVar("T")
 
@@ -40,54 +41,56 @@ def as_usage_error() -> Iterator[None]:
         raise UsageError(str(exc)) from None
 
 
-def _config(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
-            options: dict[str, tuple[str, Any]] | None = None) -> Config:
+def config_from_args(args: argparse.Namespace, defaults: dict[str, Any] | None = None,
+                     options: dict[str, tuple[str, Any]] | None = None) -> Config:
     """Config from --config and --set, the command's ``defaults`` under them and its
     explicit options (dotted key -> (option text, value)) over them."""
     with as_usage_error():
         return load_config(args.config, args.overrides, defaults=defaults, options=options)
 
 
-def _given(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
+def given_options(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
     """The options the user gave, by dotted key (``experiment__task`` = experiment.task)."""
     return {key.replace("__", "."): value for key, value in options.items()
             if value is not None}
 
 
-def seed_of(value: int) -> int:
-    """``--seed``, checked."""
-    if value < 0:
-        raise UsageError(f"--seed {value}: must be an integer >= 0")
-    return value
-
-
 def single_run_config(args: argparse.Namespace, trials: int | None = None) -> Config:
-    """The config of ``run`` and ``record``: their --task, --method, --trials over the rest."""
-    return _config(args, options=_given(
+    """The config of one run from --task, --method, --config, --set (and a --trials)."""
+    return config_from_args(args, options=given_options(
         experiment__task=None if args.task is None else ("--task", args.task),
         experiment__method=None if args.method is None else ("--method", args.method),
         experiment__trials=None if trials is None else (f"--trials {trials}", trials)))
 
 
+def check_seed(value: int, option: str = "--seed") -> int:
+    """``value`` when it is a valid seed (>= 0), else a UsageError."""
+    if value < 0:
+        raise UsageError(f"{option} {value}: must be an integer >= 0")
+    return value
+
+
 def given_trials(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
     """--trials as an explicit option, when given."""
-    return _given(experiment__trials=None if args.trials is None
-                  else (f"--trials {args.trials}", args.trials))
+    return given_options(experiment__trials=None if args.trials is None
+                         else (f"--trials {args.trials}", args.trials))
 
 
 def batch_config(args: argparse.Namespace) -> Config:
     """A batch command's config (its trials default under the user's values), after checking
-    --seeds and --workers."""
+    --seeds, --seed-start and --workers."""
     from experiments.executors import max_workers
 
     if not 1 <= args.seeds <= MAX_SEEDS:
         raise UsageError(f"--seeds {args.seeds}: must be an integer in 1..{MAX_SEEDS}")
+    check_seed(args.seed_start, "--seed-start")
     if args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
     if args.scheduler is None and args.workers > max_workers():
         raise UsageError(f"--workers {args.workers}: at most {max_workers()} here (4 per "
                          "core: more only slow the runs down and each takes memory)")
-    return _config(args, {"experiment.trials": BATCH_TRIALS[args.command]}, given_trials(args))
+    return config_from_args(args, {"experiment.trials": BATCH_TRIALS[args.command]},
+                            given_trials(args))
 
 
 def written_value(args: argparse.Namespace, key: str, *, file: bool = True,
@@ -167,7 +170,9 @@ def add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int)
     from experiments.executors import default_workers
 
     parser.add_argument("--seeds", type=int, default=seeds,
-                        help=f"seeds 0..N-1 per task and method (default {seeds})")
+                        help=f"seeds per task and method (default {seeds}): S..S+N-1")
+    parser.add_argument("--seed-start", type=int, default=0, metavar="S",
+                        help="the first seed (default 0), so array jobs can split the seeds")
     parser.add_argument("--trials", type=int,
                         help=f"trials per run (default: the config's, else "
                              f"{BATCH_TRIALS[command]}; the paper: 2000)")

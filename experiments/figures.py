@@ -21,7 +21,8 @@ from experiments.rundir import RunData
 from experiments.stats import mean_ci
 from learning import REWARD_NODE
 
-__all__ = ["FIGURES", "Metric", "paper_figures", "sweep_figures"]
+__all__ = ["FIGURES", "Metric", "draw_network", "paper_figures", "relations_at_r",
+           "sweep_figures"]
 
 FIGURES = "figures"
 FIGURE_NUMBER = {Task.A: 2, Task.B: 3, Task.C: 5}
@@ -33,11 +34,6 @@ Metric = Callable[[RunData], float | None]
 def color(method: MethodSpec) -> str:
     """Blue for a learner alone, red with the BN improvement."""
     return "tab:red" if method.bn else "tab:blue"
-
-
-def label(method: MethodSpec) -> str:
-    """The paper's names beside ours: ``PM (ps)``, ``PM1 (ps+bn)``."""
-    return {"ps": "PM (ps)", "ps+bn": "PM1 (ps+bn)"}.get(method.name, method.name)
 
 
 def new_figure(width: float = 6.4, height: float = 4.0) -> Any:
@@ -80,14 +76,39 @@ def success_curves(runs: Sequence[RunData], task: Task, path: Path) -> Path:
         n_sets = max(len(s) for s in sets)
         values = [[s[i].success_rate if i < len(s) else None for s in sets]
                   for i in range(n_sets)]
-        band(ax, list(range(1, n_sets + 1)), values, color(method), label(method))
+        band(ax, list(range(1, n_sets + 1)), values, color(method), method.label)
     ax.axvline(split / SET_SIZE + 0.5, color="gray", linestyle="--",
                label=f"improve_at = {split}")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # sets are whole numbers
     ax.set_xlabel(f"set ({SET_SIZE} trials)")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
     ax.set_title(f"Fig. {FIGURE_NUMBER[task]}: success rate, task ({task}), mean ± 95% CI")
     ax.legend(loc="lower right", fontsize="small")
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def draw_network(graph: Any, target: str | None, title: str, path: Path) -> Path:
+    """A network (``networkx.DiGraph``) in shells: ``target`` in the middle (red), its
+    parents and children around it (orange), the other nodes outside."""
+    import networkx as nx
+
+    near = set() if target is None else set(graph.predecessors(target)) | set(
+        graph.successors(target))
+    others = [n for n in graph if n != target and n not in near]
+    shells = [s for s in ([target] if target else [], sorted(near), others) if s]
+    pos = nx.shell_layout(graph, shells) if len(shells) > 1 else nx.circular_layout(graph)
+    colors = ["tab:red" if n == target else "tab:orange" if n in near else "lightgray"
+              for n in graph]
+    fig = new_figure(8.0, 8.0)
+    ax = fig.add_subplot()
+    nx.draw_networkx(graph, pos, ax=ax, node_color=colors, node_size=500, font_size=6,
+                     arrowsize=10, edge_color="dimgray")
+    ax.set_title(title)
+    ax.set_axis_off()
     fig.tight_layout()
     return save_figure(fig, path)
 
@@ -101,36 +122,35 @@ def network_figure(run: RunData, path: Path) -> Path:
     graph = nx.DiGraph()
     graph.add_nodes_from([*STATE_NAMES, REWARD_NODE])
     graph.add_edges_from(run.edges)
-    neighbours = set(graph.predecessors(REWARD_NODE)) | set(graph.successors(REWARD_NODE))
-    others = [n for n in graph if n != REWARD_NODE and n not in neighbours]
-    shells = [[REWARD_NODE], sorted(neighbours), others] if neighbours else [[REWARD_NODE],
-                                                                             others]
-    pos = nx.shell_layout(graph, shells)
-    colors = ["tab:red" if n == REWARD_NODE else "tab:orange" if n in neighbours
-              else "lightgray" for n in graph]
-    fig = new_figure(8.0, 8.0)
-    ax = fig.add_subplot()
-    nx.draw_networkx(graph, pos, ax=ax, node_color=colors, node_size=500, font_size=6,
-                     arrowsize=10, edge_color="dimgray")
-    ax.set_title(f"Fig. 4: learned network, task ({run.task}) seed {run.seed}: "
-                 f"{len(run.edges)} edges, {len(neighbours)} at R")
-    ax.set_axis_off()
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return draw_network(graph, REWARD_NODE, f"Fig. 4: learned network, task ({run.task}) "
+                        f"seed {run.seed}: {len(run.edges)} edges, "
+                        f"{len(relations_at_r(run.edges))} at R", path)
+
+
+def relations_at_r(edges: Sequence[tuple[str, str]]) -> set[str]:
+    """The nodes joined to R, whichever way the edge points (R→X and X→R are one
+    stochastic relation).
+
+    >>> sorted(relations_at_r([("R", "x"), ("y", "R"), ("x", "y")]))
+    ['x', 'y']
+    """
+    return {v if u == REWARD_NODE else u for u, v in edges if REWARD_NODE in (u, v)}
 
 
 def edges_at_r_figure(runs: Sequence[RunData], path: Path) -> Path:
-    """For each task: in how many seeds each edge at R was learned."""
+    """For each task: in how many seeds each node was joined to R (either direction)."""
+    from matplotlib.ticker import MaxNLocator
+
     tasks = sorted({r.task for r in runs if r.method.bn})
     fig = new_figure(4.0 * len(tasks), 5.0)
     for i, task in enumerate(tasks):
         ax = fig.add_subplot(1, len(tasks), i + 1)
         bn_runs = [r for r in runs if r.task == task and r.method.bn]
-        counts = Counter(f"{u}→{v}" for r in bn_runs for u, v in r.edges
-                         if REWARD_NODE in (u, v))
+        counts = Counter(f"R–{x}" for r in bn_runs for x in relations_at_r(r.edges))
         items = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))
         ax.barh([k for k, _ in items][::-1], [v for _, v in items][::-1], color="tab:orange")
-        ax.set_xlabel(f"seeds with the edge (of {len(bn_runs)})")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel(f"seeds with the relation (of {len(bn_runs)})")
         ax.set_title(f"edges at R, task ({task})")
         ax.tick_params(axis="y", labelsize=6)
     fig.tight_layout()
@@ -216,6 +236,8 @@ def line_figure(runs: Sequence[RunData], params_of: Mapping[str, Mapping[str, An
     ax = fig.add_subplot()
     for task, method in sorted({(r.task, r.method) for r in runs}):
         found = _by_value(runs, params_of, metric, task, method, key)
+        if all(m is None for _, m in found):
+            continue  # e.g. edges at R of runs without the BN
         band(ax, x, [[m for v, m in found if v == value] for value in values], color(method),
              f"task {task}, {method}")
         ax.lines[-1].set_linestyle(LINESTYLES[task])
@@ -235,8 +257,8 @@ def heatmap_figure(runs: Sequence[RunData], params_of: Mapping[str, Mapping[str,
     """The metric's mean over seeds on the grid of two swept keys, per task and method."""
     ky, kx = keys
     ys, xs = _axis(params_of, ky)[0], _axis(params_of, kx)[0]
-    groups = sorted({(r.task, r.method) for r in runs})
-    fig = new_figure(4.5 * len(groups), 4.0)
+    groups = sorted({(r.task, r.method) for r in runs if metric(r) is not None})
+    fig = new_figure(4.5 * max(len(groups), 1), 4.0)
     for i, (task, method) in enumerate(groups):
         ax = fig.add_subplot(1, len(groups), i + 1)
         grid = np.full((len(ys), len(xs)), np.nan)

@@ -1,7 +1,8 @@
 """The run folder (DESIGN §5b): ``<task>-<method>-s<seed>-<hash>`` holding ``trials.csv``,
-``strengths*.csv``, ``samples.csv``, ``run.json``, ``timing.json`` and, written last,
-``manifest.json`` (the size and sha256 of every other file but timing.json: the proof that
-the folder is complete and unaltered); written whole into a temporary folder and renamed into
+``strengths*.csv``, with the BN ``samples.csv``, ``network.bif`` and ``network.json``,
+``run.json``, ``timing.json`` and, written last, ``manifest.json`` (the size and sha256
+of every other file but timing.json: the proof that the folder is complete and
+unaltered); written whole into a temporary folder and renamed into
 place, and read back into a typed ``RunData`` that holds a real ``Config``. Every file but
 ``timing.json`` is the same bytes for the same (config, seed, code)."""
 
@@ -11,7 +12,7 @@ import csv
 import dataclasses
 import json
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -23,13 +24,14 @@ from experiments.manifest import MANIFEST_FILE, manifest_problem, write_manifest
 from experiments.methods import MethodSpec, Task
 from experiments.provenance import result_version, versions
 from experiments.runner import RunResult
-from experiments.samples import write_samples_csv
+from experiments.samples import NETWORK_FILES, network_files, write_samples_csv
 from experiments.tables import csv_text
-from experiments.trial_log import TrialRecord
+from experiments.trial_log import TrialRecord, trials_csv
 from learning import REWARD_NODE
 from sim import ACTION_NAMES, STATE_NAMES
 
 __all__ = [
+    "NETWORK_FILES",
     "RUN_FILE",
     "BnSummary",
     "RunData",
@@ -40,15 +42,18 @@ __all__ = [
     "load_head",
     "load_run",
     "load_runs",
+    "load_strengths",
     "run_dir_name",
     "run_folders",
     "run_problem",
+    "trials_csv",
     "write_run",
 ]
 
 RUN_FILE = "run.json"
 TRIALS_FILE = "trials.csv"
 TIMING_FILE = "timing.json"
+#: The network of a run with the improvement.
 
 
 def run_dir_name(config: Config, seed: int) -> str:
@@ -116,6 +121,7 @@ def write_run(result: RunResult, out: Path) -> Path:
     if result.improvement is not None:
         files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
         files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
+        files.update(network_files(result.improvement))
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     if final.exists() and not is_complete(final):
@@ -146,13 +152,15 @@ class BnSummary:
 
 @dataclass(frozen=True)
 class RunData:
-    """One complete run folder read back: its name, config, seed, trials and network."""
+    """One complete run folder read back: its name, config, seed, trials, network and the
+    versions that made it (run.json's ``versions``: ``code`` is the code fingerprint)."""
 
     name: str
     config: Config
     seed: int
     records: list[TrialRecord]
     bn: BnSummary | None
+    versions: dict[str, str] = field(default_factory=dict)
 
     @property
     def task(self) -> Task:
@@ -236,6 +244,21 @@ def load_head(folder: Path) -> RunHead:
     return _run_info(folder)[0]
 
 
+def load_strengths(path: Path) -> list[list[float]]:
+    """A strength table as ``strengths_csv`` writes it (rows = states, columns = actions, in
+    sim's order); ValueError naming the file when it is not one."""
+    try:
+        with open(path, newline="") as handle:
+            rows = list(csv.reader(handle))
+        if not rows or rows[0] != ["state", *ACTION_NAMES] or \
+                [r[0] for r in rows[1:]] != list(STATE_NAMES) or \
+                any(len(r) != len(rows[0]) for r in rows):
+            raise ValueError("its states or actions are not sim's")
+        return [[float(v) for v in row[1:]] for row in rows[1:]]
+    except (OSError, ValueError, IndexError) as exc:
+        raise ValueError(f"{path} is not a strength table: {exc}") from None
+
+
 def load_run(folder: Path) -> RunData:
     """Read a complete run folder; ValueError naming the file when it cannot be read."""
     head, info = _run_info(folder)
@@ -244,9 +267,11 @@ def load_run(folder: Path) -> RunData:
         summary = None if bn is None else BnSummary(
             int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
             list(bn["boosted"]))
-    except (ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"{folder / RUN_FILE}: its bn block cannot be read ({exc})") from None
-    return RunData(folder.name, head.config, head.seed, load_trials(folder), summary)
+        made_by = {str(k): str(v) for k, v in info.get("versions", {}).items()}
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"{folder / RUN_FILE}: its bn or versions block cannot be read "
+                         f"({exc})") from None
+    return RunData(folder.name, head.config, head.seed, load_trials(folder), summary, made_by)
 
 
 def check_folders(out: Path, folders: Sequence[Path]) -> None:

@@ -111,7 +111,7 @@ def learn_network(
         return empty, []
     dag = learn_structure(
         data,
-        max_parents=search.max_parents or None,  # 0 = no limit
+        max_parents=search.max_parents,
         tabu_length=search.tabu_length,
         max_iter=search.max_iter,
         seed=seed,
@@ -144,6 +144,11 @@ class Runner:
     def records(self) -> list[TrialRecord]:
         """The rows of the trials run so far, read back from the log."""
         return self.log.records()
+
+    @property
+    def last_record(self) -> TrialRecord | None:
+        """The row of the newest trial (None before the first), without reading the log."""
+        return self.log.last
 
     def fork(self, config: Config) -> Runner:
         """A copy of this runner's state that continues under ``config`` (same seed)."""

@@ -1,13 +1,15 @@
-"""The Bayesian network's sample table (DESIGN §4): the learner's sample memory coded straight
-into a ``bayes.DiscreteData`` (one small integer per cell: no column of strings is ever built,
-so the table of a long run stays small), and written back as ``samples.csv``, one column per
-node, row by row."""
+"""The Bayesian network's data (DESIGN §4): the learner's sample memory coded straight into a
+``bayes.DiscreteData`` (one small integer per cell: no column of strings is ever built, so the
+table of a long run stays small), written back as ``samples.csv`` row by row; and the learned
+network as ``network.bif`` and ``network.json``."""
 
 from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import networkx as nx
 import numpy as np
 
 from bayes import DiscreteData
@@ -15,7 +17,13 @@ from experiments.tables import cell
 from learning import NEGATIVE, NONE, POSITIVE, REWARD_NODE, SampleMemory, SampleRows
 from sim import ACTION_NAMES, STATE_NAMES
 
-__all__ = ["sample_data", "write_samples_csv"]
+if TYPE_CHECKING:  # the runner imports this module
+    from experiments.runner import Improvement
+
+__all__ = ["NETWORK_FILES", "network_files", "sample_data", "write_samples_csv"]
+
+#: The learned network of a ps+bn run, as its run folder holds it.
+NETWORK_FILES = ("network.bif", "network.json")
 
 
 def sample_data(memory: SampleMemory, definition: SampleRows | None = None) -> DiscreteData:
@@ -58,3 +66,15 @@ def write_samples_csv(data: DiscreteData, path: Path) -> None:
         states = data.states
         for row in data.codes:
             writer.writerow([cell(states[j][code]) for j, code in enumerate(row.tolist())])
+
+
+def network_files(improvement: Improvement) -> dict[str, str]:
+    """The learned network with its maximum-likelihood CPTs (those ``bayes.query`` uses) as
+    ``network.bif`` (pgmpy, pyAgrum, GeNIe, Netica read it) and ``network.json``."""
+    from bayes import to_bif, to_json
+
+    data = improvement.samples
+    dag = nx.DiGraph()
+    dag.add_nodes_from(data.names)
+    dag.add_edges_from(improvement.edges)
+    return {NETWORK_FILES[0]: to_bif(dag, data), NETWORK_FILES[1]: to_json(dag, data)}

@@ -11,15 +11,15 @@ import dataclasses
 import shutil
 import tempfile
 import zlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from experiments.metrics import SET_SIZE, SetSummary
-from experiments.tables import cell
+from experiments.tables import cell, csv_text
 
-__all__ = ["TrialLog", "TrialRecord"]
+__all__ = ["TrialLog", "TrialRecord", "trials_csv"]
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,20 @@ class TrialRecord:
 
 
 FIELDS = tuple(f.name for f in dataclasses.fields(TrialRecord))
+
+
+def _row(record: TrialRecord) -> list[str]:
+    return [cell(int(v) if isinstance(v, bool) else v) for v in dataclasses.astuple(record)]
+
+
+def trials_csv(records: Sequence[TrialRecord]) -> str:
+    """Rows as trials.csv holds them (success as 0/1), from records in memory.
+
+    >>> print(trials_csv([TrialRecord(1, True, 12, 3.0, 0, 1, 0)]), end="")
+    trial,success,steps,energy_left,wall_touches,positive_rewards,negative_rewards
+    1,1,12,3.0,0,1,0
+    """
+    return csv_text(FIELDS, [_row(r) for r in records])
 
 
 @dataclass
@@ -72,6 +86,7 @@ class TrialLog:
         self._writer.writerow(FIELDS)
         self._count = 0
         self._sets: list[_SetSums] = []
+        self.last: TrialRecord | None = None  # the newest row, without reading the file
 
     @staticmethod
     def _open() -> IO[str]:
@@ -84,8 +99,7 @@ class TrialLog:
         """Write one trial's row (trials in order: ``record.trial`` must be the next one)."""
         if record.trial != self._count + 1:
             raise ValueError(f"record.trial = {record.trial}: expected trial {self._count + 1}")
-        self._writer.writerow([cell(int(v) if isinstance(v, bool) else v)
-                               for v in dataclasses.astuple(record)])
+        self._writer.writerow(_row(record))
         if self._count % SET_SIZE == 0:
             self._sets.append(_SetSums())
         sums = self._sets[-1]
@@ -95,6 +109,7 @@ class TrialLog:
             sums.successes += 1
             sums.steps_success += record.steps
         self._count += 1
+        self.last = record
 
     def summaries(self) -> list[SetSummary]:
         """The summary of each set so far (equal to ``metrics.set_summary`` of the rows)."""
@@ -134,7 +149,7 @@ class TrialLog:
         text = self._file.read()
         self._file.seek(0, 2)
         return {"rows": zlib.compress(text.encode("utf-8")), "count": self._count,
-                "sets": [dataclasses.astuple(s) for s in self._sets]}
+                "sets": [dataclasses.astuple(s) for s in self._sets], "last": self.last}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self._file = self._open()
@@ -142,6 +157,7 @@ class TrialLog:
         self._writer = csv.writer(self._file, lineterminator="\n")
         self._count = state["count"]
         self._sets = [_SetSums(*sums) for sums in state["sets"]]
+        self.last = state["last"]
 
     def close(self) -> None:
         """Drop the file (the log cannot be used after)."""

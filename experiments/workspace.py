@@ -12,16 +12,15 @@ import sys
 import tempfile
 import time
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, suppress
+from contextlib import contextmanager
 from pathlib import Path
 
-from experiments.atomic import is_temporary, temp_name, write_atomic
+from experiments.atomic import is_temporary, temp_name
+from experiments.folder_lock import FolderLock
 
-__all__ = ["LOCK_FILE", "OWNER_FILE", "FolderInUse", "check_writable", "clean_stray_temp",
+__all__ = ["FolderInUse", "check_writable", "clean_stray_temp",
            "command_line", "output_folder"]
 
-LOCK_FILE = ".pursuit-bn.lock"
-OWNER_FILE = ".pursuit-bn.owner"
 
 
 class FolderInUse(ValueError):
@@ -42,13 +41,17 @@ def clean_stray_temp(folder: Path) -> list[Path]:
     return removed
 
 
-def check_writable(folder: Path, option: str = "--out", subfolders: Sequence[str] = ()) -> None:
+def check_writable(folder: Path, option: str = "--out", subfolders: Sequence[str] = (),
+                   *, create: bool = True) -> None:
     """Make ``folder`` (and its parents) and check that a file can be written there and that
-    none of ``subfolders`` is a file; ValueError in one line naming the place otherwise."""
+    none of ``subfolders`` is a file; ValueError in one line naming the place otherwise.
+    Without ``create`` nothing is made: only no file may stand where a folder goes."""
     for parent in (folder, *folder.parents):
         if parent.exists() and not parent.is_dir():
             what = "is" if parent == folder else f"is under {parent}, which is"
             raise ValueError(f"{option} {folder} {what} a file, not a folder")
+    if not create:
+        return
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -73,13 +76,6 @@ def command_line() -> str:
     return shlex.join(argv)
 
 
-def _holder(folder: Path) -> str:
-    try:
-        return (folder / OWNER_FILE).read_text().strip() or "another command"
-    except OSError:
-        return "another command"
-
-
 @contextmanager
 def output_folder(folder: Path, option: str = "--out",
                   subfolders: Sequence[str] = ()) -> Iterator[Path]:
@@ -87,23 +83,15 @@ def output_folder(folder: Path, option: str = "--out",
     there), locked against every other command of this program (``FolderInUse``, saying in
     one line who holds it), and cleaned of this program's stray temporaries (in it and in
     its ``subfolders``)."""
-    from filelock import FileLock, Timeout
-
     check_writable(folder, option, subfolders)
-    lock = FileLock(str(folder / LOCK_FILE), timeout=0)
+    lock = FolderLock(folder)
+    since = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime())
+    if not lock.acquire(f"pid {os.getpid()} ({command_line()}), since {since}"):
+        raise FolderInUse(f"{option} {folder} is in use by {lock.holder()}; wait for it "
+                          f"to end or give another {option}")
     try:
-        lock.acquire()
-    except Timeout:
-        raise FolderInUse(f"{option} {folder} is in use by {_holder(folder)}; wait for it "
-                          f"to end or give another {option}") from None
-    try:
-        since = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime())
-        write_atomic(folder / OWNER_FILE, f"pid {os.getpid()} ({command_line()}), since "
-                                          f"{since}\n")
         for place in (folder, *(folder / sub for sub in subfolders)):
             clean_stray_temp(place)
         yield folder
     finally:
-        with suppress(OSError):
-            (folder / OWNER_FILE).unlink()
         lock.release()

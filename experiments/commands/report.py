@@ -27,14 +27,21 @@ from experiments.paper_reference import PAPER_EDGES_AT_R, paper_steps
 from experiments.provenance import package_version
 from experiments.resume import check_one_config
 from experiments.rundir import RunData, load_runs
-from experiments.stats import format_estimate, format_p, mean_ci, paired_comparison
+from experiments.stats import (
+    BOOTSTRAP_MIN_SEEDS,
+    format_estimate,
+    format_p,
+    mean_ci,
+    paired_comparison,
+)
 from experiments.tables import csv_text, markdown_table
 from experiments.workspace import output_folder
 
-__all__ = ["REPORT_FILE", "SETS_FILE", "build_report", "render_report", "report_command",
-           "sets_csv"]
+__all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "build_report", "render_report",
+           "report_command", "sets_csv"]
 
 REPORT_FILE = "report.md"
+HTML_FILE = "report.html"
 SETS_FILE = "sets.csv"
 SET_COLUMNS = ("run", "task", "method", "seed", "set", "trials", "success_rate",
                "mean_steps_success", "mean_steps_all", "edges_at_r")
@@ -77,12 +84,8 @@ def _steps_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
             rows.append(row)
     header = ["task", "sets"]
     for method in methods:
-        header += [f"{_label(method)}, ours", f"{_label(method).split(' ')[0]}, paper"]
+        header += [f"{method.label}, ours", f"{method.label.split(' ')[0]}, paper"]
     return markdown_table(header, rows)
-
-
-def _label(method: MethodSpec) -> str:
-    return {"ps": "PM (ps)", "ps+bn": "PM1 (ps+bn)"}.get(method.name, method.name)
 
 
 def _edges_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
@@ -108,7 +111,7 @@ def _success_table(runs: Sequence[RunData], task: Task, split: int) -> list[str]
             values = [s[i].success_rate if i < len(s) else None for s in per_method[method]]
             row.append(format_estimate(mean_ci(values), 3))
         rows.append(row)
-    return markdown_table(["set", *(f"{_label(m)} success rate" for m in methods)], rows)
+    return markdown_table(["set", *(f"{m.label} success rate" for m in methods)], rows)
 
 
 def _second_half_success(run: Any) -> float | None:
@@ -125,15 +128,19 @@ def _paired_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
             e = test.estimate
             ci = "n/a" if e.low is None or e.high is None else f"[{e.low:+.4f}, {e.high:+.4f}]"
             mean = "" if e.mean is None else f"{e.mean:+.4f}"
-            rows.append([f"({task})", str(e.n), mean, ci, format_p(test.p_value),
-                         test.note or "—"])
+            boot = (f"too few seeds (n < {BOOTSTRAP_MIN_SEEDS})" if test.bootstrap is None
+                    else f"[{test.bootstrap[0]:+.4f}, {test.bootstrap[1]:+.4f}]")
+            better = "" if test.p_improvement is None else f"{test.p_improvement:.3f}"
+            rows.append([f"({task})", str(e.n), mean, ci, boot, format_p(test.p_value),
+                         better, test.note or "—"])
             paired = [s for s, x, y in zip(seeds, a, b, strict=True)
                       if x is not None and y is not None]
             if paired:
                 details.append(f"- task ({task}): " + ", ".join(
                     f"s{s} {d:+.3f}" for s, d in zip(paired, test.differences, strict=True)))
     return [*markdown_table(["task", "paired seeds", "mean difference", "95% t-interval",
-                             "Wilcoxon p", "note"], rows),
+                             "95% bootstrap", "Wilcoxon p", "P(with > without)", "note"],
+                            rows),
             "", "Per-seed differences (with − without the improvement, success rate after "
                 "improve_at):", "", *details]
 
@@ -184,8 +191,10 @@ def _intro(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
     return lines
 
 
-def render_report(runs: Sequence[RunData], figures: Sequence[str] = ()) -> str:
-    """The report as Markdown (no timings, so it is the same bytes for the same runs)."""
+def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
+                  videos: Sequence[str] = ()) -> str:
+    """The report as Markdown (no timings, so it is the same bytes for the same runs);
+    ``videos`` are the lines of its video section (``experiments.videos``)."""
     tasks = [t for t in Task if any(r.task == t for r in runs)]
     split = runs[0].split
     lines = _intro(runs, tasks)
@@ -205,7 +214,11 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = ()) -> str:
               f"Per seed, the success rate over trials {split + 1}–{runs[0].trials} with the "
               "improvement minus that without (same seed: identical up to improve_at); the "
               "mean with a 95% t-interval (scipy.stats.t) and a two-sided Wilcoxon "
-              "signed-rank p-value (scipy.stats.wilcoxon).", "", *_paired_table(runs, tasks)]
+              "signed-rank p-value (scipy.stats.wilcoxon); beside them a percentile bootstrap "
+              "interval of the mean (scipy.stats.bootstrap, 9999 resamples, seeded; from "
+              f"{BOOTSTRAP_MIN_SEEDS} seeds up) and the probability of improvement, the "
+              "share of seeds whose run with the improvement did better (ties count ½).", "",
+              *_paired_table(runs, tasks)]
     lines += ["", "## Success rate per set (100 trials)"]
     for task in tasks:
         lines += ["", f"### Task ({task}): {task.escape} EA", "",
@@ -214,7 +227,7 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = ()) -> str:
         lines += ["", "## Figures", ""]
         for name in figures:
             lines += [f"![{name}](figures/{name})", ""]
-    lines += ["", "## Config used", "",
+    lines += [*videos, "", "## Config used", "",
               "All runs share this config (apart from task and method); keys marked "
               "reconstruction are choices the paper leaves open (docs/reconstruction.md).", "",
               *_config_section(runs[0]), "",
@@ -246,10 +259,14 @@ def sets_csv(runs: Sequence[RunData], extra: dict[str, dict[str, Any]] | None = 
 
 def build_report(out: Path, names: Sequence[str] | None = None, *,
                  figures: bool = True) -> list[Path]:
-    """Write report.md, sets.csv and (optionally) the figures from the run folders in
-    ``out`` (all of them, or those named). Raises ValueError when there is nothing to
-    report, a run folder is incomplete or altered, or the runs do not share one config; all
-    of it is checked before anything is written."""
+    """Write report.md, report.html (figures inlined, the videos in ``out/videos`` shown),
+    sets.csv and (optionally) the figures from the run folders in ``out`` (all of them, or
+    those named). Raises ValueError when there is nothing to report, a run folder is
+    incomplete or altered, or the runs do not share one config; all of it is checked before
+    anything is written."""
+    from experiments.html_report import report_html
+    from experiments.videos import video_section
+
     runs = load_runs(out, names)
     if not runs:
         raise ValueError(f"no complete run folders in {out}")
@@ -263,9 +280,10 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
         paths = paper_figures(runs, out)
         figure_names = [p.name for p in paths]
         written += paths
-    write_atomic(out / REPORT_FILE, render_report(runs, figure_names))
-    written.append(out / REPORT_FILE)
-    return written
+    markdown = render_report(runs, figure_names, video_section(runs, out))
+    write_atomic(out / REPORT_FILE, markdown)
+    write_atomic(out / HTML_FILE, report_html(markdown, out, "pursuit-bn report"))
+    return [*written, out / REPORT_FILE, out / HTML_FILE]
 
 
 def report_command(folder: Path, *, figures: bool = True) -> list[Path]:

@@ -10,10 +10,11 @@ from pathlib import Path
 
 from experiments.atomic import remove_folder
 from experiments.config import Config
-from experiments.metrics import SetSummary
+from experiments.metrics import SetSummary, set_summary
 from experiments.progress import trial_bar
+from experiments.recording import parse_trials, record_run
 from experiments.rundir import load_run, run_dir_name, run_problem, write_run
-from experiments.runner import run
+from experiments.runner import RunResult, run
 from experiments.workspace import output_folder
 
 __all__ = ["format_sets", "run_command"]
@@ -30,17 +31,12 @@ def format_sets(sets: Sequence[SetSummary]) -> str:
     return "\n".join(lines)
 
 
-def _done_before(folder: Path) -> bool:
-    """Whether ``folder`` is complete (then its summary is printed); a broken one is
-    reported and removed."""
+def _complete(folder: Path) -> bool:
+    """Whether ``folder`` is a complete run folder; a broken one is reported and removed."""
     if not folder.exists():
         return False
     problem = run_problem(folder)
     if problem is None:
-        from experiments.metrics import set_summary
-
-        print(format_sets(set_summary(load_run(folder).records)))
-        print(f"already complete: {folder} (not run again)")
         return True
     print(f"pursuit-bn run: run folder {folder} is incomplete or altered ({problem}); "
           "running it again", file=sys.stderr)
@@ -48,24 +44,44 @@ def _done_before(folder: Path) -> bool:
     return False
 
 
-def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False) -> Path:
+def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False,
+                record: str | None = None, video_suffix: str = ".mp4") -> Path:
     """Run ``config`` with ``seed``, write its folder into ``out``, print a summary; returns
-    the folder. ``out`` is checked and held before anything runs."""
+    the folder. ``out`` is checked and held before anything runs; a complete run is not run
+    again, unless ``record`` (trials as in ``record --trials``) asks for the videos of the
+    chosen trials, which go to ``out/videos`` from the same pass."""
     exp = config.experiment
-    with output_folder(out):
+    items = None if record is None else parse_trials(record, exp.trials)
+    with output_folder(out, subfolders=["videos"]):
         folder = out / run_dir_name(config, seed)
-        if _done_before(folder):
+        if _complete(folder) and items is None:
+            print(format_sets(set_summary(load_run(folder).records)))
+            print(f"already complete: {folder} (not run again)")
             return folder
         update, close = trial_bar(exp.trials, f"{exp.task} {exp.method} s{seed}", not quiet)
         try:
-            result = run(config, seed, progress=update)
+            recorded = None if items is None else record_run(config, seed, items,
+                                                             progress=update)
+            result = run(config, seed, progress=update) if recorded is None else recorded.result
         finally:
             close()
         folder = write_run(result, out)
+        _summary(result, exp.split, folder)
+        if recorded is not None:
+            from experiments.commands.record import write_videos
+
+            for path in write_videos(recorded.trajectories, config, seed, folder.name,
+                                     out / "videos", suffix=video_suffix):
+                print(f"wrote {path}")
+            for selector in recorded.unmatched:
+                print(f"no video for {selector}: no trial of this run matches it")
+    return folder
+
+
+def _summary(result: RunResult, split: int, folder: Path) -> None:
     print(format_sets(result.sets))
     if result.improvement is not None:
         imp = result.improvement
-        print(f"BN after trial {exp.split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
+        print(f"BN after trial {split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
               f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs boosted")
     print(f"wrote {folder}")
-    return folder

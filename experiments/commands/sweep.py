@@ -9,7 +9,7 @@ import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
@@ -18,12 +18,15 @@ from experiments.executors import open_executor
 from experiments.figures import FIGURES
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import MethodSpec, Task
-from experiments.metrics import after, success_rate
+from experiments.metrics import after, mean_steps_success, success_rate
 from experiments.resume import prepare_out
 from experiments.rundir import RunData, load_runs
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
 from experiments.workspace import output_folder
+
+if TYPE_CHECKING:
+    from experiments.figures import Metric
 
 __all__ = ["SWEEP_FILE", "TABLE_FILE", "SweepPoint", "expand_grid", "parse_sweeps",
            "run_sweep", "sweep_command", "sweep_points", "sweep_table"]
@@ -117,10 +120,24 @@ def _order(value: Any) -> tuple[int, float, str]:
     return (1, 0.0, toml_value(value) if isinstance(value, list) else str(value))
 
 
+def _pooled_steps(members: Sequence[Mapping[str, Any]]) -> list[float | None]:
+    """Per seed, the mean steps over all its successful trials (each set's mean weighted by
+    its number of successes); None for a seed without one."""
+    steps: dict[Any, float] = {}
+    wins: dict[Any, float] = {}
+    for r in members:
+        won = round(float(r["success_rate"]) * int(r["trials"]))
+        steps[r["seed"]] = steps.get(r["seed"], 0.0) + (
+            won * float(r["mean_steps_success"]) if won else 0.0)
+        wins[r["seed"]] = wins.get(r["seed"], 0) + won
+    return [steps[s] / wins[s] if wins[s] else None for s in steps]
+
+
 def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
     """A Markdown table per task: one line per method and grid point, with the success rate of
-    each set (mean over seeds), the mean steps of successful trials over all sets (mean over
-    the seeds that have one, with a 95% CI) and the number of seeds."""
+    each set (mean over seeds), the mean steps of successful trials (per seed over all its
+    successful trials, then the mean over the seeds that have one with a 95% CI and their
+    number n) and the number of seeds."""
     groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
     for row in rows:
         group = (str(row["task"]), str(row["method"]),
@@ -140,14 +157,10 @@ def sweep_table(rows: Sequence[Mapping[str, Any]], keys: Sequence[str]) -> str:
             for i in range(1, n_sets + 1):
                 values = [float(r["success_rate"]) for r in members if int(r["set"]) == i]
                 rates.append(f"{sum(values) / len(values):.2f}" if values else "")
-            per_seed: dict[Any, list[float]] = {}
-            for r in members:
-                if r["mean_steps_success"] is not None:
-                    per_seed.setdefault(r["seed"], []).append(float(r["mean_steps_success"]))
-            steps = mean_ci([sum(v) / len(v) for v in per_seed.values()])
+            steps = mean_ci(_pooled_steps(members))
             shown = [toml_value(members[0][k]) if isinstance(members[0][k], list)
                      else str(members[0][k]) for k in keys]
-            table.append([group[1], *shown, *rates, format_estimate(steps, 0, show_n=False),
+            table.append([group[1], *shown, *rates, format_estimate(steps, 0),
                           str(len({r["seed"] for r in members}))])
         lines += ["", f"**task {task}**", "", *markdown_table(header, table)]
     return "\n".join(lines).lstrip("\n") + "\n"
@@ -157,11 +170,30 @@ def _success_after(run: RunData) -> float | None:
     return success_rate(after(run.records, run.split))
 
 
+def _steps_after(run: RunData) -> float | None:
+    return mean_steps_success(after(run.records, run.split))
+
+
+def _edges_at_r(run: RunData) -> float | None:
+    return None if run.edges_at_r is None else float(run.edges_at_r)
+
+
+#: What ``sweep --metric`` plots: a per-run value (None where a run has none) and its label.
+METRICS: dict[str, tuple[Metric, str]] = {
+    "success": (_success_after, "success rate after improve_at"),
+    "steps": (_steps_after, "mean steps of the successful trials after improve_at"),
+    "edges": (_edges_at_r, "edges at R (runs with the BN)"),
+}
+
+
 def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
               out: Path, *, workers: int, scheduler: str | None = None,
-              quiet: bool = False) -> list[Path]:
-    """Run (or resume) every point x method x seed into ``out``; write sweep.csv, sweep.md
-    and the plots; return the files written."""
+              quiet: bool = False, metric: str = "success", seed_start: int = 0) -> list[Path]:
+    """Run (or resume) every point x method x seed (``seed_start`` on) into ``out``; write
+    sweep.csv, sweep.md and the plots of ``metric`` (a key of ``METRICS``); return the files
+    written."""
+    if metric not in METRICS:
+        raise ValueError(f"--metric {metric!r}: must be one of {', '.join(METRICS)}")
     for point in points:  # validate every (point, method) before anything runs
         for method in methods:
             with_method(point.config, method)
@@ -169,16 +201,16 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
     with open_executor(workers, scheduler) as executor, output_folder(out, subfolders=[FIGURES]):
         serial = workers == 1 and scheduler is None
         jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
-                for p in points for seed in range(seeds)]
+                for p in points for seed in range(seed_start, seed_start + seeds)]
         prepare_out(out, jobs)
         outcomes = run_pairs(executor, jobs, desc="sweep runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
-        return _write_sweep(out, points, seeds, outcomes)
+        return _write_sweep(out, points, seeds, outcomes, metric)
 
 
 def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
-                 outcomes: Sequence[JobOutcome]) -> list[Path]:
-    """sweep.csv, sweep.md and the figures of the runs the jobs made."""
+                 outcomes: Sequence[JobOutcome], metric: str) -> list[Path]:
+    """sweep.csv, sweep.md and the figures of ``metric`` of the runs the jobs made."""
     # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
     # of the process that ran them).
     params_of = {name: job_point.params
@@ -194,17 +226,17 @@ def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
                                          keys))
     from experiments.figures import sweep_figures
 
-    written += sweep_figures(runs, params_of, keys, out / FIGURES, _success_after,
-                             "success rate after improve_at")
+    written += sweep_figures(runs, params_of, keys, out / FIGURES, *METRICS[metric])
     return written
 
 
 def sweep_command(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
                   out: Path, *, workers: int, scheduler: str | None = None,
-                  quiet: bool = False) -> list[Path]:
+                  quiet: bool = False, metric: str = "success", seed_start: int = 0
+                  ) -> list[Path]:
     """``run_sweep`` and a summary on the terminal."""
     written = run_sweep(points, methods, seeds, out, workers=workers, scheduler=scheduler,
-                        quiet=quiet)
+                        quiet=quiet, metric=metric, seed_start=seed_start)
     figures = [p for p in written if p.suffix == ".png"]
     print(f"{len(points)} grid points x tasks, {len(points) * len(methods) * seeds} runs; "
           f"wrote {written[0]}, {written[1]} and {len(figures)} "

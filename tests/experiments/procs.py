@@ -67,9 +67,9 @@ def children(pid: int) -> list[int]:
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:
-    """Every file under ``folder`` by relative path, but the timings and the lock's owner."""
+    """Every file under ``folder`` by relative path, but the timings."""
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*"))
-            if p.is_file() and p.name not in TIMINGS and p.name != ".pursuit-bn.owner"}
+            if p.is_file() and p.name not in TIMINGS}
 
 
 def linux() -> bool:

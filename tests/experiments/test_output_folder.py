@@ -48,8 +48,7 @@ def test_run_removes_a_killed_runs_temporaries_and_writes_none_of_its_own(
     (tmp_path / OURS).mkdir()
     assert main(["run", *TINY, "--out", str(tmp_path)]) == 0
     assert not list(tmp_path.glob(".pursuit-bn-*.tmp"))
-    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == [
-        ".pursuit-bn.lock"]
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]  # lock gone
 
 
 @pytest.mark.slow
@@ -60,7 +59,8 @@ def test_a_second_command_on_a_held_folder_is_refused_in_one_line(
                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60
-        while not (tmp_path / ".pursuit-bn.owner").exists():
+        lock = tmp_path / ".pursuit-bn.lock"
+        while not (lock.exists() and lock.read_text()):
             assert first.poll() is None and time.monotonic() < deadline
             time.sleep(0.02)
         before = sorted(p.name for p in tmp_path.iterdir())
