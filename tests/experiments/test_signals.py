@@ -10,6 +10,7 @@ import os
 import random
 import signal
 import subprocess
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -72,25 +73,30 @@ def _interrupt(argv: list[str], sig: int, moment: Moment, delay: float, *, group
     once it ended, and the complete run folders at the signal. Fails when a process of the
     command is alive 5 s after the main process ended."""
     out = Path(argv[argv.index("--out") + 1])
-    proc = start(command(*argv), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    try:
-        deadline = time.monotonic() + 60
-        while not moment(proc):
-            assert proc.poll() is None, "the command ended before the moment to interrupt"
-            assert time.monotonic() < deadline, "the moment to interrupt never came"
-            time.sleep(0.02)
-        time.sleep(delay)
-        assert proc.poll() is None, f"the command ended within {delay:.2f} s"
-        (os.killpg if group else os.kill)(proc.pid, sig)
-        at_signal = _run_folders(out)
-        stdout, stderr = proc.communicate(timeout=60)
-        survivors = wait_group_gone(proc.pid, 5.0)
-        assert not survivors, f"alive 5 s after the main process ended: {survivors}"
-    finally:
-        if proc.poll() is None or wait_group_gone(proc.pid, 0.0):
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-    return subprocess.CompletedProcess(argv, proc.returncode, stdout, stderr), at_signal
+    # Files, not pipes: workers that outlive the main process would hold pipes open.
+    with tempfile.TemporaryFile("w+") as stdout, tempfile.TemporaryFile("w+") as stderr:
+        proc = start(command(*argv), stdout=stdout, stderr=stderr)
+        try:
+            deadline = time.monotonic() + 60
+            while not moment(proc):
+                assert proc.poll() is None, "the command ended before the moment to interrupt"
+                assert time.monotonic() < deadline, "the moment to interrupt never came"
+                time.sleep(0.02)
+            time.sleep(delay)
+            assert proc.poll() is None, f"the command ended within {delay:.2f} s"
+            (os.killpg if group else os.kill)(proc.pid, sig)
+            at_signal = _run_folders(out)
+            proc.wait(timeout=60)
+            survivors = wait_group_gone(proc.pid, 5.0)
+            assert not survivors, f"alive 5 s after the main process ended: {survivors}"
+        finally:
+            if proc.poll() is None or wait_group_gone(proc.pid, 0.0):
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+        stdout.seek(0)
+        stderr.seek(0)
+        done = subprocess.CompletedProcess(argv, proc.returncode, stdout.read(), stderr.read())
+    return done, at_signal
 
 
 def test_kill_9_of_paper_ends_every_worker_and_a_rerun_gives_the_same_bytes(
