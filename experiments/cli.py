@@ -24,6 +24,7 @@ from experiments.cli_options import (
     given_trials,
     refuse_written,
     single_run_config,
+    split_list,
 )
 from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
@@ -55,16 +56,23 @@ def cmd_config(args: argparse.Namespace) -> None:
 
 
 def cmd_paper(args: argparse.Namespace) -> None:
-    from experiments.commands.paper import paper_command
+    from experiments.commands.paper import learner_methods, paper_command
 
     with as_usage_error():
         for key in ("experiment.task", "experiment.method"):
-            refuse_written(args, key, "paper runs every task with ps and ps+bn")
+            refuse_written(args, key, "paper runs every task with each --learners learner, "
+                           "without and with the improvement")
     config = batch_config(args)
     with as_usage_error():
+        learners = split_list(args.learners, _learner, "--learners")
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
-                      seed_start=args.seed_start)
+                      seed_start=args.seed_start, methods=learner_methods(learners))
+
+
+def _learner(text: str, option: str) -> str:
+    """A learner's name (built-in or package.module:Class), checked."""
+    return MethodSpec.parse(text, option).learner
 
 
 def cmd_report(args: argparse.Namespace) -> None:
@@ -141,6 +149,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "seed the shared prefix runs once, then ps and ps+bn continue as two "
                     "jobs), skip runs already complete in OUT, and write OUT/report.md, "
                     "OUT/sets.csv, OUT/figures/.")
+    p.add_argument("--learners", default="ps", metavar="LIST",
+                   help="learners, each run without and with the improvement, e.g. ps,q,sarsa "
+                        "or mymod:MyLearner (default ps: the paper's PM and PM1)")
     p.add_argument("--videos", action="store_true",
                    help="also replay the first and last successful trial of each task x "
                         "method (lowest seed) into OUT/videos, shown in OUT/report.html")

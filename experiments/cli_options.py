@@ -12,12 +12,12 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from experiments.config import Config, load_config, parse_assignment, plain, read_toml
-from experiments.methods import PAPER_METHODS, Task
+from experiments.methods import Task
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
            "add_config_options", "add_run_options", "as_usage_error", "batch_config",
            "check_seed", "chosen", "config_from_args", "given_options", "given_trials",
-           "refuse_written", "single_run_config", "written_value"]
+           "refuse_written", "single_run_config", "split_list", "written_value"]
 
 T = TypeVar("T")
 
@@ -129,14 +129,15 @@ def chosen(args: argparse.Namespace, option: str, parse: Callable[[str, str], T]
         if text is None:
             written = written_value(args, key)
             return [parse(str(written[1]), key)] if written else list(default)
-        values = _split_list(text, parse, f"--{option}")
+        values = split_list(text, parse, f"--{option}")
         fixed = written_value(args, key, file=False)
         if fixed is not None and [parse(str(fixed[1]), key)] != values:
             raise ValueError(f"--{option} {text} and {fixed[0]} disagree; give one of them")
     return values
 
 
-def _split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T]:
+def split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T]:
+    """A comma-separated option's values, each parsed and each once (ValueError else)."""
     items = [t.strip() for t in text.split(",") if t.strip()]
     if not items:
         raise ValueError(f"{option} {text!r}: give a comma-separated list")
@@ -159,8 +160,10 @@ def add_config_options(parser: argparse.ArgumentParser) -> None:
 def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", choices=[t.value for t in Task],
                         help="a = static EA, b = fleeing EA, c = random EA (default: config)")
-    parser.add_argument("--method", choices=[m.name for m in PAPER_METHODS],
-                        help="ps = profit sharing (PM), ps+bn = with the BN (PM1)")
+    parser.add_argument("--method",
+                        help="ps = profit sharing (PM), ps+bn = with the BN (PM1); q, q+bn "
+                             "(Q-learning), sarsa, sarsa+bn, or package.module:Class[+bn] "
+                             "for your own learner (docs/learners.md); default: config")
     parser.add_argument("--seed", type=int, default=0, help="the run's seed (default 0)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_config_options(parser)

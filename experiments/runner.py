@@ -19,7 +19,7 @@ from experiments.config import Config
 from experiments.metrics import SetSummary
 from experiments.samples import sample_data
 from experiments.trial_log import TrialLog, TrialRecord
-from learning import NONE, POSITIVE, REWARD_NODE, ProfitSharing
+from learning import NONE, POSITIVE, REWARD_NODE, SampleRecorder, make_learner
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
 from sim.validation import check_int
 
@@ -128,7 +128,10 @@ class Runner:
         self.config = config
         self.seed = seed
         ca_rng, self.ea_rng, self.search_seed = seed_streams(seed)
-        self.learner = ProfitSharing(config.learning, ca_rng)
+        self.learner = make_learner(config.experiment.method.learner, config.learning, ca_rng)
+        # The network's rows, from what the trial loop sees, up to improve_at only.
+        self.recorder = SampleRecorder(self.learner, config.learning,
+                                       until=config.experiment.split)
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
         self.log = TrialLog()
         self.trajectories: dict[int, Trajectory] = {}
@@ -165,12 +168,13 @@ class Runner:
     ) -> None:
         """Run trials ``done + 1 .. upto``; ``record(trial)`` says which keep a trajectory."""
         check_int("upto", upto, low=self.done, high=self.config.experiment.trials)
-        params, learner, escape, ea_rng = self.config.sim, self.learner, self.escape, self.ea_rng
+        params, recorder, escape, ea_rng = (self.config.sim, self.recorder, self.escape,
+                                            self.ea_rng)
         start = time.perf_counter()
         collecting = gc.isenabled()
         for trial in range(self.done + 1, upto + 1):
             keep = record is not None and record(trial)
-            learner.begin_trial()
+            recorder.begin_trial()
             # A trial's world (a pymunk space, ~180 KB of C memory) is a reference cycle,
             # freed only by the cycle collector. Collected during the trial it would be
             # promoted to an old generation, whose collections are rare (and rarer the more
@@ -179,12 +183,12 @@ class Runner:
             # after it, and a young collection (cheap) frees it at once.
             gc.disable()
             try:
-                result = run_trial(params, learner, escape, ea_rng, record=keep)
+                result = run_trial(params, recorder.policy, escape, ea_rng, record=keep)
             finally:
                 if collecting:
                     gc.enable()
                     gc.collect(0)
-            learner.end_trial(result.success)
+            recorder.end_trial(result.success)
             self.log.append(TrialRecord(
                 trial=trial,
                 success=result.success,
@@ -205,8 +209,9 @@ class Runner:
         adjacent to R (paper eqs. 4-5)."""
         start = time.perf_counter()
         learner = self.learner
-        before = learner.strength_array()
-        data = sample_data(learner.memory)
+        before = learner.value_table()
+        # The config's row definition (a fork may continue under another than its prefix's).
+        data = sample_data(self.recorder.memory, self.config.learning.sample_rows)
         dag, best = learn_network(data, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
@@ -217,7 +222,7 @@ class Runner:
             boosted=[BoostedPair(str(b.node), str(b.value), float(b.probability),
                                  int(b.n_samples)) for b in best],
             strengths_before=before,
-            strengths_after=learner.strength_array(),
+            strengths_after=learner.value_table(),
             samples=data,
             search_seconds=time.perf_counter() - start,
         )
@@ -229,7 +234,7 @@ class Runner:
             config=self.config,
             seed=self.seed,
             log=self.log,
-            strengths=self.learner.strength_array(),
+            strengths=self.learner.value_table(),
             improvement=self.improvement,
             timing={
                 "trial_loop_seconds": self.trial_seconds,
