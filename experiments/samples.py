@@ -15,7 +15,7 @@ import numpy as np
 from bayes import DiscreteData
 from experiments.tables import cell
 from learning import NEGATIVE, NONE, POSITIVE, REWARD_NODE, SampleMemory, SampleRows
-from sim import ACTION_NAMES, STATE_NAMES
+from sim import ACTION_NAMES, N_STATES, STATE_NAMES
 
 if TYPE_CHECKING:  # the runner imports this module
     from experiments.runner import Improvement
@@ -41,21 +41,34 @@ def sample_data(memory: SampleMemory, definition: SampleRows | None = None) -> D
     declared = SampleMemory.states()
     names = (*STATE_NAMES, REWARD_NODE)
     states = tuple(tuple(declared[name]) for name in names)
-    rows = memory.rows(definition)
-    outcomes = memory.outcomes(definition)
-    codes = np.empty((len(rows), len(names)), dtype=np.int8)
-    if rows:
-        shifted = np.array(rows, dtype=np.int16) + 1  # action index + 1; 0 = none
+    shifted, outcomes = _shifted_rows(memory, definition)
+    codes = np.empty((len(outcomes), len(names)), dtype=np.int8)
+    if len(outcomes):
         for j in range(len(STATE_NAMES)):
             lookup = np.array([states[j].index(NONE),
                                *(states[j].index(a) for a in ACTION_NAMES)], dtype=np.int8)
             codes[:, j] = lookup[shifted[:, j]]
         del shifted
         reward = states[-1]
-        codes[:, -1] = np.where(np.array(outcomes, dtype=bool), reward.index(POSITIVE),
-                                reward.index(NEGATIVE))
+        codes[:, -1] = np.where(outcomes, reward.index(POSITIVE), reward.index(NEGATIVE))
     codes.setflags(write=False)
     return DiscreteData(names=names, states=states, codes=codes)
+
+
+def _shifted_rows(memory: SampleMemory, definition: SampleRows | None,
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's action index + 1 per state (0 = none) and each row's R (True = positive).
+    Trial rows come straight from the memory's stored bytes (its own layout: one byte of
+    action + 1 per state and trial), so no row of Python objects is ever built."""
+    chosen = memory.definition if definition is None else SampleRows(definition)
+    if chosen is SampleRows.TRIAL:
+        state = memory.to_state()
+        if len(state["trials"]) == len(state["successes"]) * N_STATES:
+            return (np.frombuffer(state["trials"], dtype=np.uint8).reshape(-1, N_STATES),
+                    np.frombuffer(state["successes"], dtype=np.uint8).astype(bool))
+    rows = memory.rows(chosen)
+    shifted = (np.array(rows, dtype=np.int16).reshape(len(rows), N_STATES) + 1)
+    return shifted, np.array(memory.outcomes(chosen), dtype=bool)
 
 
 def write_samples_csv(data: DiscreteData, path: Path) -> None:
