@@ -4,7 +4,6 @@ top-level, picklable job functions, so results never depend on the executor."""
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import threading
 import time
@@ -13,7 +12,7 @@ from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_complet
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
-from experiments.lifeline import worker_init
+from experiments.lifeline import WorkerContext, worker_init
 
 __all__ = [
     "CLUSTER_HINT",
@@ -87,7 +86,7 @@ def open_executor(workers: int, scheduler: str | None = None) -> Iterator[Execut
         # kernel's parent-death signal is safe when that is the main thread.
         main = threading.current_thread() is threading.main_thread()
         pool = ProcessPoolExecutor(max_workers=workers,
-                                   mp_context=multiprocessing.get_context("spawn"),
+                                   mp_context=WorkerContext(),
                                    initializer=worker_init, initargs=(os.getpid(), main))
         try:
             yield pool

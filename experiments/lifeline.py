@@ -2,7 +2,8 @@
 SIGKILL included): on Linux the kernel kills a worker when its parent dies (prctl
 PR_SET_PDEATHSIG), and everywhere a thread in the worker watches its parent's pid and ends the
 worker at once when it changes. Workers ignore SIGINT: Ctrl-C reaches the whole process group,
-and the parent, not each worker, decides what to do (it stops them)."""
+and the parent, not each worker, decides what to do (it stops them). A worker is started with
+SIGINT blocked, so one that is still importing when Ctrl-C comes does not print a traceback."""
 
 from __future__ import annotations
 
@@ -12,8 +13,11 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from multiprocessing.context import SpawnContext, SpawnProcess
 
-__all__ = ["POLL_SECONDS", "die_with_parent", "worker_init"]
+__all__ = ["POLL_SECONDS", "WorkerContext", "die_with_parent", "worker_init"]
 
 #: How often a worker's watcher thread looks at its parent.
 POLL_SECONDS = 0.25
@@ -48,7 +52,38 @@ def die_with_parent(parent: int, *, kernel: bool = True) -> None:
                      daemon=True).start()
 
 
+@contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """SIGINT held back in this thread (a process started meanwhile inherits the mask); one
+    that arrives meanwhile is delivered after."""
+    if not hasattr(signal, "pthread_sigmask"):  # Windows: no masks
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+class WorkerProcess(SpawnProcess):
+    """A spawned process that starts with SIGINT blocked (``worker_init`` then ignores it)."""
+
+    def start(self) -> None:
+        with _sigint_blocked():
+            super().start()
+
+
+class WorkerContext(SpawnContext):
+    """The "spawn" start method with ``WorkerProcess``: the pool's ``mp_context``."""
+
+    Process = WorkerProcess
+
+
 def worker_init(parent: int, kernel: bool) -> None:
-    """The initializer of every local worker process: ignore SIGINT, die with the parent."""
+    """The initializer of every local worker process: ignore SIGINT (then let go of a
+    Ctrl-C held back since the start), die with the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     die_with_parent(parent, kernel=kernel)
