@@ -6,6 +6,7 @@ trusted: a file or run folder exists only after its rename)."""
 from __future__ import annotations
 
 import os
+import re
 import shlex
 import shutil
 import sys
@@ -27,12 +28,20 @@ class FolderInUse(ValueError):
     """Another command holds the output folder."""
 
 
+#: A video the renderer was writing (``renderers.video``: ``.<name>.<random>.part``), named
+#: as this program names videos (``<run folder>-t<trial>.mp4``).
+_PARTIAL_VIDEO = re.compile(
+    r"^\.[abc]-\S+-s\d+-[0-9a-f]{10}-t\d{4}\.(mp4|gif)\.[a-z0-9_]{8}\.part$")
+
+
 def clean_stray_temp(folder: Path) -> list[Path]:
-    """Remove the temporaries (``.pursuit-bn-*.tmp``) an interrupted command of this program
-    left in ``folder``, and nothing else. Call it only while holding the folder's lock."""
+    """Remove the temporaries (``.pursuit-bn-*.tmp``, and partial videos of our runs) an
+    interrupted command of this program left in ``folder``, and nothing else. Call it only
+    while holding the folder's lock."""
     removed = []
     if folder.is_dir():
-        for path in sorted(p for p in folder.iterdir() if is_temporary(p)):
+        for path in sorted(p for p in folder.iterdir()
+                           if is_temporary(p) or _PARTIAL_VIDEO.match(p.name)):
             if path.is_dir() and not path.is_symlink():
                 shutil.rmtree(path, ignore_errors=True)
             else:

@@ -46,8 +46,13 @@ def test_only_this_programs_temporaries_are_removed(
 def test_run_removes_a_killed_runs_temporaries_and_writes_none_of_its_own(
         tmp_path: Path) -> None:
     (tmp_path / OURS).mkdir()
+    (tmp_path / "videos").mkdir()
+    partial = ".a-ps-s0-0123456789-t0001.mp4.abcd_123.part"  # as renderers name theirs
+    (tmp_path / "videos" / partial).write_bytes(b"")
+    (tmp_path / "videos" / ".holiday.mp4.abcd_123.part").write_bytes(b"the user's")
     assert main(["run", *TINY, "--out", str(tmp_path)]) == 0
     assert not list(tmp_path.glob(".pursuit-bn-*.tmp"))
+    assert [p.name for p in (tmp_path / "videos").iterdir()] == [".holiday.mp4.abcd_123.part"]
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]  # lock gone
 
 
