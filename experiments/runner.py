@@ -100,11 +100,12 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
 
 
 def learn_network(
-    data: DiscreteData, search: SearchParams, seed: int
+    data: DiscreteData, search: SearchParams, seed: int, *, boost_p0: bool = False,
 ) -> tuple[nx.DiGraph, list[BestValue]]:
     """The network MDL learns from the sample rows, and eq. 4's best action of every node
-    adjacent to R. No rows (e.g. no reward event before ``improve_at`` under an episode row
-    definition) give a network without edges, and nothing to boost."""
+    adjacent to R (without the nodes whose best p is 0, unless ``boost_p0``). No rows (e.g.
+    no reward event before ``improve_at`` under an episode row definition) give a network
+    without edges, and nothing to boost."""
     if data.n_rows == 0:
         empty = nx.DiGraph()
         empty.add_nodes_from(data.names)
@@ -116,7 +117,8 @@ def learn_network(
         max_iter=search.max_iter,
         seed=seed,
     )
-    return dag, best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    best = best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    return dag, [b for b in best if boost_p0 or b.probability > 0.0]
 
 
 class Runner:
@@ -212,7 +214,8 @@ class Runner:
         before = learner.value_table()
         # The config's row definition (a fork may continue under another than its prefix's).
         data = sample_data(self.recorder.memory, self.config.learning.sample_rows)
-        dag, best = learn_network(data, self.config.bayes, self.search_seed)
+        dag, best = learn_network(data, self.config.bayes, self.search_seed,
+                                  boost_p0=self.config.learning.boost_p0)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
         learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])

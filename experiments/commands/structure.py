@@ -47,7 +47,8 @@ def memory_study(memory: SampleMemory, config: Config, seed: int,
     rows = []
     for definition in SampleRows:
         data = sample_data(memory, definition)
-        dag, best = learn_network(data, config.bayes, search_seed)
+        dag, best = learn_network(data, config.bayes, search_seed,
+                                  boost_p0=config.learning.boost_p0)
         rows.append(StructureRow(
             task=str(config.experiment.task), seed=seed, sample_rows=definition.value,
             n_samples=data.n_rows, edges=dag.number_of_edges(),

@@ -35,11 +35,17 @@ def test_trial_rows_do_not_stay_in_memory() -> None:
     assert len(runner.records) == 1300 and runner.records[-1].trial == 1300
 
 
+def _spaces() -> int:
+    return sum(1 for o in gc.get_objects() if isinstance(o, pymunk.Space))
+
+
 def test_dead_worlds_do_not_pile_up() -> None:
+    gc.collect()
+    before = _spaces()  # live ones (e.g. worlds the sim keeps for reuse)
     runner = Runner(load_config(overrides=SHORT), 1)
     runner.run_trials(2000)
-    spaces = sum(1 for o in gc.get_objects() if isinstance(o, pymunk.Space))
-    assert spaces <= 2, f"{spaces} pymunk spaces alive after 2000 trials"
+    grown = _spaces() - before  # garbage is counted too: no collection in between
+    assert grown <= 2, f"{grown} more pymunk spaces after 2000 trials"
 
 
 def test_a_log_travels_with_its_rows_and_goes_on_where_it_was() -> None:
