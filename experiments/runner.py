@@ -5,7 +5,6 @@ trial ``improve_at``. Everything random comes from the seed."""
 from __future__ import annotations
 
 import copy
-import gc
 import random
 import time
 from collections.abc import Callable
@@ -173,23 +172,10 @@ class Runner:
         params, recorder, escape, ea_rng = (self.config.sim, self.recorder, self.escape,
                                             self.ea_rng)
         start = time.perf_counter()
-        collecting = gc.isenabled()
         for trial in range(self.done + 1, upto + 1):
             keep = record is not None and record(trial)
             recorder.begin_trial()
-            # A trial's world (a pymunk space, ~180 KB of C memory) is a reference cycle,
-            # freed only by the cycle collector. Collected during the trial it would be
-            # promoted to an old generation, whose collections are rare (and rarer the more
-            # live objects there are), so hundreds of dead worlds would pile up: memory that
-            # grows with the run. Without collections during the trial it is still young
-            # after it, and a young collection (cheap) frees it at once.
-            gc.disable()
-            try:
-                result = run_trial(params, recorder.policy, escape, ea_rng, record=keep)
-            finally:
-                if collecting:
-                    gc.enable()
-                    gc.collect(0)
+            result = run_trial(params, recorder.policy, escape, ea_rng, record=keep)
             recorder.end_trial(result.success)
             self.log.append(TrialRecord(
                 trial=trial,
