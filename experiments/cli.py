@@ -26,6 +26,7 @@ from experiments.cli_options import (
     single_run_config,
     split_list,
 )
+from experiments.cli_tune import add_tune_parser
 from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.provenance import code_fingerprint, package_version
@@ -211,6 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_parsers(sub)
     _add_batch_parsers(sub)
     add_inspect_parsers(sub)
+    add_tune_parser(sub)
     return parser
 
 

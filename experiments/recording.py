@@ -253,8 +253,8 @@ def record_run(config: Config, seed: int, items: Sequence[int | str], *,
     last = exp.trials if picks.selectors else max(picks.fixed)
     runner = Runner(config, seed)
     for trial in range(1, last + 1):
-        if exp.method.bn and trial == exp.split + 1:
-            runner.improve()
+        if runner.learns_network and trial == exp.split + 1:
+            runner.improve(apply=exp.method.bn)  # as Runner.advance does
         picks.before(runner)
         runner.run_trials(trial, record=picks.fixed.__contains__, progress=progress)
         record = runner.last_record

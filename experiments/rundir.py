@@ -101,7 +101,9 @@ def run_json(result: RunResult) -> dict[str, Any]:
     }
     imp = result.improvement
     if imp is not None:
-        data["bn"] = {
+        # A shadow network (a run without the BN) goes under its own key, so that nothing
+        # that reads "bn" can take it for an improvement that was applied.
+        data["bn" if imp.applied else "shadow_bn"] = {
             "n_samples": imp.n_samples,
             "edges": [list(e) for e in imp.edges],
             "edges_at_r": imp.edges_at_r,
@@ -118,10 +120,11 @@ def write_run(result: RunResult, out: Path) -> Path:
         "strengths.csv": strengths_csv(result.strengths),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
-    if result.improvement is not None:
-        files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
-        files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
-        files.update(network_files(result.improvement))
+    imp = result.improvement
+    if imp is not None and imp.applied:
+        files["strengths_before.csv"] = strengths_csv(imp.strengths_before)
+        files["strengths_after.csv"] = strengths_csv(imp.strengths_after)
+        files.update(network_files(imp))
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     if final.exists() and not is_complete(final):
@@ -152,8 +155,10 @@ class BnSummary:
 
 @dataclass(frozen=True)
 class RunData:
-    """One complete run folder read back: its name, config, seed, trials, network and the
-    versions that made it (run.json's ``versions``: ``code`` is the code fingerprint)."""
+    """One complete run folder read back: its name, config, seed, trials, network (``bn``:
+    the improvement applied), the versions that made it (run.json's ``versions``: ``code``
+    is the code fingerprint), and ``shadow_bn``: the network a run without the BN learned at
+    improve_at and never applied, which tables never count as the BN's."""
 
     name: str
     config: Config
@@ -161,6 +166,7 @@ class RunData:
     records: list[TrialRecord]
     bn: BnSummary | None
     versions: dict[str, str] = field(default_factory=dict)
+    shadow_bn: BnSummary | None = None
 
     @property
     def task(self) -> Task:
@@ -244,6 +250,13 @@ def load_head(folder: Path) -> RunHead:
     return _run_info(folder)[0]
 
 
+def _bn_summary(block: dict[str, Any] | None) -> BnSummary | None:
+    if block is None:
+        return None
+    return BnSummary(int(block["n_samples"]), [(str(u), str(v)) for u, v in block["edges"]],
+                     list(block["boosted"]))
+
+
 def load_strengths(path: Path) -> list[list[float]]:
     """A strength table as ``strengths_csv`` writes it (rows = states, columns = actions, in
     sim's order); ValueError naming the file when it is not one."""
@@ -263,15 +276,13 @@ def load_run(folder: Path) -> RunData:
     """Read a complete run folder; ValueError naming the file when it cannot be read."""
     head, info = _run_info(folder)
     try:
-        bn = info.get("bn")
-        summary = None if bn is None else BnSummary(
-            int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
-            list(bn["boosted"]))
+        bn, shadow = (_bn_summary(info.get(key)) for key in ("bn", "shadow_bn"))
         made_by = {str(k): str(v) for k, v in info.get("versions", {}).items()}
     except (ValueError, KeyError, TypeError, AttributeError) as exc:
         raise ValueError(f"{folder / RUN_FILE}: its bn or versions block cannot be read "
                          f"({exc})") from None
-    return RunData(folder.name, head.config, head.seed, load_trials(folder), summary, made_by)
+    return RunData(folder.name, head.config, head.seed, load_trials(folder), bn, made_by,
+                   shadow_bn=shadow)
 
 
 def check_folders(out: Path, folders: Sequence[Path]) -> None:

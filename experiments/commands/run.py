@@ -55,7 +55,12 @@ def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False,
     with output_folder(out, subfolders=["videos"]):
         folder = out / run_dir_name(config, seed)
         if _complete(folder) and items is None:
-            print(format_sets(set_summary(load_run(folder).records)))
+            done = load_run(folder)
+            print(format_sets(set_summary(done.records)))
+            bn = done.bn or done.shadow_bn
+            if bn is not None:
+                print(_bn_line(exp.split, bn.n_samples, len(bn.edges), bn.edges_at_r,
+                               len(bn.boosted), applied=done.bn is not None))
             print(f"already complete: {folder} (not run again)")
             return folder
         update, close = trial_bar(exp.trials, f"{exp.task} {exp.method} s{seed}", not quiet)
@@ -82,6 +87,13 @@ def _summary(result: RunResult, split: int, folder: Path) -> None:
     print(format_sets(result.sets))
     if result.improvement is not None:
         imp = result.improvement
-        print(f"BN after trial {split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
-              f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs boosted")
+        print(_bn_line(split, imp.n_samples, len(imp.edges), imp.edges_at_r, len(imp.boosted),
+                       applied=imp.applied))
     print(f"wrote {folder}")
+
+
+def _bn_line(split: int, samples: int, edges: int, at_r: int, boosted: int, *,
+             applied: bool) -> str:
+    did = "boosted" if applied else "it would boost (shadow network, not applied)"
+    return (f"BN after trial {split}: {samples} samples, {edges} edges, {at_r} at R, "
+            f"{boosted} pairs {did}")

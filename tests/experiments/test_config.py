@@ -93,7 +93,7 @@ KEYS = {
                  "r_im", "boost_p0", "reward_decay", "sample_rows", "alpha", "discount", "q0",
                  "temperature", "temperature_decay", "temperature_min", "boost_reference"],
     "bayes": ["max_parents", "tabu_length", "max_iter"],
-    "experiment": ["task", "method", "trials", "improve_at"],
+    "experiment": ["task", "method", "trials", "improve_at", "shadow_bn"],
 }
 
 
