@@ -4,7 +4,7 @@ method; the growth from the fewest to the most trials is what must stay small (i
 item 13: under 20 MB from 10^3 to 10^5).
 
     python benchmarks/memory.py [--trials 1000 10000 100000] [--methods ps ps+bn]
-                                [--energy 20] [--limit-mb 20]
+                                [--energy 20] [--limit-mb 20] [--set KEY=VALUE ...]
 
 Linux/macOS (``os.wait4``'s ``ru_maxrss``: KB on Linux, bytes on macOS).
 """
@@ -40,6 +40,8 @@ def main() -> None:
     parser.add_argument("--methods", nargs="+", default=["ps", "ps+bn"])
     parser.add_argument("--energy", type=float, default=20.0,
                         help="sim.e_ca0: the CA's energy, so the trials' length (default 20)")
+    parser.add_argument("--set", action="append", default=[], dest="overrides",
+                        metavar="KEY=VALUE", help="more config, e.g. experiment.shadow_bn=false")
     parser.add_argument("--limit-mb", type=float, default=20.0,
                         help="the largest growth allowed (default 20 MB); exit 1 above it")
     args = parser.parse_args()
@@ -50,7 +52,8 @@ def main() -> None:
             with tempfile.TemporaryDirectory(prefix="memory_") as out:
                 argv = [sys.executable, "-m", "experiments.cli", "run", "--task", "a",
                         "--method", method, "--trials", str(trials), "--set",
-                        f"sim.e_ca0={args.energy}", "--quiet", "--out", out]
+                        f"sim.e_ca0={args.energy}", "--quiet", "--out", out,
+                        *(f"--set={text}" for text in args.overrides)]
                 peak, seconds = peak_rss_mb(argv)
             peaks.append(peak)
             print(f"{method:>6} {trials:>8} trials: peak RSS {peak:7.1f} MB ({seconds:.0f} s)",
