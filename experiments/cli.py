@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, TypeVar
 
 from experiments.cli_inspect import add_inspect_parsers
 from experiments.cli_options import (
@@ -17,73 +16,57 @@ from experiments.cli_options import (
     add_batch_options,
     add_config_options,
     add_run_options,
+    as_usage_error,
+    batch_config,
+    check_seed,
+    chosen,
+    config_from_args,
+    given_trials,
+    refuse_written,
+    single_run_config,
+    split_list,
 )
-from experiments.cli_options import as_usage_error as _as_usage_error
-from experiments.cli_options import check_seed as _seed
-from experiments.cli_options import config_from_args as _config
-from experiments.cli_options import given_options as _given
-from experiments.cli_options import single_run_config as _single_run_config
 from experiments.cli_tune import add_tune_parser
-from experiments.config import Config, with_method, with_task
+from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.provenance import code_fingerprint, package_version
 from learning import SampleRows
 
 __all__ = ["build_parser", "main"]
 
-T = TypeVar("T")
-
-
-def _split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T]:
-    items = [t.strip() for t in text.split(",") if t.strip()]
-    if not items:
-        raise UsageError(f"{option} {text!r}: give a comma-separated list")
-    with _as_usage_error():
-        parsed = [parse(t, option) for t in items]
-    if len(set(parsed)) != len(parsed):
-        raise UsageError(f"{option} {text!r}: each value once")
-    return parsed
-
 
 def cmd_run(args: argparse.Namespace) -> None:
     from experiments.commands.run import run_command
 
-    config = _single_run_config(args, trials=args.trials)
-    if args.record is not None:
-        from experiments.recording import parse_trials
+    config = single_run_config(args, trials=args.trials)
+    with as_usage_error():
+        if args.record is not None:
+            from experiments.recording import parse_trials
 
-        with _as_usage_error():
             parse_trials(args.record, config.experiment.trials)
-    run_command(config, _seed(args.seed), args.out, quiet=args.quiet, record=args.record)
+        run_command(config, check_seed(args.seed), args.out, quiet=args.quiet,
+                    record=args.record)
 
 
 def cmd_config(args: argparse.Namespace) -> None:
     from experiments.commands.config import config_command
 
     given = args.config is not None or bool(args.overrides)
-    config_command(args.toml, _config(args) if given else None)
-
-
-def _batch_config(args: argparse.Namespace) -> Config:
-    if args.seeds < 1:
-        raise UsageError(f"--seeds {args.seeds}: must be an integer >= 1")
-    _seed(args.seed_start, "--seed-start")
-    if args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: must be an integer >= 1")
-    return _config(args, {"experiment.trials": BATCH_TRIALS[args.command]}, _trials(args))
-
-
-def _trials(args: argparse.Namespace) -> dict[str, tuple[str, Any]]:
-    return _given(experiment__trials=None if args.trials is None
-                  else (f"--trials {args.trials}", args.trials))
+    config = config_from_args(args) if given else None
+    with as_usage_error():
+        config_command(args.toml, config)
 
 
 def cmd_paper(args: argparse.Namespace) -> None:
     from experiments.commands.paper import learner_methods, paper_command
 
-    config = _batch_config(args)
-    learners = _split_list(args.learners, _learner, "--learners")
-    with _as_usage_error():
+    with as_usage_error():
+        for key in ("experiment.task", "experiment.method"):
+            refuse_written(args, key, "paper runs every task with each --learners learner, "
+                           "without and with the improvement")
+    config = batch_config(args)
+    with as_usage_error():
+        learners = split_list(args.learners, _learner, "--learners")
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
                       seed_start=args.seed_start, methods=learner_methods(learners),
@@ -102,7 +85,7 @@ def _sample_rows(text: str | None) -> tuple[SampleRows, ...]:
             raise ValueError(f"{option} {item!r}: must be one of "
                              f"{', '.join(r.value for r in SampleRows)}") from None
 
-    return tuple(_split_list(text, parse, "--sample-rows"))
+    return tuple(split_list(text, parse, "--sample-rows"))
 
 
 def _learner(text: str, option: str) -> str:
@@ -111,26 +94,26 @@ def _learner(text: str, option: str) -> str:
 
 
 def cmd_report(args: argparse.Namespace) -> None:
-    from experiments.commands.report import HTML_FILE, REPORT_FILE, build_report
+    from experiments.commands.report import HTML_FILE, REPORT_FILE, report_command
 
-    with _as_usage_error():
-        written = build_report(args.dir, figures=not args.no_figures)
+    with as_usage_error():
+        written = report_command(args.dir, figures=not args.no_figures)
     print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}, {args.dir / HTML_FILE}")
 
 
 def cmd_sweep(args: argparse.Namespace) -> None:
     from experiments.commands.sweep import parse_sweeps, sweep_command, sweep_points
 
-    _batch_config(args)  # the options and the fixed config are valid
-    tasks = _split_list(args.task, Task.parse, "--task")
-    methods = _split_list(args.method, MethodSpec.parse, "--method")
+    batch_config(args)  # the options and the fixed config are valid
+    tasks = chosen(args, "task", Task.parse, [Task.B])
+    methods = chosen(args, "method", MethodSpec.parse, list(PAPER_METHODS))
     if not args.sweeps:
         raise UsageError("give at least one --sweep KEY=[V1, V2, ...]")
-    with _as_usage_error():
+    with as_usage_error():
         sweeps = parse_sweeps(args.sweeps, args.overrides)
         points = sweep_points(sweeps, tasks, args.config, args.overrides,
                               defaults={"experiment.trials": BATCH_TRIALS["sweep"]},
-                              options=_trials(args))
+                              options=given_trials(args))
         sweep_command(points, methods, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, metric=args.metric,
                       seed_start=args.seed_start)
@@ -139,9 +122,12 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 def cmd_structure(args: argparse.Namespace) -> None:
     from experiments.commands.structure import structure_command
 
-    base = with_method(_batch_config(args), PAPER_METHODS[0])
-    configs = [with_task(base, t) for t in _split_list(args.task, Task.parse, "--task")]
-    with _as_usage_error():
+    with as_usage_error():
+        refuse_written(args, "experiment.method", "structure compares the row definitions "
+                       "on ps data only", allowed=PAPER_METHODS[0].name)
+    base = with_method(batch_config(args), PAPER_METHODS[0])
+    configs = [with_task(base, t) for t in chosen(args, "task", Task.parse, [Task.A, Task.C])]
+    with as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
                           scheduler=args.scheduler, quiet=args.quiet,
                           seed_start=args.seed_start)
@@ -209,9 +195,9 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "row per run x set, swept keys as columns), OUT/sweep.md and "
                     "OUT/figures/ (--metric against each key; a heatmap when two are "
                     "swept).")
-    p.add_argument("--task", default="b", help="task(s), e.g. b or a,b,c (default b)")
-    p.add_argument("--method", default="ps,ps+bn",
-                   help="method(s): ps, ps+bn or ps,ps+bn (default ps,ps+bn)")
+    p.add_argument("--task", help="task(s), e.g. b or a,b,c (default: the config's, else b)")
+    p.add_argument("--method", help="method(s): ps, ps+bn or ps,ps+bn (default: the "
+                                    "config's, else ps,ps+bn)")
     p.add_argument("--sweep", action="append", default=[], dest="sweeps",
                    metavar="KEY=TOML_ARRAY",
                    help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; keys as "
@@ -228,8 +214,8 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "the same episodes under every sample-row definition, and write "
                     "OUT/structure.csv and OUT/structure.md (edges at R beside the paper's "
                     "Table 4). Nothing after improve_at is run.")
-    p.add_argument("--task", default="a,c",
-                   help="task(s), e.g. a,c (default a,c: Table 4's tasks)")
+    p.add_argument("--task", help="task(s), e.g. a,c (default: the config's, else a,c: "
+                                  "Table 4's tasks)")
     add_batch_options(p, "structure", seeds=5)
     p.set_defaults(func=cmd_structure)
 
@@ -253,17 +239,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    from experiments.interrupts import Interrupted, check, handle_signals
+
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        args.func(args)
+        with handle_signals():
+            args.func(args)
+            check()  # an interrupt Python swallowed on the way still counts
     except UsageError as exc:
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except OSError as exc:  # a file that cannot be written or read, after the checks
+        print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt as exc:
+        code = exc.exit_code if isinstance(exc, Interrupted) else 130
         print(f"pursuit-bn {args.command}: interrupted; nothing incomplete was kept",
               file=sys.stderr)
-        return 130
+        return code
     return 0
 
 

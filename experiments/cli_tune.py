@@ -17,8 +17,7 @@ TUNE_TRIALS, PAPER_PM_TRIALS = 600, 2000
 
 
 def cmd_tune(args: argparse.Namespace) -> None:
-    from experiments.cli import _split_list
-    from experiments.cli_options import UsageError, as_usage_error, given_options
+    from experiments.cli_options import UsageError, as_usage_error, given_options, split_list
     from experiments.commands.tune import prepare_tune, tune_command
 
     for option, value, low in (("--budget", args.budget, 1), ("--seeds", args.seeds, 1),
@@ -26,7 +25,8 @@ def cmd_tune(args: argparse.Namespace) -> None:
                                ("--workers", args.workers, 1)):
         if value < low:
             raise UsageError(f"{option} {value}: must be an integer >= {low}")
-    tasks = None if args.task is None else _split_list(args.task, Task.parse, "--task")
+    with as_usage_error():
+        tasks = None if args.task is None else split_list(args.task, Task.parse, "--task")
     trials = PAPER_PM_TRIALS if args.objective == "paper-pm" else TUNE_TRIALS
     options = given_options(
         experiment__trials=None if args.trials is None else (f"--trials {args.trials}",

@@ -7,7 +7,6 @@ runs (DESIGN §5). Jobs skip runs already complete on disk (resume)."""
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -17,7 +16,7 @@ from pathlib import Path
 
 from experiments.config import Config, with_method, with_sample_rows
 from experiments.methods import PAPER_METHODS, MethodSpec
-from experiments.progress import trial_bar
+from experiments.progress import progress_bar, trial_bar
 from experiments.rundir import is_complete, run_dir_name, write_run
 from experiments.runner import Runner, run
 from learning import SampleRows
@@ -162,8 +161,6 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
     finished, and so written to disk, as early as they can be (an interrupted command loses
     at most the jobs in flight), and no prefixes pile up in memory."""
-    from tqdm import tqdm
-
     if slots < 1:
         raise ValueError(f"slots = {slots!r}: must be >= 1")
     from experiments.dask_jobs import cluster_client, run_pairs_on_dask
@@ -171,8 +168,7 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     client = cluster_client(executor)
     if client is not None:  # its own bound, and prefixes that stay on the cluster
         return run_pairs_on_dask(client, jobs, desc=desc, quiet=quiet)
-    bar = tqdm(total=sum(job.n_runs for job in jobs), desc=desc, unit="run",
-               file=sys.stderr, disable=quiet, dynamic_ncols=True)
+    bar = progress_bar(sum(job.n_runs for job in jobs), desc, "run", show=not quiet)
     merged: list[JobOutcome | None] = [None] * len(jobs)
     waiting = deque(range(len(jobs)))  # stage-1 jobs not yet submitted
     ready: deque[tuple[int, Runner, Config]] = deque()  # continuations not yet submitted

@@ -15,7 +15,10 @@ import numpy as np
 
 from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
-from learning import NONE, POSITIVE, REWARD_NODE, SampleMemory, SampleRecorder, make_learner
+from experiments.metrics import SetSummary
+from experiments.samples import sample_data
+from experiments.trial_log import TrialLog, TrialRecord
+from learning import NONE, POSITIVE, REWARD_NODE, SampleRecorder, make_learner
 from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
 from sim.validation import check_int
 
@@ -27,22 +30,8 @@ __all__ = [
     "TrialRecord",
     "learn_network",
     "run",
-    "sample_data",
     "seed_streams",
 ]
-
-
-@dataclass(frozen=True)
-class TrialRecord:
-    """One row of ``trials.csv``."""
-
-    trial: int
-    success: bool
-    steps: int
-    energy_left: float
-    wall_touches: int
-    positive_rewards: int
-    negative_rewards: int
 
 
 @dataclass(frozen=True)
@@ -67,7 +56,7 @@ class Improvement:
     boosted: list[BoostedPair]
     strengths_before: np.ndarray
     strengths_after: np.ndarray
-    samples: dict[str, list[str]]
+    samples: DiscreteData
     search_seconds: float
     applied: bool = True
 
@@ -79,15 +68,26 @@ class Improvement:
 
 @dataclass
 class RunResult:
-    """Everything a run produced; ``experiments.rundir`` writes it to disk."""
+    """Everything a run produced; ``experiments.rundir`` writes it to disk. The trials are in
+    ``log`` (on disk, not in memory: ``records`` reads them back)."""
 
     config: Config
     seed: int
-    records: list[TrialRecord]
+    log: TrialLog
     strengths: np.ndarray
     improvement: Improvement | None
     timing: dict[str, float]
     trajectories: dict[int, Trajectory] = field(default_factory=dict)
+
+    @property
+    def records(self) -> list[TrialRecord]:
+        """Every trial's row, read back from the log."""
+        return self.log.records()
+
+    @property
+    def sets(self) -> list[SetSummary]:
+        """The per-set summary (from the log's sums; no rows are read)."""
+        return self.log.summaries()
 
 
 def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
@@ -101,17 +101,17 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
     )
 
 
-def sample_data(columns: dict[str, list[str]]) -> DiscreteData:
-    """The sample rows as a table, every state node with all its possible values."""
-    return DiscreteData.from_columns(columns, states=SampleMemory.states())
-
-
 def learn_network(
-    columns: dict[str, list[str]], search: SearchParams, seed: int, *, boost_p0: bool = False,
-) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
-    """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
-    every node adjacent to R (without the nodes whose best p is 0, unless ``boost_p0``)."""
-    data = sample_data(columns)
+    data: DiscreteData, search: SearchParams, seed: int, *, boost_p0: bool = False,
+) -> tuple[nx.DiGraph, list[BestValue]]:
+    """The network MDL learns from the sample rows, and eq. 4's best action of every node
+    adjacent to R (without the nodes whose best p is 0, unless ``boost_p0``). No rows (e.g.
+    no reward event before ``improve_at`` under an episode row definition) give a network
+    without edges, and nothing to boost."""
+    if data.n_rows == 0:
+        empty = nx.DiGraph()
+        empty.add_nodes_from(data.names)
+        return empty, []
     dag = learn_structure(
         data,
         max_parents=search.max_parents,
@@ -120,7 +120,7 @@ def learn_network(
         seed=seed,
     )
     best = best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
-    return data, dag, [b for b in best if boost_p0 or b.probability > 0.0]
+    return dag, [b for b in best if boost_p0 or b.probability > 0.0]
 
 
 class Runner:
@@ -137,7 +137,7 @@ class Runner:
         self.recorder = SampleRecorder(self.learner, config.learning,
                                        until=config.experiment.split)
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
-        self.records: list[TrialRecord] = []
+        self.log = TrialLog()
         self.trajectories: dict[int, Trajectory] = {}
         self.improvement: Improvement | None = None
         self.trial_seconds = 0.0
@@ -145,7 +145,17 @@ class Runner:
     @property
     def done(self) -> int:
         """Trials run so far."""
-        return len(self.records)
+        return len(self.log)
+
+    @property
+    def records(self) -> list[TrialRecord]:
+        """The rows of the trials run so far, read back from the log."""
+        return self.log.records()
+
+    @property
+    def last_record(self) -> TrialRecord | None:
+        """The row of the newest trial (None before the first), without reading the log."""
+        return self.log.last
 
     def fork(self, config: Config) -> Runner:
         """A copy of this runner's state that continues under ``config`` (same seed)."""
@@ -170,7 +180,7 @@ class Runner:
             recorder.begin_trial()
             result = run_trial(params, recorder.policy, escape, ea_rng, record=keep)
             recorder.end_trial(result.success)
-            self.records.append(TrialRecord(
+            self.log.append(TrialRecord(
                 trial=trial,
                 success=result.success,
                 steps=result.steps,
@@ -193,9 +203,9 @@ class Runner:
         learner = self.learner
         before = learner.value_table()
         # The config's row definition (a fork may continue under another than its prefix's).
-        columns = self.recorder.memory.columns(self.config.learning.sample_rows)
-        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed,
-                                        boost_p0=self.config.learning.boost_p0)
+        data = sample_data(self.recorder.memory, self.config.learning.sample_rows)
+        dag, best = learn_network(data, self.config.bayes, self.search_seed,
+                                  boost_p0=self.config.learning.boost_p0)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
         if apply:
@@ -208,7 +218,7 @@ class Runner:
                                  int(b.n_samples)) for b in best],
             strengths_before=before,
             strengths_after=learner.value_table(),
-            samples=columns,
+            samples=data,
             search_seconds=time.perf_counter() - start,
             applied=apply,
         )
@@ -239,11 +249,11 @@ class Runner:
         return (exp.method.bn or exp.shadow_bn) and exp.split > 0
 
     def result(self) -> RunResult:
-        """What the run produced so far."""
+        """What the run produced so far (its log is this runner's, not a copy)."""
         return RunResult(
             config=self.config,
             seed=self.seed,
-            records=list(self.records),
+            log=self.log,
             strengths=self.learner.value_table(),
             improvement=self.improvement,
             timing={

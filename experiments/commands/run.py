@@ -1,17 +1,21 @@
 """``pursuit-bn run``: one task, method and seed, written as a run folder, with the per-set
-summary and the network's size on the terminal."""
+summary and the network's size on the terminal. A run already complete in ``--out`` is not
+run again (the message says so); one there but incomplete or altered is reported and redone."""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from experiments.atomic import remove_folder
 from experiments.config import Config
 from experiments.metrics import SetSummary, set_summary
 from experiments.progress import trial_bar
 from experiments.recording import parse_trials, record_run
-from experiments.rundir import write_run
-from experiments.runner import run
+from experiments.rundir import load_run, run_dir_name, run_problem, write_run
+from experiments.runner import RunResult, run
+from experiments.workspace import output_folder
 
 __all__ = ["format_sets", "run_command"]
 
@@ -27,33 +31,69 @@ def format_sets(sets: Sequence[SetSummary]) -> str:
     return "\n".join(lines)
 
 
+def _complete(folder: Path) -> bool:
+    """Whether ``folder`` is a complete run folder; a broken one is reported and removed."""
+    if not folder.exists():
+        return False
+    problem = run_problem(folder)
+    if problem is None:
+        return True
+    print(f"pursuit-bn run: run folder {folder} is incomplete or altered ({problem}); "
+          "running it again", file=sys.stderr)
+    remove_folder(folder)
+    return False
+
+
 def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False,
                 record: str | None = None, video_suffix: str = ".mp4") -> Path:
     """Run ``config`` with ``seed``, write its folder into ``out``, print a summary; returns
-    the folder. With ``record`` (trials as in ``record --trials``) the videos of the chosen
-    trials go to ``out/videos`` from the same pass."""
+    the folder. ``out`` is checked and held before anything runs; a complete run is not run
+    again, unless ``record`` (trials as in ``record --trials``) asks for the videos of the
+    chosen trials, which go to ``out/videos`` from the same pass."""
     exp = config.experiment
     items = None if record is None else parse_trials(record, exp.trials)
-    update, close = trial_bar(exp.trials, f"{exp.task} {exp.method} s{seed}", not quiet)
-    try:
-        recorded = None if items is None else record_run(config, seed, items, progress=update)
-        result = run(config, seed, progress=update) if recorded is None else recorded.result
-    finally:
-        close()
-    folder = write_run(result, out)
-    print(format_sets(set_summary(result.records)))
+    with output_folder(out, subfolders=["videos"]):
+        folder = out / run_dir_name(config, seed)
+        if _complete(folder) and items is None:
+            done = load_run(folder)
+            print(format_sets(set_summary(done.records)))
+            bn = done.bn or done.shadow_bn
+            if bn is not None:
+                print(_bn_line(exp.split, bn.n_samples, len(bn.edges), bn.edges_at_r,
+                               len(bn.boosted), applied=done.bn is not None))
+            print(f"already complete: {folder} (not run again)")
+            return folder
+        update, close = trial_bar(exp.trials, f"{exp.task} {exp.method} s{seed}", not quiet)
+        try:
+            recorded = None if items is None else record_run(config, seed, items,
+                                                             progress=update)
+            result = run(config, seed, progress=update) if recorded is None else recorded.result
+        finally:
+            close()
+        folder = write_run(result, out)
+        _summary(result, exp.split, folder)
+        if recorded is not None:
+            from experiments.commands.record import write_videos
+
+            for path in write_videos(recorded.trajectories, config, seed, folder.name,
+                                     out / "videos", suffix=video_suffix):
+                print(f"wrote {path}")
+            for selector in recorded.unmatched:
+                print(f"no video for {selector}: no trial of this run matches it")
+    return folder
+
+
+def _summary(result: RunResult, split: int, folder: Path) -> None:
+    print(format_sets(result.sets))
     if result.improvement is not None:
         imp = result.improvement
-        did = "boosted" if imp.applied else "it would boost (shadow network, not applied)"
-        print(f"BN after trial {exp.split}: {imp.n_samples} samples, {len(imp.edges)} edges, "
-              f"{imp.edges_at_r} at R, {len(imp.boosted)} pairs {did}")
+        print(_bn_line(split, imp.n_samples, len(imp.edges), imp.edges_at_r, len(imp.boosted),
+                       applied=imp.applied))
     print(f"wrote {folder}")
-    if recorded is not None:
-        from experiments.commands.record import write_videos
 
-        for path in write_videos(recorded.trajectories, config, seed, folder.name,
-                                 out / "videos", suffix=video_suffix):
-            print(f"wrote {path}")
-        for selector in recorded.unmatched:
-            print(f"no video for {selector}: no trial of this run matches it")
-    return folder
+
+def _bn_line(split: int, samples: int, edges: int, at_r: int, boosted: int, *,
+             applied: bool) -> str:
+    did = "boosted" if applied else "it would boost (shadow network, not applied)"
+    return (f"BN after trial {split}: {samples} samples, {edges} edges, {at_r} at R, "
+            f"{boosted} pairs {did}")

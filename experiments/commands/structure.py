@@ -15,8 +15,10 @@ from experiments.executors import open_executor, run_jobs
 from experiments.methods import PS, Task
 from experiments.paper_reference import PAPER_EDGES_AT_R
 from experiments.runner import Runner, learn_network
+from experiments.samples import sample_data
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
+from experiments.workspace import output_folder
 from learning import REWARD_NODE, SampleMemory, SampleRows
 
 __all__ = ["StructureRow", "memory_study", "structure_command", "structure_csv",
@@ -44,8 +46,9 @@ def memory_study(memory: SampleMemory, config: Config, seed: int,
     edges at R, boosted pairs, how many rest on at most two samples or have p = 1."""
     rows = []
     for definition in SampleRows:
-        data, dag, best = learn_network(memory.columns(definition), config.bayes, search_seed,
-                                        boost_p0=config.learning.boost_p0)
+        data = sample_data(memory, definition)
+        dag, best = learn_network(data, config.bayes, search_seed,
+                                  boost_p0=config.learning.boost_p0)
         rows.append(StructureRow(
             task=str(config.experiment.task), seed=seed, sample_rows=definition.value,
             n_samples=data.n_rows, edges=dag.number_of_edges(),
@@ -97,11 +100,11 @@ def structure_command(configs: Sequence[Config], seeds: int, out: Path, *, worke
     structure.md into ``out`` and prints the table."""
     jobs = [(config, seed) for config in configs
             for seed in range(seed_start, seed_start + seeds)]
-    with open_executor(workers, scheduler) as executor:
+    with open_executor(workers, scheduler) as executor, output_folder(out):
         results = run_jobs(executor, structure_study, jobs, desc="structure", quiet=quiet)
-    rows = [row for result in results for row in result]
-    table = summarize(rows, paper=PAPER_EDGES_AT_R)
-    write_atomic(out / "structure.csv", structure_csv(rows))
-    write_atomic(out / "structure.md", table)
+        rows = [row for result in results for row in result]
+        table = summarize(rows, paper=PAPER_EDGES_AT_R)
+        write_atomic(out / "structure.csv", structure_csv(rows))
+        write_atomic(out / "structure.md", table)
     print(table, end="")
     print(f"wrote {out / 'structure.csv'} and {out / 'structure.md'}")
