@@ -19,6 +19,8 @@ __all__ = ["local_score", "mdl_score"]
 # Above this many cells a combined parent code is renumbered to its observed configurations,
 # which keeps bincount small and int64 codes from overflowing however many parents there are.
 _MAX_DENSE_CELLS = 1 << 20
+#: The most family codes stacked at once in a batch (int64: 2 MB an array).
+_MAX_STACKED_CODES = 1 << 18
 
 
 def combined_code(
@@ -55,8 +57,9 @@ class LocalScorer:
             raise ValueError("data has no rows; the MDL score needs at least one sample")
         self.n_rows = data.n_rows
         self.cards = data.cardinalities
-        # One contiguous int64 row per column: candidate parents are stacked by fancy indexing.
-        self.matrix = np.ascontiguousarray(data.codes.T, dtype=np.int64)
+        # One contiguous int32 row per column (codes are small; every product is int64):
+        # candidate parents are stacked by fancy indexing.
+        self.matrix = np.ascontiguousarray(data.codes.T, dtype=np.int32)
         self.columns = list(self.matrix)
         counts = np.arange(self.n_rows + 1, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -84,8 +87,11 @@ class LocalScorer:
         iterations of the search (every node x every possible parent) cheap.
         """
         misses = [u for u in candidates if (node, parents | {u}) not in self.cache]
-        if misses:
-            self._batch(node, parents, misses)
+        # In chunks, so the stacked codes stay a few MB however many rows there are (each
+        # candidate's segment is counted alone: the same floats as one batch).
+        chunk = max(1, _MAX_STACKED_CODES // self.n_rows)
+        for start in range(0, len(misses), chunk):
+            self._batch(node, parents, misses[start:start + chunk])
         return [self.cache[(node, parents | {u})] for u in candidates]
 
     def _batch(self, node: int, parents: frozenset[int], misses: list[int]) -> None:
