@@ -123,10 +123,10 @@ def network_figure(run: RunData, path: Path) -> Path:
     """Fig. 4: the learned network of one run, R and its neighbours highlighted."""
     import networkx as nx
 
-    from sim import STATE_NAMES
+    from sim import state_names
 
     graph = nx.DiGraph()
-    graph.add_nodes_from([*STATE_NAMES, REWARD_NODE])
+    graph.add_nodes_from([*state_names(run.config.sim), REWARD_NODE])
     graph.add_edges_from(run.edges)
     return draw_network(graph, REWARD_NODE, f"Fig. 4: learned network, task ({run.task}) "
                         f"seed {run.seed}: {len(run.edges)} edges, "

@@ -25,7 +25,7 @@ from experiments.provenance import result_version, versions
 from experiments.runner import Improvement, RunResult, TrialRecord, sample_data
 from experiments.tables import csv_text
 from learning import REWARD_NODE
-from sim import ACTION_NAMES, STATE_NAMES
+from sim import ACTION_NAMES, state_names
 
 __all__ = [
     "NETWORK_FILES",
@@ -68,10 +68,11 @@ def trials_csv(records: Sequence[TrialRecord]) -> str:
     return csv_text(names, rows)
 
 
-def strengths_csv(strengths: np.ndarray) -> str:
-    """The strength table: one row per state, one column per action."""
+def strengths_csv(strengths: np.ndarray, names: Sequence[str]) -> str:
+    """The strength table: one row per state (``names``: the run's sensor layout's), one
+    column per action."""
     rows = [[state, *(float(v) for v in row)]
-            for state, row in zip(STATE_NAMES, strengths, strict=True)]
+            for state, row in zip(names, strengths, strict=True)]
     return csv_text(["state", *ACTION_NAMES], rows)
 
 
@@ -115,14 +116,16 @@ def run_json(result: RunResult) -> dict[str, Any]:
 def write_run(result: RunResult, out: Path) -> Path:
     """Write a run's files into ``out/<run folder>`` atomically; returns the folder. When the
     folder already exists (another worker finished the same run) it is left as it is."""
+    names = state_names(result.config.sim)
     files = {
         TRIALS_FILE: trials_csv(result.records),
-        "strengths.csv": strengths_csv(result.strengths),
+        "strengths.csv": strengths_csv(result.strengths, names),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
     if result.improvement is not None:
-        files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
-        files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
+        imp = result.improvement
+        files["strengths_before.csv"] = strengths_csv(imp.strengths_before, names)
+        files["strengths_after.csv"] = strengths_csv(imp.strengths_after, names)
         files["samples.csv"] = samples_csv(result.improvement.samples)
         files.update(network_files(result.improvement))
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
@@ -201,16 +204,17 @@ def load_trials(folder: Path) -> list[TrialRecord]:
         ]
 
 
-def load_strengths(path: Path) -> list[list[float]]:
-    """A strength table as ``strengths_csv`` writes it (rows = states, columns = actions, in
-    sim's order); ValueError naming the file when it is not one."""
+def load_strengths(path: Path, names: Sequence[str]) -> list[list[float]]:
+    """A strength table as ``strengths_csv`` writes it (rows = the states ``names``, the
+    run's sensor layout's; columns = actions, in sim's order); ValueError naming the file
+    when it is not one."""
     try:
         with open(path, newline="") as handle:
             rows = list(csv.reader(handle))
         if not rows or rows[0] != ["state", *ACTION_NAMES] or \
-                [r[0] for r in rows[1:]] != list(STATE_NAMES) or \
+                [r[0] for r in rows[1:]] != list(names) or \
                 any(len(r) != len(rows[0]) for r in rows):
-            raise ValueError("its states or actions are not sim's")
+            raise ValueError("its states or actions are not those of the run's sensor layout")
         return [[float(v) for v in row[1:]] for row in rows[1:]]
     except (OSError, ValueError, IndexError) as exc:
         raise ValueError(f"{path} is not a strength table: {exc}") from None

@@ -16,7 +16,7 @@ import numpy as np
 from bayes import BestValue, DiscreteData, SearchParams, best_values, learn_structure
 from experiments.config import Config
 from learning import NONE, POSITIVE, REWARD_NODE, SampleMemory, SampleRecorder, make_learner
-from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
+from sim import ACTION_NAMES, Trajectory, make_escape_strategy, run_trial, state_names
 from sim.validation import check_int
 
 __all__ = [
@@ -99,8 +99,10 @@ def seed_streams(seed: int) -> tuple[random.Random, random.Random, int]:
 
 
 def sample_data(columns: dict[str, list[str]]) -> DiscreteData:
-    """The sample rows as a table, every state node with all its possible values."""
-    return DiscreteData.from_columns(columns, states=SampleMemory.states())
+    """The sample rows as a table, every state node (each column but R, named by the run's
+    sensor layout) with all its possible values."""
+    nodes = [name for name in columns if name != REWARD_NODE]
+    return DiscreteData.from_columns(columns, states=SampleMemory.states(nodes))
 
 
 def learn_network(
@@ -131,7 +133,8 @@ class Runner:
         self.learner = make_learner(config.experiment.method.learner, config.learning, ca_rng)
         # The network's rows, from what the trial loop sees, up to improve_at only.
         self.recorder = SampleRecorder(self.learner, config.learning,
-                                       until=config.experiment.split)
+                                       until=config.experiment.split,
+                                       state_names=state_names(config.sim))
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
         self.records: list[TrialRecord] = []
         self.trajectories: dict[int, Trajectory] = {}
@@ -192,7 +195,8 @@ class Runner:
         data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
-        learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
+        names = state_names(self.config.sim)
+        learner.boost([(names.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
         self.improvement = Improvement(
             n_samples=data.n_rows,
             edges=[(str(u), str(v)) for u, v in edges],

@@ -56,8 +56,14 @@ class SampleMemory:
     ['negative']
     """
 
-    def __init__(self, rows: SampleRows = SampleRows.TRIAL) -> None:
+    def __init__(self, rows: SampleRows = SampleRows.TRIAL,
+                 state_names: Sequence[str] = STATE_NAMES) -> None:
         self.definition = SampleRows(rows)
+        if len(state_names) != N_STATES:
+            raise ValueError(f"state_names has {len(state_names)} names: must have one per "
+                             f"state ({N_STATES})")
+        #: The state nodes' names: the run's sensor layout's (``sim.state_names(params)``).
+        self.state_names = tuple(state_names)
         self._codes = array("H")  # every episode's pairs, one after the other
         self._ends = array("L")  # where each episode ends in _codes
         self._positive = bytearray()
@@ -168,14 +174,15 @@ class SampleMemory:
         names = [*ACTION_NAMES, NONE]  # index -1 -> none
         rows = self.rows(definition)
         cols: dict[str, list[str]] = {
-            state: [names[row[i]] for row in rows] for i, state in enumerate(STATE_NAMES)
+            state: [names[row[i]] for row in rows] for i, state in enumerate(self.state_names)
         }
         cols[REWARD_NODE] = [POSITIVE if p else NEGATIVE for p in self.outcomes(definition)]
         return cols
 
     @staticmethod
-    def states() -> dict[str, list[str]]:
-        """Each column's declared values: 17 actions + none for a state node, two for R."""
-        declared: dict[str, list[str]] = {s: [*ACTION_NAMES, NONE] for s in STATE_NAMES}
+    def states(state_names: Sequence[str] = STATE_NAMES) -> dict[str, list[str]]:
+        """Each column's declared values: 17 actions + none for each of the state nodes
+        ``state_names``, two for R."""
+        declared: dict[str, list[str]] = {s: [*ACTION_NAMES, NONE] for s in state_names}
         declared[REWARD_NODE] = list(REWARD_VALUES)
         return declared

@@ -6,12 +6,13 @@ the reward events â€” as the rows the Bayesian network is learned from (DESIGN Â
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
 from typing import Any
 
 from learning.memory import SampleMemory
 from learning.params import LearningParams
 from learning.protocol import Learner, Pair
-from sim import N_STATES, Event, Policy
+from sim import N_STATES, STATE_NAMES, Event, Policy
 from sim.validation import check_int
 
 __all__ = ["SampleRecorder"]
@@ -28,6 +29,9 @@ class SampleRecorder:
     selected in each state and the outcome make a ``trial`` row. The rewards come from
     ``params`` (``positive_reward``, ``negative_reward``, ``reward_decay``), whatever the
     learner does with them.
+
+    ``state_names``: the state nodes' names, the run's sensor layout's
+    (``sim.state_names(world_params)``; by default ``split``'s).
 
     ``until``: record trials 1..until only (None: every trial), so the memory stops growing
     at ``improve_at``. After that the recorder still passes every call on; ``policy`` is then
@@ -53,13 +57,13 @@ class SampleRecorder:
     """
 
     def __init__(self, learner: Learner, params: LearningParams, *,
-                 until: int | None = None) -> None:
+                 until: int | None = None, state_names: Sequence[str] = STATE_NAMES) -> None:
         if until is not None:
             check_int("until", until, low=0)
         self.learner = learner
         self.params = params
         self.until = until
-        self.memory = SampleMemory(params.sample_rows)
+        self.memory = SampleMemory(params.sample_rows, state_names)
         self.episode: deque[Pair] = deque(maxlen=params.c)
         self.trial_actions = [-1] * N_STATES
         self.trials_begun = 0

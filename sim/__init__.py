@@ -5,7 +5,17 @@ Imports nothing of the rest of the project."""
 from sim.actions import ACTION_NAMES, DIRECTIONS, N_ACTIONS, STAY, Gait
 from sim.escape import ESCAPE_STRATEGIES, EscapeStrategy, make_escape_strategy
 from sim.params import WorldParams
-from sim.sensing import N_STATES, NOTHING, STATE_NAMES, Sensor, SensorLayout, inputs_of
+from sim.sensing import (
+    N_STATES,
+    NOTHING,
+    SENSOR_LAYOUTS,
+    STATE_NAMES,
+    Sensor,
+    SensorLayout,
+    inputs_of,
+    layout_of,
+    state_names,
+)
 from sim.stepper import StepResult, TrialStepper
 from sim.trial import Event, Policy, RandomPolicy, Trajectory, TrialResult, run_trial
 from sim.world import CollisionType, World
@@ -17,6 +27,7 @@ __all__ = [
     "NOTHING",
     "N_ACTIONS",
     "N_STATES",
+    "SENSOR_LAYOUTS",
     "STATE_NAMES",
     "STAY",
     "CollisionType",
@@ -34,6 +45,8 @@ __all__ = [
     "World",
     "WorldParams",
     "inputs_of",
+    "layout_of",
     "make_escape_strategy",
     "run_trial",
+    "state_names",
 ]

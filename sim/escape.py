@@ -4,12 +4,16 @@ detects it, (c) acts randomly), behind one small interface so a user can add ano
 from __future__ import annotations
 
 import functools
+import math
 import random
 from abc import ABC, abstractmethod
+from bisect import bisect_right
+from itertools import accumulate
 from typing import ClassVar
 
 from sim.actions import N_ACTIONS, STAY, Gait, move_action, velocity_table
 from sim.params import WorldParams
+from sim.sensing import layout_of
 
 __all__ = [
     "ESCAPE_STRATEGIES",
@@ -17,6 +21,7 @@ __all__ = [
     "Flee",
     "RandomMoves",
     "Static",
+    "all17_weights",
     "make_escape_strategy",
 ]
 
@@ -28,6 +33,9 @@ class EscapeStrategy(ABC):
     #: Whether the strategy looks at its inputs at all; a strategy that never does lets the
     #: trial loop skip the EA entirely (it never moves).
     uses_inputs: ClassVar[bool] = True
+    #: Whether it selects at every step, whatever its inputs and hold count (the trial loop
+    #: then gives it a hold limit of 1 step).
+    selects_every_step: bool = False
 
     def __init__(self, params: WorldParams) -> None:
         self.params = params
@@ -56,19 +64,59 @@ class Static(EscapeStrategy):
         return STAY
 
 
+#: cos of the angle between two of the 8 directions k = 0..4 eighths of a turn apart, exact
+#: at 90 and 180 degrees (so a move straight at the CA has weight 1 + cos = 0 exactly).
+_COS_EIGHTHS = (1.0, math.sqrt(0.5), 0.0, -math.sqrt(0.5), -1.0)
+
+
+def all17_weights(away: int) -> tuple[float, ...]:
+    """``all17``'s roulette weight of each of the 17 actions when straight away from the CA is
+    direction ``away`` (0..7): stay 1; walking or running in direction d, 1 + cos of the angle
+    between d and ``away``. They sum to 17.
+
+    >>> [round(w, 3) for w in all17_weights(2)[:9]]  # stay, walk N..NW; away = E
+    [1.0, 1.0, 1.707, 2.0, 1.707, 1.0, 0.293, 0.0, 0.293]
+    """
+    moves = [1.0 + _COS_EIGHTHS[min((d - away) % 8, (away - d) % 8)] for d in range(8)]
+    return (1.0, *moves, *moves)
+
+
 class Flee(EscapeStrategy):
-    """Task (b): when the CA is within Vr, move away from it at ``flee_speed``: straight away or
-    one of the two neighbouring directions, by roulette with ``flee_weights``; otherwise stay."""
+    """Task (b): when the CA is within Vr (the EA has an other-agent input), flee; otherwise
+    stay. ``sim.flee_mode`` says how:
+
+    - ``away3``: walk straight away from the CA or in one of the two neighbouring directions,
+      by roulette with ``flee_weights``, at ``flee_speed``;
+    - ``all17``: any of the 17 actions by roulette with ``all17_weights`` (stay and moves
+      towards the CA included), walking at ``flee_speed`` and running at twice it.
+
+    "Straight away" is the direction opposite the sector the EA sees the CA in (the
+    configured layout's sectors, which are the 8 move directions)."""
 
     def __init__(self, params: WorldParams) -> None:
         super().__init__(params)
+        layout = layout_of(params)
+        if layout.sectors != 8:
+            raise ValueError(f"sim.sensor_layout = {params.sensor_layout!r} has "
+                             f"{layout.sectors} direction sectors: the fleeing EA needs the "
+                             "8 move directions")
+        #: Per input: the direction straight away from the CA it signals, or -1.
+        self._away = tuple(-1 if s < 0 else (s + 4) % 8 for s in layout.other_sectors())
+        self._all17 = params.flee_mode == "all17"
         straight, left, right = params.flee_weights
         self._cumulative = (straight, straight + left, straight + left + right)
+        #: all17: per away direction, the cumulative weights of the 17 actions.
+        self._tables = tuple(tuple(accumulate(all17_weights(a))) for a in range(8))
 
     def select(self, inputs: tuple[int, ...], rng: random.Random) -> int:
+        away_of = self._away
         for state in inputs:
-            if state < 16:  # the CA seen in sector state % 8
-                away = (state % 8 + 4) % 8
+            away = away_of[state]
+            if away >= 0:  # the CA is seen: flee
+                if self._all17:
+                    table = self._tables[away]
+                    # hi: a product rounded up to the total still picks an action.
+                    return bisect_right(table, rng.random() * table[-1], 0, N_ACTIONS - 1)
                 pick = rng.random() * self._cumulative[2]
                 if pick < self._cumulative[0]:
                     return move_action(Gait.WALK, away)
@@ -79,11 +127,19 @@ class Flee(EscapeStrategy):
 
     def velocities(self) -> tuple[tuple[float, float], ...]:
         speed = self.params.flee_speed
+        if self._all17:
+            return velocity_table(speed, 2 * speed)
         return velocity_table(speed, speed)
 
 
 class RandomMoves(EscapeStrategy):
-    """Task (c): on every change of its inputs, one of the 17 actions uniformly."""
+    """Task (c): one of the 17 actions uniformly, whenever it selects: by
+    ``sim.random_redraw``, when its inputs change or its hold limit is reached (``on_change``,
+    the paper's rule for every agent) or at every step (``every_step``)."""
+
+    def __init__(self, params: WorldParams) -> None:
+        super().__init__(params)
+        self.selects_every_step = params.random_redraw == "every_step"
 
     def select(self, inputs: tuple[int, ...], rng: random.Random) -> int:
         return rng.randrange(N_ACTIONS)

@@ -8,9 +8,21 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from sim.validation import check_bool, check_int, check_number, check_point, check_weights
+from sim.validation import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_number,
+    check_point,
+    check_weights,
+)
 
-__all__ = ["WorldParams", "param"]
+__all__ = ["FLEE_MODES", "RANDOM_REDRAWS", "WorldParams", "param"]
+
+#: The fleeing EA's readings (``sim.flee_mode``; docs/reconstruction.md, "Readings").
+FLEE_MODES: tuple[str, ...] = ("away3", "all17")
+#: The random EA's readings (``sim.random_redraw``).
+RANDOM_REDRAWS: tuple[str, ...] = ("on_change", "every_step")
 
 
 def param(default: Any, doc: str, allowed: str) -> Any:
@@ -34,6 +46,16 @@ class WorldParams:
     vr: float = param(140.0, "sensor range Vr (paper)", "> 0")
     near_fraction: float = param(
         0.5, "'near' means within near_fraction * Vr (reconstruction)", "> 0, <= 1"
+    )
+    sensor_layout: str = param(
+        "split",
+        "the agents' 25 inputs (reconstruction of 'CA and EA can detect the other agent or a "
+        "wall within distance Vr', with the paper's 26 network nodes): split = the other agent "
+        "in 8 sectors x near/far, the 4 walls x near/far, nothing; walls8 = the other agent in "
+        "8 sectors, a wall within Vr along each of the 8 move directions x near/far, nothing; "
+        "other_split_walls8 = the other agent in 8 sectors x near/far, a wall within Vr along "
+        "each of the 8 directions, nothing (docs/reconstruction.md, Readings)",
+        "split, walls8, other_split_walls8",
     )
     ca_start: tuple[float, float] = param(
         (150.0, 250.0), "CA start position, every trial (reconstruction)", "inside the arena"
@@ -62,17 +84,35 @@ class WorldParams:
     reward_lose_sight: bool = param(
         True, "negative reward when the EA leaves Vr (reconstruction)", "true/false"
     )
+    flee_mode: str = param(
+        "away3",
+        "flee EA (task b) while it detects the CA (reconstruction of 'EA selects actions "
+        "stochastically in proportion to the strength of each state-action pair to escape from "
+        "CA'): away3 = straight away or one of its two neighbouring directions by "
+        "flee_weights, walking at flee_speed; all17 = any of the 17 actions, each move weighted "
+        "1 + cos(its angle to straight away), stay weighted 1, walking at flee_speed and "
+        "running at 2 * flee_speed",
+        "away3, all17",
+    )
     flee_weights: tuple[float, float, float] = param(
         (2.0, 1.0, 1.0),
-        "flee EA: roulette weights of straight away, and each neighbouring direction "
+        "flee EA, away3: roulette weights of straight away, and each neighbouring direction "
         "(reconstruction)",
         "3 numbers >= 0, sum > 0",
     )
     flee_speed: float = param(
         0.25,
-        "flee EA: speed while fleeing, units per step (reconstruction, calibrated: "
+        "flee EA: walking speed while fleeing, units per step; all17 runs at twice it "
+        "(reconstruction, calibrated: "
         "docs/reconstruction.md; the literal reading is the walk speed 1)",
-        "> 0, < radius",
+        "> 0, < radius (all17: 2 * flee_speed < radius)",
+    )
+    random_redraw: str = param(
+        "on_change",
+        "random EA (task c; reconstruction of 'it selects actions randomly'): on_change = a new "
+        "uniform action when its inputs change or at the hold limit (the paper's rule for every "
+        "agent); every_step = a new uniform action every step",
+        "on_change, every_step",
     )
 
     def __post_init__(self) -> None:
@@ -135,6 +175,17 @@ class WorldParams:
         for name in ("reward_capture", "reward_detect", "reward_wall_touch", "reward_lose_sight"):
             check_bool(f"sim.{name}", getattr(self, name))
         set_(self, "flee_weights", check_weights("sim.flee_weights", self.flee_weights, length=3))
+        from sim.sensing import SENSOR_LAYOUTS  # sim.sensing imports this module
+
+        check_choice("sim.sensor_layout", self.sensor_layout, tuple(SENSOR_LAYOUTS))
+        check_choice("sim.flee_mode", self.flee_mode, FLEE_MODES)
+        if self.flee_mode == "all17" and not 2 * self.flee_speed < self.radius:
+            raise ValueError(
+                f"sim.flee_speed = {self.flee_speed:g}: with sim.flee_mode = \"all17\" the EA "
+                f"runs at 2 * flee_speed = {2 * self.flee_speed:g}, which must be < radius "
+                f"= {self.radius:g}"
+            )
+        check_choice("sim.random_redraw", self.random_redraw, RANDOM_REDRAWS)
 
     @property
     def near(self) -> float:

@@ -1,6 +1,7 @@
-"""The agents' 25 inputs (DESIGN §2, reconstruction): the other agent within Vr by direction
-sector and near/far, each wall within Vr near/far, or nothing. An agent's inputs at a step are
-the set of all that apply, kept as a bit mask (bit i = state i) so "unchanged" is one compare.
+"""The agents' 25 inputs (DESIGN §2, reconstruction; ``sim.sensor_layout`` chooses how they
+are read): the other agent within Vr by direction sector (and near/far), a wall within Vr, or
+nothing. An agent's inputs at a step are the set of all that apply, kept as a bit mask (bit i =
+state i) so "unchanged" is one compare.
 
 A sensor layout is *declared*: the distances from a wall line at which a wall input changes,
 the centre-to-centre distances and the number of direction sectors at which an other-agent
@@ -13,8 +14,9 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_left
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 from sim.actions import DIRECTIONS
 from sim.params import WorldParams
@@ -24,25 +26,34 @@ __all__ = [
     "NOTHING",
     "N_STATES",
     "SENSOR_LAYOUTS",
+    "SQRT_HALF",
     "STATE_NAMES",
     "WALLS",
     "Sensor",
     "SensorLayout",
     "inputs_of",
+    "layout_of",
     "make_sensor_layout",
+    "other_split_walls8",
     "other_state",
-    "sector_near_far",
+    "ray_thresholds",
+    "ray_within",
     "sector_of",
+    "split",
+    "state_names",
     "wall_state",
+    "walls8",
 ]
 
 #: The four walls in the order their states are numbered.
 WALLS: tuple[str, ...] = ("N", "E", "S", "W")
 
 N_STATES = 25
-#: State 24: neither the other agent nor a wall within Vr.
+#: State 24: neither the other agent nor a wall within Vr (in every registered layout).
 NOTHING = 24
 
+#: The ``split`` layout's state names (round 1's, the default). The configured layout's
+#: names are ``state_names(params)``: use those for anything that names states.
 STATE_NAMES: tuple[str, ...] = (
     *(f"other_near_{d}" for d in DIRECTIONS),
     *(f"other_far_{d}" for d in DIRECTIONS),
@@ -56,12 +67,13 @@ _QUARTER = math.pi / 4
 
 
 def other_state(sector: int, near: bool) -> int:
-    """State index of seeing the other agent in ``sector`` (0..7, N clockwise), near or far."""
+    """``split``'s state index of seeing the other agent in ``sector`` (0..7, N clockwise),
+    near or far."""
     return sector if near else 8 + sector
 
 
 def wall_state(wall: int, near: bool) -> int:
-    """State index of a wall (0..3 = N, E, S, W) within Vr, near or far."""
+    """``split``'s state index of a wall (0..3 = N, E, S, W) within Vr, near or far."""
     return 16 + wall if near else 20 + wall
 
 
@@ -147,10 +159,28 @@ class SensorLayout:
         return tuple(math.remainder(m * 2 * math.pi / n - math.pi / n, 2 * math.pi)
                      for m in range(n))
 
+    def other_sectors(self) -> tuple[int, ...]:
+        """For each input, the sector of the other agent it signals, or -1 for an input that
+        signals no sector (a wall, nothing; every other-agent input when ``sectors`` is 0).
+        ValueError when an input signals two sectors (it says no direction)."""
+        found = [-1] * N_STATES
+        for ring in range(len(self.other_distances)):
+            for sector in range(self.sectors):
+                mask = self.other_inputs(ring, sector)
+                for i in range(N_STATES):
+                    if mask >> i & 1:
+                        if found[i] not in (-1, sector):
+                            raise ValueError(f"sensor layout {self.name!r}: input "
+                                             f"{self.state_names[i]!r} signals sectors "
+                                             f"{found[i]} and {sector}")
+                        found[i] = sector
+        return tuple(found)
 
-def sector_near_far(params: WorldParams) -> SensorLayout:
-    """Round 1's layout (DESIGN §2): the other agent by 8 sectors x near/far (within
-    near_fraction * Vr / within Vr), the 4 walls x near/far, nothing."""
+
+def split(params: WorldParams) -> SensorLayout:
+    """``split``, round 1's layout (DESIGN §2): the other agent within Vr in one of 8
+    sectors x near (within near_fraction * Vr) or far (within Vr, not near): 16 inputs; each of
+    the 4 walls (N, E, S, W) within Vr of the centre, near or far: 8; nothing: 1."""
     near, vr = params.near, params.vr
 
     def wall_inputs(bands: tuple[int, int, int, int]) -> int:
@@ -164,7 +194,7 @@ def sector_near_far(params: WorldParams) -> SensorLayout:
         return 1 << other_state(sector, ring == 0)
 
     return SensorLayout(
-        name="sector-near-far",
+        name="split",
         state_names=STATE_NAMES,
         wall_distances=(near, vr),
         other_distances=(near, vr),
@@ -175,11 +205,119 @@ def sector_near_far(params: WorldParams) -> SensorLayout:
     )
 
 
-#: The sensor layouts by name; add yours here (every one has 25 inputs).
+#: sqrt(1/2): along a diagonal, a wall line at distance g from the centre is met after
+#: g / SQRT_HALF = sqrt(2) * g.
+SQRT_HALF = math.sqrt(0.5)
+
+
+def ray_thresholds(distances: Sequence[float]) -> tuple[float, ...]:
+    """The wall distances a ray-cast wall reading declares: each of ``distances`` (for the
+    N, E, S, W rays) and each times ``SQRT_HALF`` (for the diagonals), sorted, once each.
+
+    >>> ray_thresholds([70.0, 140.0])
+    (49.49747468305833, 70.0, 98.99494936611666, 140.0)
+    """
+    return tuple(sorted({*distances, *(t * SQRT_HALF for t in distances)}))
+
+
+def ray_within(bands: tuple[int, int, int, int], direction: int, distance: float,
+               thresholds: Sequence[float]) -> bool:
+    """Whether a wall is within ``distance`` along ``direction`` (0..7 = N, NE, ..., NW) of a
+    point whose wall bands over ``thresholds`` (``ray_thresholds``) are ``bands``.
+
+    The ray from the centre along direction d meets a wall within D when: for N, E, S, W,
+    the distance from the centre to that wall's line is <= D; for a diagonal (NE: the N and
+    E walls, SE: E and S, SW: S and W, NW: W and N), the smaller of the distances to its two
+    walls' lines is <= D * SQRT_HALF (the ray meets the first of them after sqrt(2) times
+    that distance; a corner counts once). The thresholds compared are the declared floats,
+    so the segment planner knows every boundary.
+
+    >>> ts = ray_thresholds([70.0, 140.0])
+    >>> bands = (4, 4, 4, 1)  # 60 from the W wall line (beyond 49.5, within 70), far from the rest
+    >>> [ray_within(bands, d, t, ts) for d, t in ((6, 70.0), (5, 70.0), (5, 140.0))]
+    [True, False, True]
+    """
+    if direction % 2 == 0:  # N, E, S, W: that wall
+        band, limit = bands[direction // 2], distance
+    else:  # a diagonal: the nearer of its two walls
+        band, limit = min(bands[direction // 2], bands[(direction // 2 + 1) % 4]), \
+            distance * SQRT_HALF
+    # A band counts the thresholds below the distance: distance <= t iff band <= index of t.
+    return band <= thresholds.index(limit)
+
+
+def walls8(params: WorldParams) -> SensorLayout:
+    """``walls8``: the other agent within Vr in one of 8 sectors (no near/far): 8 inputs; a
+    wall within Vr along each of the 8 move directions (``ray_within``), near (within
+    near_fraction * Vr) or far (within Vr, not near): 16; nothing: 1."""
+    near, vr = params.near, params.vr
+    ts = ray_thresholds((near, vr))
+
+    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
+        mask = 0
+        for d in range(8):
+            if ray_within(bands, d, near, ts):
+                mask |= 1 << (8 + d)
+            elif ray_within(bands, d, vr, ts):
+                mask |= 1 << (16 + d)
+        return mask
+
+    return SensorLayout(
+        name="walls8",
+        state_names=(
+            *(f"other_{d}" for d in DIRECTIONS),
+            *(f"wall_near_{d}" for d in DIRECTIONS),
+            *(f"wall_far_{d}" for d in DIRECTIONS),
+            "nothing",
+        ),
+        wall_distances=ts,
+        other_distances=(vr,),
+        sectors=8,
+        wall_inputs=wall_inputs,
+        other_inputs=lambda ring, sector: 1 << sector,
+        nothing=NOTHING,
+    )
+
+
+def other_split_walls8(params: WorldParams) -> SensorLayout:
+    """``other_split_walls8``: the other agent within Vr in one of 8 sectors x near (within
+    near_fraction * Vr) or far (within Vr, not near): 16 inputs; a wall within Vr along each
+    of the 8 move directions (``ray_within``; no near/far): 8; nothing: 1."""
+    near, vr = params.near, params.vr
+    ts = ray_thresholds((vr,))
+
+    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
+        mask = 0
+        for d in range(8):
+            if ray_within(bands, d, vr, ts):
+                mask |= 1 << (16 + d)
+        return mask
+
+    return SensorLayout(
+        name="other_split_walls8",
+        state_names=(
+            *(f"other_near_{d}" for d in DIRECTIONS),
+            *(f"other_far_{d}" for d in DIRECTIONS),
+            *(f"wall_{d}" for d in DIRECTIONS),
+            "nothing",
+        ),
+        wall_distances=ts,
+        other_distances=(near, vr),
+        sectors=8,
+        wall_inputs=wall_inputs,
+        other_inputs=lambda ring, sector: 1 << (sector if ring == 0 else 8 + sector),
+        nothing=NOTHING,
+    )
+
+
+#: The sensor layouts by name (``sim.sensor_layout``); add yours here (every one has 25
+#: inputs; docs/segments.md says what a layout declares).
 SENSOR_LAYOUTS: dict[str, Callable[[WorldParams], SensorLayout]] = {
-    "sector-near-far": sector_near_far,
+    "split": split,
+    "walls8": walls8,
+    "other_split_walls8": other_split_walls8,
 }
-DEFAULT_LAYOUT = "sector-near-far"
+DEFAULT_LAYOUT = "split"
 
 
 def make_sensor_layout(name: str, params: WorldParams) -> SensorLayout:
@@ -191,6 +329,22 @@ def make_sensor_layout(name: str, params: WorldParams) -> SensorLayout:
             f"unknown sensor layout {name!r}: choose one of {', '.join(SENSOR_LAYOUTS)}"
         ) from None
     return factory(params)
+
+
+@lru_cache(maxsize=64)
+def layout_of(params: WorldParams) -> SensorLayout:
+    """The configured layout, ``params.sensor_layout``, built for ``params``."""
+    return make_sensor_layout(params.sensor_layout, params)
+
+
+def state_names(params: WorldParams) -> tuple[str, ...]:
+    """The names of the 25 inputs of the configured layout (network nodes, strength-table
+    rows, figures): ``split``'s are ``STATE_NAMES``.
+
+    >>> state_names(WorldParams(sensor_layout="walls8"))[:2]
+    ('other_N', 'other_NE')
+    """
+    return layout_of(params).state_names
 
 
 class Sensor:
@@ -219,7 +373,7 @@ class Sensor:
 
     def __init__(self, params: WorldParams, layout: SensorLayout | None = None) -> None:
         if layout is None:
-            layout = make_sensor_layout(DEFAULT_LAYOUT, params)
+            layout = layout_of(params)
         self.layout = layout
         self._arena = params.arena_size
         self._vr2 = params.vr * params.vr

@@ -81,6 +81,8 @@ class TrialStepper:
         self._rules = rules = prepare(params)
         # Without a strategy (the caller plays the EA) it moves at the world's speeds.
         self._ea_velocity = escape.velocity_table if escape is not None else rules.ca_velocity
+        # An EA that selects at every step has a hold limit of one step (as in run_trial).
+        self._ea_hold = 1 if escape is not None and escape.selects_every_step else rules.hold
         self._world = World(params)
         self._start()
 
@@ -123,12 +125,12 @@ class TrialStepper:
     @property
     def ca_must_select(self) -> bool:
         """Whether the paper's rule asks the CA to select at the next step."""
-        return self._must_select(self._ca_changed, self._ca_held)
+        return self._must_select(self._ca_changed, self._ca_held, self._rules.hold)
 
     @property
     def ea_must_select(self) -> bool:
         """Whether the paper's rule asks the EA to select at the next step."""
-        return self._must_select(self._ea_changed, self._ea_held)
+        return self._must_select(self._ea_changed, self._ea_held, self._ea_hold)
 
     @property
     def ca_position(self) -> tuple[float, float]:
@@ -152,8 +154,9 @@ class TrialStepper:
             events=tuple(self.events),
         )
 
-    def _must_select(self, changed: bool, held: int) -> bool:
-        return changed or held == self._rules.hold
+    @staticmethod
+    def _must_select(changed: bool, held: int, hold: int) -> bool:
+        return changed or held == hold
 
     # ---- one step ----
 

@@ -172,7 +172,8 @@ class _Rules:
 
 
 def prepare(params: WorldParams, layout: SensorLayout | None = None) -> _Rules:
-    """The per-run tables for ``params`` and a sensor layout (by default the world's)."""
+    """The per-run tables for ``params`` and a sensor layout (by default the configured one,
+    ``params.sensor_layout``)."""
     sensor = Sensor(params, layout)
     energies = (params.e_ca0, params.e_run, params.e_walk, params.e_tired, params.e_wall)
     return _Rules(
@@ -248,6 +249,8 @@ def _run(
     world = rules.take_world(params)
     space, log = world.space, world.log
     sensor, costs, hold, e_wall = rules.sensor, rules.costs, rules.hold, rules.e_wall
+    # An EA that selects at every step has a hold limit of one step.
+    ea_hold = 1 if escape.selects_every_step else hold
     ca_velocity = rules.ca_velocity
     ea_velocity = escape.velocity_table
     ea_moves = escape.uses_inputs
@@ -299,7 +302,7 @@ def _run(
         ea_write = False
         if ea_moves:
             ea_write = log.ea_dirty or log.ea_contacts > 0
-            if ea_mask != prev_ea_mask or ea_held == hold:
+            if ea_mask != prev_ea_mask or ea_held == ea_hold:
                 action = escape.select(inputs_of(ea_mask), ea_rng)
                 ea_held = 0
                 if action != ea_action:
@@ -349,11 +352,10 @@ def _run(
             # step must select: above). No reads, no sensing, no events; the energy charged
             # as the steps below would (repeated subtraction; k * cost where that is exact).
             n = window
-            if hold > 0:
-                if hold - ca_held + 1 < n:
-                    n = hold - ca_held + 1
-                if ea_moves and hold - ea_held + 1 < n:
-                    n = hold - ea_held + 1
+            if hold > 0 and hold - ca_held + 1 < n:
+                n = hold - ca_held + 1
+            if ea_moves and ea_hold > 0 and ea_hold - ea_held + 1 < n:
+                n = ea_hold - ea_held + 1
             if check:
                 _check_segment(world, sensor, n, step - 1, ca_v, ea_v,
                                (ca_mask, ea_mask, visible), energy, seg_cost)

@@ -9,6 +9,7 @@ from typing import Any
 
 __all__ = [
     "check_bool",
+    "check_choice",
     "check_int",
     "check_number",
     "check_point",
@@ -62,6 +63,17 @@ def check_bool(field: str, value: Any) -> bool:
     """Return ``value`` after checking it is a bool."""
     if not isinstance(value, bool):
         raise ValueError(f"{field} = {value!r}: must be true or false")
+    return value
+
+
+def check_choice(field: str, value: Any, choices: Sequence[str]) -> str:
+    """Return ``value`` after checking it is one of the strings ``choices``.
+
+    >>> check_choice("sim.flee_mode", "all17", ("away3", "all17"))
+    'all17'
+    """
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{field} = {value!r}: must be one of {', '.join(choices)}")
     return value
 
 

@@ -16,6 +16,7 @@ from experiments.provenance import versions
 from experiments.rundir import load_strengths, trials_csv
 from experiments.stats import Estimate
 from renderers import VideoLabel, VideoOptions, render_trial
+from sim import state_names
 
 __all__ = ["evaluate_command", "evaluation_json", "format_evaluation"]
 
@@ -61,7 +62,7 @@ def evaluate_command(folder: Path, episodes: int, out: Path, *,
     """Evaluate the run in ``folder``; write ``<run>-<mode>-e<seed>-n<episodes>.csv`` (one
     row per episode) and ``.json`` (the estimates) and the videos into ``out``."""
     data = read_folder(folder)
-    strengths = load_strengths(folder / "strengths.csv")
+    strengths = load_strengths(folder / "strengths.csv", state_names(data.config.sim))
     mode = PolicyMode(mode)
     update, close = trial_bar(episodes, f"{folder.name} {mode.value}", not quiet)
     try:

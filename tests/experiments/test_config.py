@@ -86,9 +86,9 @@ def test_unknown_keys_in_a_file_are_refused(tmp_path: Path) -> None:
 #: Every key, written out by hand (a key added or lost must show up here).
 KEYS = {
     "sim": ["arena_size", "radius", "walk_speed", "run_speed", "vr", "near_fraction",
-            "ca_start", "ea_start", "e_ca0", "e_run", "e_walk", "e_tired", "e_wall",
-            "hold_limit", "reward_capture", "reward_detect", "reward_wall_touch",
-            "reward_lose_sight", "flee_weights", "flee_speed"],
+            "sensor_layout", "ca_start", "ea_start", "e_ca0", "e_run", "e_walk", "e_tired",
+            "e_wall", "hold_limit", "reward_capture", "reward_detect", "reward_wall_touch",
+            "reward_lose_sight", "flee_mode", "flee_weights", "flee_speed", "random_redraw"],
     "learning": ["s_min", "s_max", "s0", "gamma", "c", "positive_reward", "negative_reward",
                  "r_im", "reward_decay", "sample_rows", "alpha", "discount", "q0",
                  "temperature", "temperature_decay", "temperature_min", "boost_reference"],

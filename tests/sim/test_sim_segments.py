@@ -20,7 +20,7 @@ from sim import N_ACTIONS, Event, RandomPolicy, TrialResult, WorldParams, make_e
 from sim.actions import velocity_table
 from sim.escape import EscapeStrategy
 from sim.segments import MAX_SEGMENT, SegmentPlanner, energy_steps
-from sim.sensing import Sensor, SensorLayout, sector_near_far
+from sim.sensing import Sensor, SensorLayout, split
 from sim.trial import SegmentCheckError, _run, prepare, run_trial
 from sim.world import World
 
@@ -125,7 +125,7 @@ def assert_same_three_ways(params: WorldParams, task: str, seed: int, **kw: Any)
 # ---- the planner by hand ----
 
 P = WorldParams()  # arena 500, radius 5, Vr 140, near 70
-PLAN = SegmentPlanner(P, sector_near_far(P))
+PLAN = SegmentPlanner(P, split(P))
 
 
 def plan(cx: float, cy: float, vc: tuple[float, float], ex: float, ey: float,
@@ -320,7 +320,7 @@ def test_declared_sensing_equals_round_1s(
 
 
 def test_sector_edges_are_declared_where_the_sensing_puts_them() -> None:
-    layout = sector_near_far(P)
+    layout = split(P)
     assert [round(math.degrees(b), 9) for b in layout.sector_bearings()] == [
         -22.5, 22.5, 67.5, 112.5, 157.5, -157.5, -112.5, -67.5]
 
@@ -351,7 +351,7 @@ def test_segments_actually_skip_steps() -> None:
             return k
 
     params = WorldParams()
-    rules = dataclasses.replace(prepare(params), planner=Counting(params, sector_near_far(params)))
+    rules = dataclasses.replace(prepare(params), planner=Counting(params, split(params)))
     result = _run(rules, params, RandomPolicy(random.Random(0)),
                   make_escape_strategy("static", params), random.Random(0),
                   record=False, segments=True, check=False)
@@ -364,7 +364,7 @@ def test_check_mode_catches_a_planner_that_promises_too_much() -> None:
             return int(args[8])  # the whole limit, whatever lies ahead
 
     params = WorldParams(hold_limit=50)
-    rules = dataclasses.replace(prepare(params), planner=Liar(params, sector_near_far(params)))
+    rules = dataclasses.replace(prepare(params), planner=Liar(params, split(params)))
 
     class WalkEast:
         def select(self, inputs: tuple[int, ...]) -> int:
