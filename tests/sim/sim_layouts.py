@@ -1,49 +1,13 @@
-"""Sensor layouts for the segment tests besides the registered ones: shaped like issue 15's
-candidates (direction only with walls in 8 directions; 4 sectors x 3 rings), so the planner is
-tested on declarations other than round 1's."""
+"""A sensor layout for the segment tests besides the registered ones (``split``, ``walls8``,
+``other_split_walls8``): 4 sectors x 3 rings, walls by 3 bands, so the planner is tested on
+declarations unlike any registered layout's (fewer sectors, more rings)."""
 
 from __future__ import annotations
-
-import math
 
 from sim import WorldParams
 from sim.sensing import SENSOR_LAYOUTS, SensorLayout
 
 NAMES = (*(f"input_{i}" for i in range(24)), "nothing")
-
-
-def direction_walls8(params: WorldParams) -> SensorLayout:
-    """The other agent by 8 directions only (within Vr); walls in 8 directions x near/far,
-    a diagonal's distance being the nearer wall's times sqrt(2) (a ray cast)."""
-    near, vr, s = params.near, params.vr, math.sqrt(0.5)
-    ts = tuple(sorted({near * s, near, vr * s, vr}))
-
-    def within(band: int, t: float) -> bool:  # distance <= t, for a threshold of ts
-        return band <= ts.index(t)
-
-    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
-        mask = 0
-        for d in range(8):
-            if d % 2 == 0:  # N, E, S, W: that wall
-                b, lim_near, lim_far = bands[d // 2], near, vr
-            else:  # NE, SE, SW, NW: the nearer of the two walls, along the diagonal
-                b, lim_near, lim_far = min(bands[d // 2], bands[(d // 2 + 1) % 4]), near * s, vr * s
-            if within(b, lim_near):
-                mask |= 1 << (8 + d)
-            elif within(b, lim_far):
-                mask |= 1 << (16 + d)
-        return mask
-
-    return SensorLayout(
-        name="direction-walls8",
-        state_names=NAMES,
-        wall_distances=ts,
-        other_distances=(vr,),
-        sectors=8,
-        wall_inputs=wall_inputs,
-        other_inputs=lambda ring, sector: 1 << sector,
-        nothing=24,
-    )
 
 
 def quad_rings(params: WorldParams) -> SensorLayout:
@@ -70,5 +34,7 @@ def quad_rings(params: WorldParams) -> SensorLayout:
     )
 
 
-#: Every layout the tests run: the registered ones and these.
-ALL = {**SENSOR_LAYOUTS, "direction-walls8": direction_walls8, "quad-rings": quad_rings}
+#: Test-only layouts, passed to the trial loop directly (``sim.trial.prepare``).
+EXTRA = {"quad-rings": quad_rings}
+#: Every layout the tests run: the registered ones and the test-only ones.
+ALL = {**SENSOR_LAYOUTS, **EXTRA}

@@ -59,6 +59,13 @@ BAD = [
     ("flee_weights", (0.0, 0.0, 0.0), r"sim\.flee_weights = \[0\.0, 0\.0, 0\.0\]: .*not all be 0"),
     ("flee_weights", (2.0, math.nan, 1.0), r"sim\.flee_weights\[1\] = nan"),
     ("flee_weights", "211", r"sim\.flee_weights = '211': must be a list of 3"),
+    ("sensor_layout", "sector-near-far",
+     r"sim\.sensor_layout = 'sector-near-far': must be one of split, walls8, other_split_walls8"),
+    ("sensor_layout", 8, r"sim\.sensor_layout = 8: must be one of split"),
+    ("flee_mode", "away", r"sim\.flee_mode = 'away': must be one of away3, all17"),
+    ("flee_mode", None, r"sim\.flee_mode = None: must be one of away3, all17"),
+    ("random_redraw", "always",
+     r"sim\.random_redraw = 'always': must be one of on_change, every_step"),
 ]
 
 
@@ -97,6 +104,30 @@ def test_limits_follow_the_other_fields() -> None:
         WorldParams(arena_size=100.0)
 
 
+def test_all17_runs_below_the_radius() -> None:
+    # all17 runs at twice the flee speed: that must stay below the radius too.
+    WorldParams(flee_mode="all17", flee_speed=2.4)
+    WorldParams(flee_mode="away3", flee_speed=4.9)
+    with pytest.raises(ValueError, match=r'^sim\.flee_speed = 2\.5: with sim\.flee_mode = "all17" '
+                       r"the EA runs at 2 \* flee_speed = 5, which must be < radius = 5"):
+        WorldParams(flee_mode="all17", flee_speed=2.5)
+    WorldParams(flee_mode="all17", flee_speed=1.0)  # the calibration plan's literal speed
+
+
+@pytest.mark.parametrize("ea_start", [(350.0, 250.0), (480.0, 250.0), (450.0, 450.0)])
+def test_the_calibration_plans_ea_starts_are_valid_and_out_of_sight(
+    ea_start: tuple[float, float]
+) -> None:
+    # docs/calibration-plan.md: the CA at (150, 250) throughout; 200, 330 and 361 apart.
+    p = WorldParams(ea_start=ea_start)
+    assert p.ca_start == (150.0, 250.0)
+    distance = math.dist(p.ca_start, p.ea_start)
+    assert distance > p.vr
+    assert round(distance) in (200, 330, 361)
+    # Clear of every wall (no contact at the start).
+    assert min(*ea_start, 500 - ea_start[0], 500 - ea_start[1]) > p.radius
+
+
 def test_good_values_are_normalised() -> None:
     p = WorldParams(vr=100, ca_start=[10, 20], ea_start=(30, 40), flee_weights=[1, 0, 0])  # type: ignore[arg-type]
     assert p.vr == 100.0 and type(p.vr) is float
@@ -118,6 +149,8 @@ def test_params_are_frozen_and_defaults_match_the_design() -> None:
     assert (p.ca_start, p.ea_start) == ((150, 250), (350, 250))
     assert (p.e_ca0, p.e_run, p.e_walk, p.e_tired, p.e_wall) == (2000, 3, 1, 1, 3)
     assert p.hold_limit == 20 and p.flee_weights == (2, 1, 1) and p.flee_speed == 0.25
+    # Issue 15's readings at round 1's behaviour.
+    assert (p.sensor_layout, p.flee_mode, p.random_redraw) == ("split", "away3", "on_change")
     # Every field documents its meaning and allowed range.
     for f in dataclasses.fields(WorldParams):
         assert f.metadata["doc"] and f.metadata["allowed"], f.name

@@ -1,7 +1,8 @@
 """Segment stepping (issue 17): the segment loop gives the step-by-step loop's results float for
 float (steps, events, energy, positions, wall touches, and every policy / EA call with its
-random draws in the same order) for all three EAs and every sensor layout; the planner's
-promise holds step by step (check mode, and a pymunk-free replay); hand-computed segments."""
+random draws in the same order) for all three EAs with each of their readings (flee_mode,
+random_redraw) and every sensor layout; the planner's promise holds step by step (check mode,
+and a pymunk-free replay); hand-computed segments."""
 
 from __future__ import annotations
 
@@ -13,14 +14,14 @@ from typing import Any
 import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
-from sim_layouts import ALL
+from sim_layouts import ALL, EXTRA
 
 import sim.trial
 from sim import N_ACTIONS, Event, RandomPolicy, TrialResult, WorldParams, make_escape_strategy
 from sim.actions import velocity_table
 from sim.escape import EscapeStrategy
 from sim.segments import MAX_SEGMENT, SegmentPlanner, energy_steps
-from sim.sensing import Sensor, SensorLayout, split
+from sim.sensing import SENSOR_LAYOUTS, Sensor, SensorLayout, split, walls8
 from sim.trial import SegmentCheckError, _run, prepare, run_trial
 from sim.world import World
 
@@ -57,6 +58,7 @@ class LoggedEA(EscapeStrategy):
         super().__init__(inner.params)
         self.inner = inner
         self.uses_inputs = inner.uses_inputs  # type: ignore[misc]
+        self.selects_every_step = inner.selects_every_step
         self.calls: list[tuple[tuple[int, ...], int]] = []
 
     def select(self, inputs: tuple[int, ...], rng: random.Random) -> int:
@@ -144,6 +146,21 @@ def test_planner_boundaries_of_round_1s_layout() -> None:
     assert 1e-7 < PLAN.delta < 1e-5
 
 
+def test_planner_boundaries_of_walls8() -> None:
+    # Wall lines also at near and Vr times sqrt(1/2) (the diagonal rays); one ring, at Vr.
+    planner = SegmentPlanner(P, walls8(P))
+    s = math.sqrt(0.5)
+    assert planner.lines == tuple(sorted({5.0, 70 * s, 70.0, 140 * s, 140.0,
+                                          500 - 5.0, 500 - 70 * s, 430.0, 500 - 140 * s, 360.0}))
+    assert planner.radii == (10.0, 140.0)
+    assert len(planner.normals) == 4
+    # Walking north from y = 300 towards the N wall: the NE/NW rays meet it within Vr once
+    # 500 - y <= 140 * sqrt(1/2) = 98.99, i.e. after 101.01 steps: 101 are certain (the wall
+    # N itself only at 360, 60 steps; but that is a line too: 59).
+    assert planner.plan(250.0, 300.0, 0.0, 1.0, 450.0, 50.0, 0.0, 0.0, 10_000, 1e6, 1.0) == 59
+    assert planner.plan(250.0, 362.0, 0.0, 1.0, 450.0, 50.0, 0.0, 0.0, 10_000, 1e6, 1.0) == 39
+
+
 def test_planner_walking_east_at_a_static_ea() -> None:
     # 200 apart, out of sight: the EA comes within Vr after step 60 (test_sim_contacts), so
     # 59 steps are certain; the CA's own next line (x = 360) is 210 away.
@@ -220,7 +237,8 @@ def test_energy_steps_every_step_starts_above_the_cost(energy: float, cost: floa
 
 coordinate = st.one_of(
     st.floats(5.0, 495.0),
-    st.sampled_from([5.0, 70.0, 140.0, 360.0, 430.0, 495.0, 69.99999999999999, 140.00000000000003]),
+    st.sampled_from([5.0, 70.0, 140.0, 360.0, 430.0, 495.0, 69.99999999999999, 140.00000000000003,
+                     70 * math.sqrt(0.5), 140 * math.sqrt(0.5), 500 - 140 * math.sqrt(0.5)]),
 )
 velocity = st.one_of(
     st.sampled_from(velocity_table(1.0, 2.0) + velocity_table(0.25, 0.25)),
@@ -334,11 +352,48 @@ def test_default_world_same_trial_both_loops(task: str, seed: int) -> None:
     assert_same_three_ways(WorldParams(), task, seed, stick=0.6)
 
 
-@pytest.mark.parametrize("task", ["static", "flee", "random"])
+#: Each EA with each of its readings: (task, WorldParams keys).
+READINGS: list[tuple[str, dict[str, Any]]] = [
+    ("static", {}),
+    ("flee", {"flee_mode": "away3"}),
+    ("flee", {"flee_mode": "all17"}),
+    ("random", {"random_redraw": "on_change"}),
+    ("random", {"random_redraw": "every_step"}),
+]
+
+
+def with_layout(params: WorldParams, layout: str) -> tuple[WorldParams, SensorLayout | None]:
+    """A registered layout is configured (``sim.sensor_layout``: the EA reads its inputs
+    through it too); a test-only one is handed to the loop."""
+    if layout in SENSOR_LAYOUTS:
+        return dataclasses.replace(params, sensor_layout=layout), None
+    return params, EXTRA[layout](params)
+
+
+@pytest.mark.parametrize(("task", "reading"), READINGS,
+                         ids=[f"{t}-{'-'.join(map(str, r.values())) or 'a'}" for t, r in READINGS])
 @pytest.mark.parametrize("layout", sorted(ALL))
-def test_every_layout_same_trial_both_loops(task: str, layout: str) -> None:
-    params = WorldParams(ca_start=(150.0, 250.0), ea_start=(250.0, 250.0), e_ca0=800.0)
-    assert_same_three_ways(params, task, 7, layout=ALL[layout](params), stick=0.5)
+@pytest.mark.parametrize("seed", range(2))
+def test_every_layout_and_reading_same_trial_both_loops(
+    task: str, reading: dict[str, Any], layout: str, seed: int
+) -> None:
+    base = WorldParams(ca_start=(150.0, 250.0), ea_start=(250.0, 250.0), e_ca0=800.0, **reading)
+    params, lay = with_layout(base, layout)
+    assert_same_three_ways(params, task, 7 + seed, layout=lay, stick=0.5)
+
+
+@pytest.mark.parametrize("layout", sorted(SENSOR_LAYOUTS))
+@pytest.mark.parametrize("ea_start", [(350.0, 250.0), (480.0, 250.0), (450.0, 450.0)])
+@pytest.mark.parametrize(("task", "reading"), READINGS[1:],
+                         ids=[f"{t}-{next(iter(r.values()))}" for t, r in READINGS[1:]])
+def test_calibration_readings_same_trial_both_loops(
+    layout: str, ea_start: tuple[float, float], task: str, reading: dict[str, Any]
+) -> None:
+    # docs/calibration-plan.md's grid (flee speeds 0.25 and 1.0) at round 1's energy.
+    for flee_speed in (0.25, 1.0):
+        params = WorldParams(sensor_layout=layout, ea_start=ea_start, flee_speed=flee_speed,
+                             **reading)
+        assert_same_three_ways(params, task, 3, stick=0.3)
 
 
 def test_segments_actually_skip_steps() -> None:
@@ -401,12 +456,18 @@ def configs(draw: st.DrawFn) -> WorldParams:
     e_run, e_walk, e_tired = draw(cost), draw(cost), draw(cost)
     if integral:
         e_run, e_walk, e_tired = (float(max(1, round(c))) for c in (e_run, e_walk, e_tired))
+    flee_mode = draw(st.sampled_from(["away3", "all17"]))
+    # all17 runs at twice the flee speed, which must stay below the radius.
+    flee_speed = draw(speed.filter(lambda v: v < radius / 2) if flee_mode == "all17" else speed)
     return WorldParams(
         vr=vr,
         near_fraction=draw(st.one_of(st.floats(0.05, 1.0), st.sampled_from([0.5, 1.0]))),
+        sensor_layout=draw(st.sampled_from(sorted(SENSOR_LAYOUTS))),
         walk_speed=draw(speed),
         run_speed=draw(speed),
-        flee_speed=draw(speed),
+        flee_speed=flee_speed,
+        flee_mode=flee_mode,
+        random_redraw=draw(st.sampled_from(["on_change", "every_step"])),
         ca_start=ca,
         ea_start=ea,
         e_ca0=e_ca0,
@@ -420,22 +481,26 @@ def configs(draw: st.DrawFn) -> WorldParams:
     )
 
 
-@settings(SETTINGS, max_examples=40)
+#: The configured layout (None), or now and then a test-only one handed to the loop.
+extra_layout = st.sampled_from([None, None, None, *sorted(EXTRA)])
+
+
+@settings(SETTINGS, max_examples=80)
 @given(params=configs(), task=st.sampled_from(["static", "flee", "random"]),
-       layout=st.sampled_from(sorted(ALL)), seed=st.integers(0, 10**6),
-       stick=st.sampled_from([0.0, 0.5, 0.9]))
+       extra=extra_layout, seed=st.integers(0, 10**6), stick=st.sampled_from([0.0, 0.5, 0.9]))
 def test_any_config_same_trial_both_loops(
-    params: WorldParams, task: str, layout: str, seed: int, stick: float
+    params: WorldParams, task: str, extra: str | None, seed: int, stick: float
 ) -> None:
-    assert_same_three_ways(params, task, seed, layout=ALL[layout](params), stick=stick)
+    layout = None if extra is None else EXTRA[extra](params)
+    assert_same_three_ways(params, task, seed, layout=layout, stick=stick)
 
 
 @pytest.mark.slow
-@settings(SETTINGS, max_examples=250)
+@settings(SETTINGS, max_examples=500)
 @given(params=configs(), task=st.sampled_from(["static", "flee", "random"]),
-       layout=st.sampled_from(sorted(ALL)), seed=st.integers(0, 10**6),
-       stick=st.sampled_from([0.0, 0.5, 0.9]))
+       extra=extra_layout, seed=st.integers(0, 10**6), stick=st.sampled_from([0.0, 0.5, 0.9]))
 def test_any_config_same_trial_both_loops_many(
-    params: WorldParams, task: str, layout: str, seed: int, stick: float
+    params: WorldParams, task: str, extra: str | None, seed: int, stick: float
 ) -> None:
-    assert_same_three_ways(params, task, seed, layout=ALL[layout](params), stick=stick)
+    layout = None if extra is None else EXTRA[extra](params)
+    assert_same_three_ways(params, task, seed, layout=layout, stick=stick)

@@ -10,7 +10,7 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_sim_segments import Logged, configs, play
+from test_sim_segments import READINGS, Logged, configs, play
 
 from sim import (
     NOTHING,
@@ -58,6 +58,17 @@ def replay(params: WorldParams, task: str, seed: int, *, ea_by_caller: bool) -> 
 def test_stepper_plays_run_trials_trial(task: str, seed: int, ea_by_caller: bool) -> None:
     params = WorldParams(ca_start=(150.0, 250.0), ea_start=(250.0, 250.0), e_ca0=900.0)
     replay(params, task, seed, ea_by_caller=ea_by_caller)
+
+
+@pytest.mark.parametrize(("task", "reading"), READINGS[1:],
+                         ids=[f"{t}-{next(iter(r.values()))}" for t, r in READINGS[1:]])
+@pytest.mark.parametrize("layout", ["split", "walls8", "other_split_walls8"])
+@pytest.mark.parametrize("ea_by_caller", [False, True])
+def test_stepper_plays_every_reading(task: str, reading: dict[str, str], layout: str,
+                                     ea_by_caller: bool) -> None:
+    params = WorldParams(ca_start=(150.0, 250.0), ea_start=(250.0, 250.0), e_ca0=900.0,
+                         sensor_layout=layout, **reading)  # type: ignore[arg-type]
+    replay(params, task, 5, ea_by_caller=ea_by_caller)
 
 
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
