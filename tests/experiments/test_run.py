@@ -8,10 +8,10 @@ import pytest
 
 from experiments.config import load_config
 from experiments.metrics import SetSummary, set_summary
-from experiments.rundir import write_run
+from experiments.rundir import load_strengths, write_run
 from experiments.runner import Runner, run
 from learning import SampleMemory, SampleRows
-from sim import ACTION_NAMES, N_STATES, STATE_NAMES
+from sim import ACTION_NAMES, N_STATES, STATE_NAMES, state_names
 
 
 def _config(*overrides: str):  # type: ignore[no-untyped-def]
@@ -55,12 +55,32 @@ def test_fork_continues_exactly_like_a_fresh_run() -> None:
     assert (twin.learner.value_table() == fresh.strengths).all()
 
 
-def planted_memory(n: int = 200) -> SampleMemory:
+@pytest.mark.parametrize("layout", ["walls8", "other_split_walls8"])
+def test_the_configured_layout_names_the_run_files(tmp_path: Path, layout: str) -> None:
+    config = _config(f'sim.sensor_layout="{layout}"', 'experiment.task="b"',
+                     'experiment.method="ps+bn"', "experiment.trials=30", "sim.e_ca0=300")
+    names = state_names(config.sim)
+    assert names != STATE_NAMES
+    folder = write_run(run(config, 1), tmp_path)
+    for table in ("strengths.csv", "strengths_before.csv", "strengths_after.csv"):
+        assert len(load_strengths(folder / table, names)) == N_STATES
+        with pytest.raises(ValueError, match="not a strength table"):
+            load_strengths(folder / table, STATE_NAMES)
+    header = (folder / "samples.csv").read_text().splitlines()[0]
+    assert header.split(",") == [*names, "R"]
+    # The boost finds a node by the layout's name.
+    runner = Runner(config, 3)
+    runner.recorder.memory = planted_memory(names=names)
+    (boosted,) = runner.improve().boosted
+    assert (boosted.state, boosted.action) == (names[3], ACTION_NAMES[5])
+
+
+def planted_memory(n: int = 200, names: tuple[str, ...] = STATE_NAMES) -> SampleMemory:
     """Rows where state 3 decides the outcome: action 5 always wins, action 2 always loses,
     and every other state is never selected (none). MDL must link state 3 to R: with 200
     rows the likelihood gains 200 ln 2 = 138.6 nats for 17 more parameters, a penalty of
     17/2 ln 200 = 45.0; constant columns gain nothing."""
-    memory = SampleMemory(SampleRows.TRIAL)
+    memory = SampleMemory(SampleRows.TRIAL, names)
     for i in range(n):
         row = [-1] * N_STATES
         row[3] = 5 if i % 2 == 0 else 2

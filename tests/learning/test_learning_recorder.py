@@ -15,7 +15,7 @@ from learning import (
     SampleRecorder,
     SampleRows,
 )
-from sim import N_STATES, Event, WorldParams
+from sim import N_STATES, Event, WorldParams, state_names
 
 #: The EA starts close: many captures, so the reward scale (consecutive successes) varies.
 NEAR = WorldParams(e_ca0=400.0, ea_start=(170.0, 250.0))
@@ -152,3 +152,17 @@ def test_add_refuses_a_pair_out_of_range_and_keeps_nothing(pair: tuple[int, int]
     assert memory.n_events == 0 and memory.episodes == []
     with pytest.raises(ValueError, match="episode is empty"):
         memory.add([], positive=True)
+
+
+def test_the_nodes_are_named_by_the_layout_given() -> None:
+    names = state_names(WorldParams(sensor_layout="walls8"))
+    params = LearningParams()
+    recorder = SampleRecorder(ProfitSharing(params, random.Random(0)), params, state_names=names)
+    recorder.begin_trial()
+    recorder.select((3, 20))
+    recorder.end_trial(True)
+    columns = recorder.memory.columns()
+    assert list(columns) == [*names, "R"]
+    assert list(SampleMemory.states(names)) == [*names, "R"]
+    with pytest.raises(ValueError, match="state_names has 24 names"):
+        SampleMemory(SampleRows.TRIAL, names[:24])
