@@ -23,6 +23,7 @@ from experiments.cli_options import check_seed as _seed
 from experiments.cli_options import config_from_args as _config
 from experiments.cli_options import given_options as _given
 from experiments.cli_options import single_run_config as _single_run_config
+from experiments.cli_tune import add_tune_parser
 from experiments.config import Config, with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.provenance import code_fingerprint, package_version
@@ -225,6 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_parsers(sub)
     _add_batch_parsers(sub)
     add_inspect_parsers(sub)
+    add_tune_parser(sub)
     return parser
 
 

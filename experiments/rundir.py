@@ -104,7 +104,9 @@ def run_json(result: RunResult) -> dict[str, Any]:
     }
     imp = result.improvement
     if imp is not None:
-        data["bn"] = {
+        # A shadow network (a run without the BN) goes under its own key, so that nothing
+        # that reads "bn" can take it for an improvement that was applied.
+        data["bn" if imp.applied else "shadow_bn"] = {
             "n_samples": imp.n_samples,
             "edges": [list(e) for e in imp.edges],
             "edges_at_r": imp.edges_at_r,
@@ -122,12 +124,13 @@ def write_run(result: RunResult, out: Path) -> Path:
         "strengths.csv": strengths_csv(result.strengths, names),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
-    if result.improvement is not None:
-        imp = result.improvement
-        files["strengths_before.csv"] = strengths_csv(imp.strengths_before, names)
-        files["strengths_after.csv"] = strengths_csv(imp.strengths_after, names)
-        files["samples.csv"] = samples_csv(result.improvement.samples)
-        files.update(network_files(result.improvement))
+    imp = result.improvement
+    if imp is not None:
+        if imp.applied:
+            files["strengths_before.csv"] = strengths_csv(imp.strengths_before, names)
+            files["strengths_after.csv"] = strengths_csv(imp.strengths_after, names)
+            files.update(network_files(imp))
+        files["samples.csv"] = samples_csv(imp.samples)
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     with atomic_folder(final) as tmp:
@@ -152,8 +155,10 @@ class BnSummary:
 
 @dataclass(frozen=True)
 class RunData:
-    """One complete run folder read back: its name, config, seed, trials, network and the
-    versions that made it (run.json's ``versions``: ``code`` is the code fingerprint)."""
+    """One complete run folder read back: its name, config, seed, trials, network (``bn``:
+    the improvement applied), the versions that made it (run.json's ``versions``: ``code``
+    is the code fingerprint), and ``shadow_bn``: the network a run without the BN learned at
+    improve_at and never applied, which tables never count as the BN's."""
 
     name: str
     config: Config
@@ -161,6 +166,7 @@ class RunData:
     records: list[TrialRecord]
     bn: BnSummary | None
     versions: dict[str, str] = field(default_factory=dict)
+    shadow_bn: BnSummary | None = None
 
     @property
     def task(self) -> Task:
@@ -204,6 +210,13 @@ def load_trials(folder: Path) -> list[TrialRecord]:
         ]
 
 
+def _bn_summary(block: dict[str, Any] | None) -> BnSummary | None:
+    if block is None:
+        return None
+    return BnSummary(int(block["n_samples"]), [(str(u), str(v)) for u, v in block["edges"]],
+                     list(block["boosted"]))
+
+
 def load_strengths(path: Path, names: Sequence[str]) -> list[list[float]]:
     """A strength table as ``strengths_csv`` writes it (rows = the states ``names``, the
     run's sensor layout's; columns = actions, in sim's order); ValueError naming the file
@@ -225,12 +238,10 @@ def load_run(folder: Path) -> RunData:
     try:
         info = json.loads((folder / RUN_FILE).read_text())
         config = build_config(info["config"])
-        bn = info.get("bn")
-        summary = None if bn is None else BnSummary(
-            int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
-            list(bn["boosted"]))
-        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), summary,
-                       {str(k): str(v) for k, v in info.get("versions", {}).items()})
+        bn, shadow = (_bn_summary(info.get(key)) for key in ("bn", "shadow_bn"))
+        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), bn,
+                       {str(k): str(v) for k, v in info.get("versions", {}).items()},
+                       shadow_bn=shadow)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"run folder {folder} cannot be read: {exc}") from None
 

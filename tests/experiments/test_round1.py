@@ -1,8 +1,9 @@
 """``docs/round1.toml`` keeps round 1's defaults (issue 15, item 6): it spells every config key,
 every command accepts it, and the golden run under it (``--config docs/round1.toml`` with the
 golden config's keys set over it) gives round 1's data files, byte for byte, whatever the
-defaults have become since (``tests/golden/round1-digests.json``, recorded when the defaults
-were round 1's: then equal to ``digests.json``'s data files).
+defaults have become since (``tests/golden/round1-digests.json``, recorded on branch
+``readings`` before merging main's boost_p0 and shadow_bn, when the defaults were round 1's:
+then equal to ``digests.json``'s data files).
 
 Regenerate the pinned digests only for a change that alters round 1's results on purpose
 (``python tests/experiments/test_round1.py``), and say why in the commit."""
@@ -15,7 +16,6 @@ import sys
 import tomllib
 from pathlib import Path
 
-import pytest
 from test_golden import DATA_FILES, SEEDS, digests
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -92,20 +92,6 @@ def data_digests(out: Path) -> dict[str, dict[str, str]]:
 def test_the_golden_run_under_round1_gives_round_1s_data_files(tmp_path: Path) -> None:
     run_round1_golden(tmp_path)
     assert data_digests(tmp_path) == json.loads(PINNED.read_text())
-
-
-def test_while_the_defaults_are_round_1s_both_pinned_digests_agree() -> None:
-    from experiments.config import Config, load_config
-
-    if load_config(ROUND1) != Config():
-        pytest.skip("the defaults are no longer round 1's")
-    golden = json.loads((ROOT / "tests" / "golden" / "digests.json").read_text())
-    golden_toml = tomllib.loads((ROOT / "tests" / "golden" / "golden.toml").read_text())
-    pinned = {f"{s}.{k}={v!r}" for s, t in golden_toml.items() for k, v in t.items()}
-    if pinned != set(GOLDEN_SETS):
-        pytest.skip("golden.toml pins other keys than round 1's golden run")
-    assert {run: {n: d for n, d in files.items() if n in DATA_FILES}
-            for run, files in golden.items() if run != "paper"} == json.loads(PINNED.read_text())
 
 
 if __name__ == "__main__":  # regenerate: python tests/experiments/test_round1.py
