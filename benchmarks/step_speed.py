@@ -5,7 +5,13 @@ and ``space.step`` a step), measured in one run, interleaved; and what the profi
 learner adds on top of the random policy.
 
     python benchmarks/step_speed.py [--steps N] [--repeats R]
+    python benchmarks/step_speed.py --readings [--steps N] [--repeats R]
     python benchmarks/step_speed.py --baseline REV [--steps N] [--repeats R] [--chunks C]
+
+``--readings`` times issue 15's readings (``sim.sensor_layout``, ``sim.flee_mode``,
+``sim.random_redraw``, the literal flee speed) against round 1's, interleaved repeat by
+repeat: the segment loop and the step-by-step loop with a random CA, and the segment loop
+with the profit-sharing learner.
 
 ``--baseline REV`` checks out REV (any git revision) into a temporary worktree and times the
 same measurements there and here, in one subprocess per tree (``PYTHONPATH`` pointing at it),
@@ -28,6 +34,7 @@ import time
 from pathlib import Path
 
 from sim import Policy, RandomPolicy, WorldParams, make_escape_strategy, run_trial
+from sim.sensing import SENSOR_LAYOUTS
 from sim.world import World
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -197,6 +204,44 @@ def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
               f"{statistics.median(ratios[k]):>8.3f}   {each}")
 
 
+#: The readings timed by ``--readings``: (label, task, WorldParams keys), round 1's first.
+READINGS: list[tuple[str, str, dict[str, object]]] = [
+    *((f"{layout} {task}", task, {"sensor_layout": layout})
+      for layout in SENSOR_LAYOUTS for task in TASKS),
+    ("flee all17", "flee", {"flee_mode": "all17"}),
+    ("flee away3 speed 1", "flee", {"flee_speed": 1.0}),
+    ("flee all17 speed 1", "flee", {"flee_mode": "all17", "flee_speed": 1.0}),
+    ("random every_step", "random", {"random_redraw": "every_step"}),
+]
+
+
+def readings_report(steps: int, repeats: int) -> None:
+    """Each reading's segment loop, step-by-step loop and segment loop with the learner,
+    interleaved repeat by repeat; medians, and the ratio to round 1's reading of its EA."""
+    names = ("segments", "step-by-step", "learner")
+    got: dict[str, dict[str, list[float]]] = {r[0]: {n: [] for n in names} for r in READINGS}
+    for seed in range(repeats):
+        for label, task, keys in READINGS:
+            params = WorldParams(**keys)  # type: ignore[arg-type]
+            got[label]["segments"].append(trial_us_per_step(params, task, steps, seed))
+            got[label]["step-by-step"].append(
+                trial_us_per_step(params, task, steps, seed, segments=False))
+            got[label]["learner"].append(
+                trial_us_per_step(params, task, steps, seed, learner=True))
+        print(f"  repeat {seed + 1}/{repeats} done", file=sys.stderr, flush=True)
+    print(f"us/step, median of {repeats} interleaved repeats of >= {steps} steps; 'vs split': "
+          "segments (and with the learner) over round 1's reading of the same EA")
+    print(f"{'reading':<28}{'segments':>10}{'step-by-step':>14}{'PS learner':>12}"
+          f"{'vs split':>10}{'learner vs':>12}")
+    medians = {label: {n: statistics.median(v) for n, v in row.items()}
+               for label, row in got.items()}
+    for label, task, _ in READINGS:
+        m, base = medians[label], medians[f"split {task}"]
+        print(f"{label:<28}{m['segments']:>10.3f}{m['step-by-step']:>14.3f}"
+              f"{m['learner']:>12.3f}{m['segments'] / base['segments']:>10.2f}"
+              f"{m['learner'] / base['learner']:>12.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100_000, help="steps per measurement")
@@ -205,10 +250,15 @@ def main() -> None:
                         help="also time git revision REV (temporary worktree), interleaved")
     parser.add_argument("--chunks", type=int, default=20,
                         help="with --baseline: interleaved chunks per repeat")
+    parser.add_argument("--readings", action="store_true",
+                        help="time issue 15's readings against round 1's")
     parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.serve:
         serve()
+        return
+    if args.readings:
+        readings_report(args.steps, args.repeats)
         return
     if args.baseline:
         compare_with(args.baseline, args.steps, args.repeats, args.chunks)

@@ -219,7 +219,8 @@ def run_trial(
     """Run one trial in a fresh world (or a reset one: the same) until the CA captures the
     EA or runs out of energy.
 
-    Each step selects as DESIGN §2 says. Then, unless ``segments`` is False, when no contact
+    Each step selects as DESIGN §2 says. Then, unless ``segments`` is False (or an agent
+    selects at every step: a hold limit of 1, ``random_redraw = "every_step"``), when no contact
     is in force the segment planner (``sim.segments``) gives the number of steps, this one
     included, certain to change no input, begin or end no contact and not end the trial;
     those run as bare ``space.step`` calls up to the next hold limit, with the energy
@@ -230,8 +231,14 @@ def run_trial(
     of a segment is sensed anyway and the first input, contact, velocity or energy that
     differs from the plan raises ``SegmentCheckError``.
     """
-    return _run(_rules(params), params, policy, escape, ea_rng, record=record,
-                segments=segments and not record, check=check_segments)
+    rules = _rules(params)
+    # With an agent that selects at every step (hold limit 1, or an EA that redraws every
+    # step) a segment is at most one step: its plan costs more than the step it saves
+    # (benchmarks/step_speed.py --readings), so such a trial runs step by step (the
+    # reference loop: the same trial). The tests drive ``_run`` to check those segments too.
+    single = rules.hold == 1 or (escape.uses_inputs and escape.selects_every_step)
+    return _run(rules, params, policy, escape, ea_rng, record=record,
+                segments=segments and not record and not single, check=check_segments)
 
 
 def _run(
@@ -251,9 +258,9 @@ def _run(
     sensor, costs, hold, e_wall = rules.sensor, rules.costs, rules.hold, rules.e_wall
     # An EA that selects at every step has a hold limit of one step.
     ea_hold = 1 if escape.selects_every_step else hold
+    ea_moves = escape.uses_inputs
     ca_velocity = rules.ca_velocity
     ea_velocity = escape.velocity_table
-    ea_moves = escape.uses_inputs
     capture_events, see_events = rules.capture_events, rules.see_events
     lose_events, touch_event = rules.lose_events, rules.touch_event
     plan = rules.planner.plan
