@@ -28,7 +28,7 @@ from experiments.samples import NETWORK_FILES, network_files, write_samples_csv
 from experiments.tables import csv_text
 from experiments.trial_log import TrialRecord, trials_csv
 from learning import REWARD_NODE, SampleRows
-from sim import ACTION_NAMES, STATE_NAMES
+from sim import ACTION_NAMES, state_names
 
 __all__ = [
     "NETWORK_FILES",
@@ -83,10 +83,11 @@ def is_run_folder(path: Path) -> bool:
             and any((path / n).exists() for n in (RUN_FILE, MANIFEST_FILE, TRIALS_FILE)))
 
 
-def strengths_csv(strengths: np.ndarray) -> str:
-    """The strength table: one row per state, one column per action."""
+def strengths_csv(strengths: np.ndarray, names: Sequence[str]) -> str:
+    """The strength table: one row per state (``names``: the run's sensor layout's), one
+    column per action."""
     rows = [[state, *(float(v) for v in row)]
-            for state, row in zip(STATE_NAMES, strengths, strict=True)]
+            for state, row in zip(names, strengths, strict=True)]
     return csv_text(["state", *ACTION_NAMES], rows)
 
 
@@ -116,14 +117,15 @@ def write_run(result: RunResult, out: Path) -> Path:
     """Write a run's files into ``out/<run folder>`` atomically, the manifest last; returns
     the folder. When the folder already exists (another worker finished the same run) it is
     left as it is."""
+    names = state_names(result.config.sim)
     files = {
-        "strengths.csv": strengths_csv(result.strengths),
+        "strengths.csv": strengths_csv(result.strengths, names),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
     imp = result.improvement
     if imp is not None and imp.applied:
-        files["strengths_before.csv"] = strengths_csv(imp.strengths_before)
-        files["strengths_after.csv"] = strengths_csv(imp.strengths_after)
+        files["strengths_before.csv"] = strengths_csv(imp.strengths_before, names)
+        files["strengths_after.csv"] = strengths_csv(imp.strengths_after, names)
         files.update(network_files(imp))
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
@@ -273,16 +275,17 @@ def _bn_summary(block: dict[str, Any] | None) -> BnSummary | None:
                      list(block["boosted"]))
 
 
-def load_strengths(path: Path) -> list[list[float]]:
-    """A strength table as ``strengths_csv`` writes it (rows = states, columns = actions, in
-    sim's order); ValueError naming the file when it is not one."""
+def load_strengths(path: Path, names: Sequence[str]) -> list[list[float]]:
+    """A strength table as ``strengths_csv`` writes it (rows = the states ``names``, the
+    run's sensor layout's; columns = actions, in sim's order); ValueError naming the file
+    when it is not one."""
     try:
         with open(path, newline="") as handle:
             rows = list(csv.reader(handle))
         if not rows or rows[0] != ["state", *ACTION_NAMES] or \
-                [r[0] for r in rows[1:]] != list(STATE_NAMES) or \
+                [r[0] for r in rows[1:]] != list(names) or \
                 any(len(r) != len(rows[0]) for r in rows):
-            raise ValueError("its states or actions are not sim's")
+            raise ValueError("its states or actions are not those of the run's sensor layout")
         return [[float(v) for v in row[1:]] for row in rows[1:]]
     except (OSError, ValueError, IndexError) as exc:
         raise ValueError(f"{path} is not a strength table: {exc}") from None

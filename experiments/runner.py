@@ -19,7 +19,7 @@ from experiments.metrics import SetSummary
 from experiments.samples import sample_data
 from experiments.trial_log import TrialLog, TrialRecord
 from learning import NONE, POSITIVE, REWARD_NODE, SampleRecorder, make_learner
-from sim import ACTION_NAMES, STATE_NAMES, Trajectory, make_escape_strategy, run_trial
+from sim import ACTION_NAMES, Trajectory, make_escape_strategy, run_trial, state_names
 from sim.validation import check_int
 
 __all__ = [
@@ -135,7 +135,8 @@ class Runner:
         self.learner = make_learner(config.experiment.method.learner, config.learning, ca_rng)
         # The network's rows, from what the trial loop sees, up to improve_at only.
         self.recorder = SampleRecorder(self.learner, config.learning,
-                                       until=config.experiment.split)
+                                       until=config.experiment.split,
+                                       state_names=state_names(config.sim))
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
         self.log = TrialLog()
         self.trajectories: dict[int, Trajectory] = {}
@@ -209,8 +210,8 @@ class Runner:
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
         if apply:
-            learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value))
-                           for b in best])
+            names = state_names(self.config.sim)
+            learner.boost([(names.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
         self.improvement = Improvement(
             n_samples=data.n_rows,
             edges=[(str(u), str(v)) for u, v in edges],

@@ -15,7 +15,7 @@ import numpy as np
 from bayes import DiscreteData
 from experiments.tables import cell
 from learning import NEGATIVE, NONE, POSITIVE, REWARD_NODE, SampleMemory, SampleRows
-from sim import ACTION_NAMES, N_STATES, STATE_NAMES
+from sim import ACTION_NAMES, N_STATES
 
 if TYPE_CHECKING:  # the runner imports this module
     from experiments.runner import Improvement
@@ -28,7 +28,8 @@ NETWORK_FILES = ("network.bif", "network.json")
 
 def sample_data(memory: SampleMemory, definition: SampleRows | None = None) -> DiscreteData:
     """The rows of ``memory`` under ``definition`` (its own by default) as coded data: the
-    25 state nodes (an action or ``none``) and R, with every node's declared values.
+    25 state nodes (named by the memory's sensor layout; an action or ``none``) and R, with
+    every node's declared values.
 
     >>> memory = SampleMemory(SampleRows.TRIAL)
     >>> memory.add_trial([2] + [-1] * 24, success=True)
@@ -38,13 +39,13 @@ def sample_data(memory: SampleMemory, definition: SampleRows | None = None) -> D
     >>> data.states[-1][data.codes[0, -1]]
     'positive'
     """
-    declared = SampleMemory.states()
-    names = (*STATE_NAMES, REWARD_NODE)
+    declared = SampleMemory.states(memory.state_names)
+    names = (*memory.state_names, REWARD_NODE)
     states = tuple(tuple(declared[name]) for name in names)
     shifted, outcomes = _shifted_rows(memory, definition)
     codes = np.empty((len(outcomes), len(names)), dtype=np.int8)
     if len(outcomes):
-        for j in range(len(STATE_NAMES)):
+        for j in range(N_STATES):
             lookup = np.array([states[j].index(NONE),
                                *(states[j].index(a) for a in ACTION_NAMES)], dtype=np.int8)
             codes[:, j] = lookup[shifted[:, j]]

@@ -24,7 +24,7 @@ pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(not linux(), reason="reads processes from /proc")]
 
 #: Short trials, but enough of them that the runs take a few seconds on two workers.
-CONFIG = "[experiment]\ntrials = 100\n\n[sim]\ne_ca0 = 200\n"
+CONFIG = "[experiment]\ntrials = 300\n\n[sim]\ne_ca0 = 400\n"  # runs of a few seconds
 RUNS = 12  # 3 tasks x 2 methods x 2 seeds
 
 Moment = Callable[[subprocess.Popen[str]], bool]
