@@ -185,30 +185,56 @@ class FrameDrawer:
         (from the trajectory's contacts, so they show even when those events earn no reward).
         A wall touch is marked at the contact point on the nearest wall(s); a capture midway
         between the bodies."""
-        arena, scale = self.params.arena_size, self.scale
-        markers = []
-        last = self.trajectory.steps
-        for step, touches in enumerate(self.trajectory.wall_touches, start=1):
-            captured = step == last and self.trajectory.captured
-            if not touches and not captured:
-                continue
-            cx, cy = self._ca[step]
-            if touches:
-                x, y = cx / scale, arena - cy / scale  # world coordinates again
-                walls = sorted(
-                    [
-                        (arena - y, (x, arena)),  # N
-                        (arena - x, (arena, y)),  # E
-                        (y, (x, 0.0)),  # S
-                        (x, (0.0, y)),  # W
-                    ]
-                )
-                for _, (wx, wy) in walls[:touches]:
-                    markers.append((step, WALL_TOUCH_COLOR, wx * scale, (arena - wy) * scale))
-            if captured:
-                ex, ey = self._ea[step]
-                markers.append((step, CAPTURE_COLOR, (cx + ex) / 2, (cy + ey) / 2))
+        markers: list[tuple[int, RGB, float, float]] = []
+        for step in range(1, self.trajectory.steps + 1):
+            markers.extend(self._markers_at(step))
         return markers
+
+    def _markers_at(self, step: int) -> list[tuple[int, RGB, float, float]]:
+        """The markers of one step (see ``_find_markers``)."""
+        arena, scale = self.params.arena_size, self.scale
+        touches = self.trajectory.wall_touches[step - 1]
+        captured = step == self.trajectory.steps and self.trajectory.captured
+        if not touches and not captured:
+            return []
+        markers = []
+        cx, cy = self._ca[step]
+        if touches:
+            x, y = cx / scale, arena - cy / scale  # world coordinates again
+            walls = sorted(
+                [
+                    (arena - y, (x, arena)),  # N
+                    (arena - x, (arena, y)),  # E
+                    (y, (x, 0.0)),  # S
+                    (x, (0.0, y)),  # W
+                ]
+            )
+            for _, (wx, wy) in walls[:touches]:
+                markers.append((step, WALL_TOUCH_COLOR, wx * scale, (arena - wy) * scale))
+        if captured:
+            ex, ey = self._ea[step]
+            markers.append((step, CAPTURE_COLOR, (cx + ex) / 2, (cy + ey) / 2))
+        return markers
+
+    def extend(self) -> int:
+        """Take in the steps appended to the trajectory since it was last read (a trajectory
+        that grows while it is shown, e.g. an environment's: append a step, set ``captured``
+        if it captured, then ``extend`` and ``draw``); the number of steps now."""
+        old = self.steps
+        self.steps = steps = check_trajectory(self.trajectory)
+        arena, scale, traj = self.params.arena_size, self.scale, self.trajectory
+        for t in range(old + 1, steps + 1):
+            self._ca.append((traj.ca_x[t] * scale, (arena - traj.ca_y[t]) * scale))
+            self._ea.append((traj.ea_x[t] * scale, (arena - traj.ea_y[t]) * scale))
+            new = self._markers_at(t)
+            self._markers.extend(new)
+            self._marker_steps.extend(m[0] for m in new)
+            if self._font is not None:
+                events = traj.events[t - 1]
+                self._last_reward.append(
+                    f"last reward: {' '.join(_EVENT_TEXT[e] for e in events)} (step {t})"
+                    if events else self._last_reward[-1])
+        return steps
 
     def _last_reward_texts(self) -> list[str]:
         """Per state index 0..steps: the overlay's text on the latest reward events so far."""
@@ -346,6 +372,14 @@ class FrameDrawer:
             self._text(f"action {action}   {self._last_reward[step]}"),
             self._text_position(2),
         )
+
+    def rgb_array(self) -> Any:
+        """The frame last drawn as a new ``numpy`` array of shape (height, width, 3),
+        ``uint8`` RGB, rows top to bottom (Gymnasium's ``rgb_array`` render mode)."""
+        import numpy as np
+
+        array = self._pg.surfarray.array3d(self.surface)  # (width, height, 3)
+        return np.ascontiguousarray(array.transpose(1, 0, 2), dtype=np.uint8)
 
     def frame_bytes(self) -> Any:
         """The raw pixels of the frame last drawn (``pixel_format``, rows top to bottom) as a

@@ -1,0 +1,158 @@
+"""What the Gymnasium and the PettingZoo environment share: their configuration (the CLI's keys
+and files), observations from input masks, reward values, the EA's random stream from the
+environment's generator, info dicts and ``rgb_array`` frames drawn by ``renderers``. Imports
+neither Gymnasium nor PettingZoo."""
+
+from __future__ import annotations
+
+import os
+import random
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from experiments.config import Config, load_config, with_task
+from experiments.envs_trial import EnvTrial
+from renderers import FrameDrawer, VideoOptions
+from sim import N_STATES, Event, Trajectory, WorldParams
+from sim.sensing import DEFAULT_LAYOUT, make_sensor_layout
+
+__all__ = [
+    "EVENT_NAMES",
+    "EnvConfig",
+    "InputObservations",
+    "LiveFrames",
+    "ea_stream",
+    "resolve_config",
+    "reward_table",
+    "state_names",
+    "step_info",
+]
+
+#: What ``config=`` takes: a Config, a TOML file's path, a mapping (TOML's sections, e.g.
+#: ``{"sim": {"vr": 100}}``, and/or dotted keys, e.g. ``{"sim.vr": 100}``), or None (defaults).
+EnvConfig = Config | Mapping[str, Any] | str | os.PathLike[str] | None
+
+#: The reward events by the names ``info["events"]`` uses, in ``sim.Event`` order.
+EVENT_NAMES: tuple[str, ...] = tuple(e.name.lower() for e in Event)
+
+
+def resolve_config(config: EnvConfig, task: str | None = None) -> Config:
+    """The validated Config of an environment: ``config`` as the CLI reads it, then ``task``
+    (``a``, ``b``, ``c``) over ``experiment.task`` when given.
+
+    >>> resolve_config({"sim.vr": 100.0}, task="b").experiment.task.escape
+    'flee'
+    >>> resolve_config({"sim": {"vr": 100.0}}).sim.vr
+    100.0
+    """
+    if isinstance(config, Config):
+        resolved = config
+    elif config is None:
+        resolved = load_config()
+    elif isinstance(config, str | os.PathLike):
+        resolved = load_config(Path(config))
+    elif isinstance(config, Mapping):
+        dotted = {k: (f"config[{k!r}]", v) for k, v in config.items() if "." in str(k)}
+        sections = {k: v for k, v in config.items() if "." not in str(k)}
+        resolved = load_config(base=sections, options=dotted)
+    else:
+        raise TypeError(f"config = {config!r}: must be a TOML file's path, a mapping of "
+                        "config keys, a Config or None")
+    return resolved if task is None else with_task(resolved, task)
+
+
+def state_names(params: WorldParams) -> tuple[str, ...]:
+    """The names of the 25 inputs (observation index i is input i) in the world's layout."""
+    layout = getattr(params, "sensor_layout", DEFAULT_LAYOUT)
+    return make_sensor_layout(layout, params).state_names
+
+
+def reward_table(config: Config) -> tuple[float, ...]:
+    """Each event's reward (indexed by ``sim.Event``): ``learning.positive_reward`` for
+    capture and detect, ``learning.negative_reward`` for wall touch and lose sight. Events
+    switched off by ``sim.reward_*`` never happen, so they earn nothing."""
+    learning = config.learning
+    return tuple(learning.positive_reward if e.positive else learning.negative_reward
+                 for e in Event)
+
+
+def ea_stream(np_random: np.random.Generator) -> random.Random:
+    """The EA's random stream for one episode, drawn from the environment's generator (so
+    ``reset(seed=s)`` fixes it). Tests rebuild it this way to replay an episode with
+    ``run_trial``."""
+    return random.Random(int(np_random.integers(0, 2**63)))
+
+
+class InputObservations:
+    """Input masks as ``MultiBinary(25)`` arrays (``int8``, element i = input i): each mask
+    converted once, then copied (an environment returns new data every call)."""
+
+    def __init__(self) -> None:
+        self._arrays: dict[int, np.ndarray] = {}
+
+    def __call__(self, mask: int) -> np.ndarray:
+        array = self._arrays.get(mask)
+        if array is None:
+            array = np.array([(mask >> i) & 1 for i in range(N_STATES)], dtype=np.int8)
+            self._arrays[mask] = array
+        return array.copy()
+
+
+def step_info(trial: EnvTrial, events: tuple[Event, ...], touches: int,
+              world_steps: int) -> dict[str, Any]:
+    """The info dict of a reset (``world_steps`` 0) or a step: the step's reward events by
+    name, its new wall contacts, the world steps it took, and the trial's state after it."""
+    return {
+        "events": tuple([EVENT_NAMES[e] for e in events]) if events else (),
+        "wall_touches": touches,
+        "world_steps": world_steps,
+        "steps": trial.steps,
+        "energy": trial.energy,
+        "ca_position": (trial.cx, trial.cy),
+        "ea_position": (trial.ex, trial.ey),
+        "ca_action": trial.ca_action,
+        "ea_action": trial.ea_action,
+        "visible": trial.visible,
+        "ca_must_select": trial.ca_must_select,
+        "ea_must_select": trial.ea_must_select,
+    }
+
+
+class LiveFrames:
+    """The episode so far as a ``sim.Trajectory`` and its latest state as an ``rgb_array``
+    frame, drawn by ``renderers.FrameDrawer`` (arena, bodies, sensor circle, trails, markers
+    and the text strip of the project's videos)."""
+
+    def __init__(self, params: WorldParams, options: VideoOptions | None = None) -> None:
+        self.params = params
+        self.options = options if options is not None else VideoOptions()
+        self.trajectory = Trajectory()
+        self._drawer: FrameDrawer | None = None
+
+    def start(self, trial: EnvTrial) -> None:
+        """A new episode: the start state."""
+        self.trajectory = Trajectory()
+        self.trajectory.add_state(trial.cx, trial.cy, trial.ex, trial.ey, trial.energy)
+        self._drawer = None
+
+    def add(self, trial: EnvTrial, events: tuple[Event, ...]) -> None:
+        """The step ``trial`` just played, with its reward events."""
+        traj = self.trajectory
+        traj.add_state(trial.cx, trial.cy, trial.ex, trial.ey, trial.energy)
+        traj.ca_action.append(trial.ca_action)
+        traj.ea_action.append(trial.ea_action)
+        traj.events.append(events)
+        traj.wall_touches.append(trial.touches)
+        traj.captured = trial.captured
+
+    def frame(self) -> np.ndarray:
+        """The latest state, H x W x 3 ``uint8`` (``renderers.frame_size`` gives H and W)."""
+        if self._drawer is None:
+            self._drawer = FrameDrawer(self.trajectory, self.params, None, self.options)
+        steps = self._drawer.extend()
+        self._drawer.draw(steps)
+        result: np.ndarray = self._drawer.rgb_array()
+        return result
