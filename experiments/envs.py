@@ -9,7 +9,7 @@ this module."""
 from __future__ import annotations
 
 import operator
-from typing import Any, SupportsFloat
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -146,7 +146,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
 
     def step(
         self, action: int | np.integer[Any]
-    ) -> tuple[Observation, SupportsFloat, bool, bool, dict[str, Any]]:
+    ) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """Play ``action`` (0..16, ``sim.ACTION_NAMES``) for one world step, or with
         ``hold_actions`` until the paper's rule asks for a new selection."""
         trial, rewards, frames = self._trial, self._rewards, self._frames

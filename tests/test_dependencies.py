@@ -1,6 +1,7 @@
 """Every third-party module the packages import is a declared dependency: the modules
 imported at import time are core dependencies, those imported inside a function may come
-from an extra (``cluster``, ``bn``)."""
+from an extra (``cluster``, ``bn``); the environment modules (``experiments/envs*.py``) are
+the ``gym`` extra's and import it at import time, and nothing else imports them or it."""
 
 from __future__ import annotations
 
@@ -13,6 +14,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("sim", "learning", "bayes", "renderers", "experiments")
+#: Modules that are an extra's feature: they may import that extra at import time.
+EXTRA_MODULES = {"experiments/envs.py": "gym", "experiments/envs_parallel.py": "gym"}
+GYM_MODULES = {"gymnasium", "pettingzoo"}
 
 
 def _name(requirement: str) -> str:
@@ -24,6 +28,11 @@ def _declared() -> tuple[set[str], set[str]]:
     extras = {_name(r) for name, reqs in project["optional-dependencies"].items()
               if name != "test" for r in reqs}
     return {_name(r) for r in project["dependencies"]}, extras
+
+
+def _extra(name: str) -> set[str]:
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    return {_name(r) for r in project["optional-dependencies"][name]}
 
 
 def _imports(tree: ast.Module) -> tuple[set[str], set[str]]:
@@ -55,8 +64,10 @@ def test_every_imported_distribution_is_declared() -> None:
     for package in PACKAGES:
         for path in sorted((ROOT / package).rglob("*.py")):
             eager, lazy = _imports(ast.parse(path.read_text()))
-            for module, allowed in [(m, core) for m in eager] + [(m, core | extras)
-                                                                  for m in lazy]:
+            extra = EXTRA_MODULES.get(path.relative_to(ROOT).as_posix())
+            at_import = core | _extra(extra) if extra else core
+            for module, allowed in [(m, at_import) for m in eager] + [(m, core | extras)
+                                                                       for m in lazy]:
                 if module in skip:
                     continue
                 dists = {d.lower().replace("_", "-") for d in distributions.get(module, [])}
@@ -64,3 +75,20 @@ def test_every_imported_distribution_is_declared() -> None:
                     problems.append(f"{path.relative_to(ROOT)}: {module} ({dists or '?'})")
     assert problems == []
     assert "pillow" in core  # PIL writes the GIF videos
+
+
+def test_only_the_environment_modules_import_gymnasium_or_pettingzoo() -> None:
+    """The rest of the project works without the ``gym`` extra, which the tests install."""
+    gym_only = GYM_MODULES | {"experiments.envs", "experiments.envs_parallel"}
+    found = []
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            name = path.relative_to(ROOT).as_posix()
+            for node in ast.walk(ast.parse(path.read_text())):
+                modules = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                           [node.module] if isinstance(node, ast.ImportFrom) and node.module
+                           else [])
+                found += [(name, m) for m in modules if name not in EXTRA_MODULES
+                          and (m in gym_only or m.split(".")[0] in GYM_MODULES)]
+    assert found == []
+    assert {"gymnasium", "pettingzoo", "moviepy"} <= _extra("gym") <= _extra("test")
