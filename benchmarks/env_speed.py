@@ -1,0 +1,226 @@
+"""Microseconds per step of the environments (issue 13's speed goal), against run_trial and,
+when they are importable, the peers a user would pick instead, all in one run, interleaved:
+
+- ``PursuitEnv.step`` (the class itself, no wrappers) with a random action every step, per
+  task; the same through ``gymnasium.make`` (its order-enforcing and passive-checker
+  wrappers); with ``hold_actions=True`` (per world step); ``PursuitParallelEnv.step`` with
+  both agents acting (``ea="agent"``);
+- ``run_trial`` with a random CA policy (it selects when the paper's rule asks), per task,
+  with ``segments=False`` (the step-by-step loop: every step sensed in Python, as an env's
+  step is) and with its default segment stepping (runs of steps without Python in between);
+- mpe2's ``simple_tag`` (1 adversary, 1 good agent, no obstacles) and PettingZoo's SISL
+  ``pursuit`` (1 pursuer, 1 evader, ``n_catch=1``), random discrete actions.
+
+Actions are drawn before the timing (Python ints), so ``action_space.sample()`` (a few µs)
+is not counted; resets are not counted. Each repeat runs every measurement once, in a
+rotating order; the table shows the median over repeats and the ratios of the medians.
+
+    python benchmarks/env_speed.py [--steps N] [--repeats R]
+
+The goal (issue 13): ``PursuitEnv.step`` within 3x of run_trial's step, compared with the
+step-by-step loop (the like-for-like figure: segment stepping skips Python for most steps,
+which no per-step API can), and at least 5x faster than ``simple_tag``'s step.
+
+mpe2 is not a dependency of the project: it declares upstream ``pygame``, which would
+overwrite pygame-ce's ``pygame`` module. To compare with it, install it without its
+dependencies (it runs on pygame-ce and the project's scipy, which are installed already):
+
+    pip install --no-deps mpe2
+    python -c "import pygame; print(pygame.__file__, pygame.version.ver)"   # still pygame-ce
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import random
+import statistics
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout first
+
+from sim import RandomPolicy, WorldParams, make_escape_strategy, run_trial  # noqa: E402
+
+TASKS = {"a": "static", "b": "flee", "c": "random"}
+#: The peers get this fraction of the steps (they are ~50x slower).
+PEER_SHARE = 20
+
+Measure = Callable[[int, int], float]
+
+
+def _actions(n: int, k: int, seed: int) -> list[int]:
+    rng = random.Random(seed)
+    return [rng.randrange(k) for _ in range(n)]
+
+
+def env_us(task: str, *, make: bool = False, hold: bool = False) -> Measure:
+    """PursuitEnv.step with a random action every step (per world step with ``hold``)."""
+    import gymnasium
+
+    from experiments.envs import ENV_ID, PursuitEnv
+
+    env: Any = (gymnasium.make(ENV_ID, task=task, hold_actions=hold) if make
+                else PursuitEnv(task=task, hold_actions=hold))
+
+    def measure(steps: int, seed: int) -> float:
+        actions = _actions(steps, 17, seed)
+        env.reset(seed=seed)
+        step, elapsed, world, i = env.step, 0.0, 0, 0
+        while i < steps:
+            start = time.perf_counter()
+            while i < steps:
+                _, _, terminated, truncated, info = step(actions[i])
+                i += 1
+                world += info["world_steps"] if hold else 1
+                if terminated or truncated:
+                    break
+            elapsed += time.perf_counter() - start
+            env.reset()
+        return elapsed / world * 1e6
+
+    return measure
+
+
+def parallel_us(task: str) -> Measure:
+    """PursuitParallelEnv.step, both agents acting."""
+    from experiments.envs_parallel import PursuitParallelEnv
+
+    env = PursuitParallelEnv(task=task, ea="agent")
+    return _parallel_measure(env, 17)
+
+
+def _parallel_measure(env: Any, n_actions: int) -> Measure:
+    """Time ``env.step`` (a PettingZoo ParallelEnv) with random discrete actions."""
+
+    def measure(steps: int, seed: int) -> float:
+        env.reset(seed=seed)
+        agents = list(env.agents)
+        moves = [dict(zip(agents, a, strict=True)) for a in
+                 zip(*(_actions(steps, n_actions, seed + j) for j in range(len(agents))),
+                     strict=True)]
+        step, elapsed, i = env.step, 0.0, 0
+        while i < steps:
+            start = time.perf_counter()
+            while i < steps:
+                step(moves[i])
+                i += 1
+                if not env.agents:
+                    break
+            elapsed += time.perf_counter() - start
+            env.reset()
+        return elapsed / steps * 1e6
+
+    return measure
+
+
+def run_trial_us(task: str, *, segments: bool) -> Measure:
+    """run_trial's time per step, a random CA policy."""
+    params = WorldParams()
+    escape = make_escape_strategy(TASKS[task], params)
+
+    def measure(steps: int, seed: int) -> float:
+        ea_rng, done, elapsed, trial = random.Random(seed), 0, 0.0, 0
+        while done < steps:
+            policy = RandomPolicy(random.Random(seed * 1000 + trial))
+            start = time.perf_counter()
+            result = run_trial(params, policy, escape, ea_rng, segments=segments)
+            elapsed += time.perf_counter() - start
+            done += result.steps
+            trial += 1
+        return elapsed / done * 1e6
+
+    return measure
+
+
+def _quiet_import(name: str) -> Any:
+    """Import a module or None; the peers' deprecation notices are not ours to show."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            return importlib.import_module(name)
+        except ImportError:
+            return None
+
+
+def peers() -> dict[str, Measure]:
+    """The peers that are importable here."""
+    found: dict[str, Measure] = {}
+    tag = _quiet_import("mpe2.simple_tag_v3")
+    if tag is not None:
+        found["mpe2 simple_tag (1 adversary, 1 good, 0 obstacles)"] = _parallel_measure(
+            tag.parallel_env(num_good=1, num_adversaries=1, num_obstacles=0,
+                             max_cycles=10**9), 5)
+    pursuit = _quiet_import("pettingzoo.sisl.pursuit_v6") or _quiet_import(
+        "pettingzoo.sisl.pursuit_v4")
+    if pursuit is not None:
+        found["SISL pursuit (1 pursuer, 1 evader)"] = _parallel_measure(
+            pursuit.parallel_env(n_pursuers=1, n_evaders=1, n_catch=1, max_cycles=10**9), 5)
+    return found
+
+
+def measurements() -> dict[str, tuple[Measure, bool]]:
+    """Every measurement by its row label, and whether it is a peer (fewer steps)."""
+    rows: dict[str, tuple[Measure, bool]] = {}
+    for task in TASKS:
+        rows[f"PursuitEnv.step, task {task}"] = (env_us(task), False)
+        rows[f"run_trial step-by-step, task {task}"] = (run_trial_us(task, segments=False),
+                                                        False)
+        rows[f"run_trial segments, task {task}"] = (run_trial_us(task, segments=True), False)
+    rows["gymnasium.make(...).step, task b"] = (env_us("b", make=True), False)
+    rows["PursuitEnv hold_actions, per world step, task b"] = (env_us("b", hold=True), False)
+    rows["PursuitParallelEnv.step, ea=agent, task b"] = (parallel_us("b"), False)
+    for label, measure in peers().items():
+        rows[label] = (measure, True)
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000,
+                        help="steps per measurement (the peers get 1/20 of them)")
+    parser.add_argument("--repeats", type=int, default=7, help="repeats; medians are shown")
+    args = parser.parse_args()
+    rows = measurements()
+    times: dict[str, list[float]] = {label: [] for label in rows}
+    labels = list(rows)
+    for r in range(args.repeats):
+        order = labels[r % len(labels):] + labels[: r % len(labels)]
+        for label in order:
+            measure, peer = rows[label]
+            steps = max(100, args.steps // PEER_SHARE) if peer else args.steps
+            times[label].append(measure(steps, r))
+        print(f"  repeat {r + 1}/{args.repeats} done", file=sys.stderr, flush=True)
+    median = {label: statistics.median(values) for label, values in times.items()}
+    print(f"us/step, median of {args.repeats} repeats of {args.steps} steps "
+          f"(peers {max(100, args.steps // PEER_SHARE)}); random actions")
+    for label in labels:
+        print(f"  {label:<52}{median[label]:>9.2f}")
+    report_goals(median)
+
+
+def report_goals(median: dict[str, float]) -> None:
+    """The ratios issue 13's goal is stated in."""
+    print("goal 1: PursuitEnv.step within 3x of run_trial's step (step-by-step loop)")
+    for task in TASKS:
+        env = median[f"PursuitEnv.step, task {task}"]
+        loop = median[f"run_trial step-by-step, task {task}"]
+        segs = median[f"run_trial segments, task {task}"]
+        print(f"  task {task}: {env / loop:.2f}x the step-by-step loop "
+              f"({'met' if env <= 3 * loop else 'NOT met'}); {env / segs:.2f}x the segments")
+    tag = next((v for k, v in median.items() if k.startswith("mpe2")), None)
+    if tag is None:
+        print("goal 2: simple_tag not importable (pip install --no-deps mpe2)")
+        return
+    print("goal 2: PursuitEnv.step at least 5x faster than simple_tag's")
+    for task in TASKS:
+        speedup = tag / median[f"PursuitEnv.step, task {task}"]
+        print(f"  task {task}: {speedup:.1f}x faster ({'met' if speedup >= 5 else 'NOT met'})")
+
+
+if __name__ == "__main__":
+    main()
