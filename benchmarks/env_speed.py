@@ -44,7 +44,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout first
 
-from sim import RandomPolicy, WorldParams, make_escape_strategy, run_trial  # noqa: E402
+from sim import RandomPolicy, WorldParams, make_escape_strategy, run_trial
 
 TASKS = {"a": "static", "b": "flee", "c": "random"}
 #: The peers get this fraction of the steps (they are ~50x slower).

@@ -106,11 +106,11 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self._inputs = InputObservations()
         self._frames = LiveFrames(params, render_options) if render_mode is not None else None
 
-    def observation_space(self, agent: str) -> spaces.Space[Any]:
+    def observation_space(self, agent: str) -> spaces.MultiBinary:
         """``MultiBinary(25)``: the agent's inputs (the same object at every call)."""
         return self._observation_spaces[self._known(agent)]
 
-    def action_space(self, agent: str) -> spaces.Space[Any]:
+    def action_space(self, agent: str) -> spaces.Discrete:
         """``Discrete(17)``: ``sim.ACTION_NAMES`` (the same object at every call)."""
         return self._action_spaces[self._known(agent)]
 

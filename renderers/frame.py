@@ -378,8 +378,11 @@ class FrameDrawer:
         ``uint8`` RGB, rows top to bottom (Gymnasium's ``rgb_array`` render mode)."""
         import numpy as np
 
-        array = self._pg.surfarray.array3d(self.surface)  # (width, height, 3)
-        return np.ascontiguousarray(array.transpose(1, 0, 2), dtype=np.uint8)
+        # tobytes is the fastest way out of the surface (~1 ms at 500 x 560, surfarray's
+        # array3d ~2.5); the bytearray makes the array writable.
+        pixels = bytearray(self._pg.image.tobytes(self.surface, "RGB"))
+        width, height = self.size
+        return np.frombuffer(pixels, dtype=np.uint8).reshape(height, width, 3)
 
     def frame_bytes(self) -> Any:
         """The raw pixels of the frame last drawn (``pixel_format``, rows top to bottom) as a
