@@ -24,7 +24,7 @@ from experiments.metrics import set_summary
 from experiments.provenance import result_version, versions
 from experiments.runner import Improvement, RunResult, TrialRecord, sample_data
 from experiments.tables import csv_text
-from learning import REWARD_NODE
+from learning import REWARD_NODE, SampleRows
 from sim import ACTION_NAMES, STATE_NAMES
 
 __all__ = [
@@ -103,7 +103,9 @@ def run_json(result: RunResult) -> dict[str, Any]:
     }
     imp = result.improvement
     if imp is not None:
-        data["bn"] = {
+        # A shadow network (a run without the BN) goes under its own key, so that nothing
+        # that reads "bn" can take it for an improvement that was applied.
+        data["bn" if imp.applied else "shadow_bn"] = {
             "n_samples": imp.n_samples,
             "edges": [list(e) for e in imp.edges],
             "edges_at_r": imp.edges_at_r,
@@ -120,11 +122,13 @@ def write_run(result: RunResult, out: Path) -> Path:
         "strengths.csv": strengths_csv(result.strengths),
         TIMING_FILE: json.dumps(result.timing, indent=2) + "\n",
     }
-    if result.improvement is not None:
-        files["strengths_before.csv"] = strengths_csv(result.improvement.strengths_before)
-        files["strengths_after.csv"] = strengths_csv(result.improvement.strengths_after)
-        files["samples.csv"] = samples_csv(result.improvement.samples)
-        files.update(network_files(result.improvement))
+    imp = result.improvement
+    if imp is not None:
+        if imp.applied:
+            files["strengths_before.csv"] = strengths_csv(imp.strengths_before)
+            files["strengths_after.csv"] = strengths_csv(imp.strengths_after)
+            files.update(network_files(imp))
+        files["samples.csv"] = samples_csv(imp.samples)
     files[RUN_FILE] = json.dumps(run_json(result), indent=2) + "\n"
     final = out / run_dir_name(result.config, result.seed)
     with atomic_folder(final) as tmp:
@@ -149,8 +153,10 @@ class BnSummary:
 
 @dataclass(frozen=True)
 class RunData:
-    """One complete run folder read back: its name, config, seed, trials, network and the
-    versions that made it (run.json's ``versions``: ``code`` is the code fingerprint)."""
+    """One complete run folder read back: its name, config, seed, trials, network (``bn``:
+    the improvement applied), the versions that made it (run.json's ``versions``: ``code``
+    is the code fingerprint), and ``shadow_bn``: the network a run without the BN learned at
+    improve_at and never applied, which tables never count as the BN's."""
 
     name: str
     config: Config
@@ -158,6 +164,7 @@ class RunData:
     records: list[TrialRecord]
     bn: BnSummary | None
     versions: dict[str, str] = field(default_factory=dict)
+    shadow_bn: BnSummary | None = None
 
     @property
     def task(self) -> Task:
@@ -174,6 +181,16 @@ class RunData:
     @property
     def split(self) -> int:
         return self.config.experiment.split
+
+    @property
+    def sample_rows(self) -> SampleRows:
+        return self.config.learning.sample_rows
+
+    @property
+    def arm(self) -> tuple[MethodSpec, SampleRows | None]:
+        """What the run compares as: its method, and with the improvement its row
+        definition (runs without it are the same trials under any definition)."""
+        return (self.method, self.sample_rows if self.method.bn else None)
 
     @property
     def edges(self) -> list[tuple[str, str]]:
@@ -201,6 +218,13 @@ def load_trials(folder: Path) -> list[TrialRecord]:
         ]
 
 
+def _bn_summary(block: dict[str, Any] | None) -> BnSummary | None:
+    if block is None:
+        return None
+    return BnSummary(int(block["n_samples"]), [(str(u), str(v)) for u, v in block["edges"]],
+                     list(block["boosted"]))
+
+
 def load_strengths(path: Path) -> list[list[float]]:
     """A strength table as ``strengths_csv`` writes it (rows = states, columns = actions, in
     sim's order); ValueError naming the file when it is not one."""
@@ -221,12 +245,10 @@ def load_run(folder: Path) -> RunData:
     try:
         info = json.loads((folder / RUN_FILE).read_text())
         config = build_config(info["config"])
-        bn = info.get("bn")
-        summary = None if bn is None else BnSummary(
-            int(bn["n_samples"]), [(str(u), str(v)) for u, v in bn["edges"]],
-            list(bn["boosted"]))
-        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), summary,
-                       {str(k): str(v) for k, v in info.get("versions", {}).items()})
+        bn, shadow = (_bn_summary(info.get(key)) for key in ("bn", "shadow_bn"))
+        return RunData(folder.name, config, int(info["seed"]), load_trials(folder), bn,
+                       {str(k): str(v) for k, v in info.get("versions", {}).items()},
+                       shadow_bn=shadow)
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"run folder {folder} cannot be read: {exc}") from None
 
@@ -247,10 +269,12 @@ def load_runs(out: Path, names: Iterable[str] | None = None) -> list[RunData]:
 
 
 def _shared_part(config: Config) -> dict[str, dict[str, Any]]:
-    """The config without task and method (what the runs of one report share)."""
+    """The config without task, method and sample-row definition (what the runs of one
+    report share: a family compares definitions on the same runs without the BN)."""
     plain = to_dict(config)
     plain["experiment"] = {k: v for k, v in plain["experiment"].items()
                            if k not in ("task", "method")}
+    plain["learning"] = {k: v for k, v in plain["learning"].items() if k != "sample_rows"}
     return plain
 
 
@@ -264,9 +288,9 @@ def check_one_config(runs: Sequence[RunData], out: Path) -> None:
         n = len({json.dumps(s, sort_keys=True) for s in shared})
         raise ValueError(f"{out} holds runs of {n} different configs (they differ in "
                          f"{', '.join(differ)}); give each config its own --out folder")
-    seen: dict[tuple[Task, MethodSpec, int], str] = {}
+    seen: dict[tuple[Task, MethodSpec, SampleRows | None, int], str] = {}
     for r in runs:
-        twin = seen.setdefault((r.task, r.method, r.seed), r.name)
+        twin = seen.setdefault((r.task, *r.arm, r.seed), r.name)
         if twin != r.name:
             raise ValueError(f"{out} holds two runs of task {r.task}, {r.method}, seed "
                              f"{r.seed}: {twin} and {r.name} (from different code "

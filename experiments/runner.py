@@ -58,7 +58,9 @@ class BoostedPair:
 
 @dataclass
 class Improvement:
-    """What the BN improvement learned and did (paper eqs. 4-5)."""
+    """What the BN improvement learned and did (paper eqs. 4-5). ``applied`` is False for a
+    shadow network: learned by a run without the BN, never boosted (its strengths after are
+    its strengths before)."""
 
     n_samples: int
     edges: list[tuple[str, str]]
@@ -67,6 +69,7 @@ class Improvement:
     strengths_after: np.ndarray
     samples: dict[str, list[str]]
     search_seconds: float
+    applied: bool = True
 
     @property
     def edges_at_r(self) -> int:
@@ -104,10 +107,10 @@ def sample_data(columns: dict[str, list[str]]) -> DiscreteData:
 
 
 def learn_network(
-    columns: dict[str, list[str]], search: SearchParams, seed: int
+    columns: dict[str, list[str]], search: SearchParams, seed: int, *, boost_p0: bool = False,
 ) -> tuple[DiscreteData, nx.DiGraph, list[BestValue]]:
     """The sample rows as data, the network MDL learns from them, and eq. 4's best action of
-    every node adjacent to R."""
+    every node adjacent to R (without the nodes whose best p is 0, unless ``boost_p0``)."""
     data = sample_data(columns)
     dag = learn_structure(
         data,
@@ -116,7 +119,8 @@ def learn_network(
         max_iter=search.max_iter,
         seed=seed,
     )
-    return data, dag, best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    best = best_values(dag, data, REWARD_NODE, POSITIVE, exclude=(NONE,))
+    return data, dag, [b for b in best if boost_p0 or b.probability > 0.0]
 
 
 class Runner:
@@ -181,18 +185,22 @@ class Runner:
                 progress(1)
         self.trial_seconds += time.perf_counter() - start
 
-    def improve(self) -> Improvement:
+    def improve(self, *, apply: bool = True) -> Improvement:
         """Learn the network from the sample memory and boost the best action of every node
-        adjacent to R (paper eqs. 4-5)."""
+        adjacent to R (paper eqs. 4-5); with ``apply=False`` only learn it (a shadow
+        network: the strengths and every later trial stay as without it)."""
         start = time.perf_counter()
         learner = self.learner
         before = learner.value_table()
         # The config's row definition (a fork may continue under another than its prefix's).
         columns = self.recorder.memory.columns(self.config.learning.sample_rows)
-        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed)
+        data, dag, best = learn_network(columns, self.config.bayes, self.search_seed,
+                                        boost_p0=self.config.learning.boost_p0)
         order = {name: i for i, name in enumerate(data.names)}
         edges = sorted(dag.edges(), key=lambda e: (order[e[0]], order[e[1]]))
-        learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value)) for b in best])
+        if apply:
+            learner.boost([(STATE_NAMES.index(b.node), ACTION_NAMES.index(b.value))
+                           for b in best])
         self.improvement = Improvement(
             n_samples=data.n_rows,
             edges=[(str(u), str(v)) for u, v in edges],
@@ -202,8 +210,33 @@ class Runner:
             strengths_after=learner.value_table(),
             samples=columns,
             search_seconds=time.perf_counter() - start,
+            applied=apply,
         )
         return self.improvement
+
+    def advance(
+        self,
+        upto: int,
+        *,
+        record: Callable[[int], bool] | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> None:
+        """Run trials ``done + 1 .. upto`` as the schedule says: after trial ``improve_at``
+        the improvement (with the BN), or the shadow network (without it, when
+        ``experiment.shadow_bn``), before going on. Any split of a run into ``advance`` calls
+        gives the same run."""
+        exp = self.config.experiment
+        if self.learns_network and self.improvement is None and self.done <= exp.split < upto:
+            self.run_trials(exp.split, record=record, progress=progress)
+            self.improve(apply=exp.method.bn)
+        self.run_trials(upto, record=record, progress=progress)
+
+    @property
+    def learns_network(self) -> bool:
+        """Whether the schedule learns the network after trial ``improve_at``: to apply it
+        (with the BN) or as a shadow (without it, when ``experiment.shadow_bn``)."""
+        exp = self.config.experiment
+        return (exp.method.bn or exp.shadow_bn) and exp.split > 0
 
     def result(self) -> RunResult:
         """What the run produced so far."""
@@ -230,12 +263,10 @@ def run(
     upto: int | None = None,
 ) -> RunResult:
     """Run the schedule of ``config`` with ``seed``: all its trials, or the first ``upto``
-    (the improvement included when the run gets past ``improve_at``)."""
+    (the improvement, or the shadow network, included when the run gets past
+    ``improve_at``)."""
     exp = config.experiment
     last = exp.trials if upto is None else check_int("upto", upto, low=1, high=exp.trials)
     runner = Runner(config, seed)
-    if exp.method.bn and last > exp.split:
-        runner.run_trials(exp.split, record=record, progress=progress)
-        runner.improve()
-    runner.run_trials(last, record=record, progress=progress)
+    runner.advance(last, record=record, progress=progress)
     return runner.result()

@@ -71,7 +71,11 @@ def test_run_record_and_record_from_its_folder_write_the_same_videos(
     assert main(["run", "--task", "c", "--seed", "1", *QUICK_SET, "--out",
                  str(tmp_path / "plain"), "--quiet"]) == 0
     plain = tmp_path / "plain" / folder.name
-    assert (plain / "trials.csv").read_bytes() == (folder / "trials.csv").read_bytes()
+    names = sorted(p.name for p in plain.iterdir())
+    assert names == sorted(p.name for p in folder.iterdir())
+    for name in names:  # the same run folder, shadow network included
+        if name != "timing.json":
+            assert (plain / name).read_bytes() == (folder / name).read_bytes(), name
     capsys.readouterr()
     assert main(["record", str(folder), "--trials", trials, "--out", str(tmp_path / "v"),
                  "--quiet"]) == 0
