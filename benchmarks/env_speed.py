@@ -5,6 +5,9 @@ when they are importable, the peers a user would pick instead, all in one run, i
   task; the same through ``gymnasium.make`` (its order-enforcing and passive-checker
   wrappers); with ``hold_actions=True`` (per world step); ``PursuitParallelEnv.step`` with
   both agents acting (``ea="agent"``);
+- ``sim.TrialStepper.step`` (the plain reference on pymunk's API) and
+  ``experiments.envs_trial.EnvTrial.step`` (the environments' trial, on Chipmunk's own
+  calls) with the same actions, task b: what an environment's step is built on;
 - ``run_trial`` with a random CA policy (it selects when the paper's rule asks), per task,
   with ``segments=False`` (the step-by-step loop: every step sensed in Python, as an env's
   step is) and with its default segment stepping (runs of steps without Python in between);
@@ -118,6 +121,31 @@ def _parallel_measure(env: Any, n_actions: int) -> Measure:
     return measure
 
 
+def trial_us(kind: str, task: str) -> Measure:
+    """TrialStepper.step or EnvTrial.step (``kind``) with a random action every step."""
+    from experiments.envs_trial import EnvTrial
+    from sim import TrialStepper
+
+    params = WorldParams()
+    cls = EnvTrial if kind == "EnvTrial" else TrialStepper
+    trial = cls(params, make_escape_strategy(TASKS[task], params), random.Random(0))
+
+    def measure(steps: int, seed: int) -> float:
+        actions = _actions(steps, 17, seed)
+        trial.reset(ea_rng=random.Random(seed))
+        step, elapsed, i = trial.step, 0.0, 0
+        while i < steps:
+            start = time.perf_counter()
+            while i < steps and not trial.done:
+                step(actions[i])
+                i += 1
+            elapsed += time.perf_counter() - start
+            trial.reset()
+        return elapsed / steps * 1e6
+
+    return measure
+
+
 def run_trial_us(task: str, *, segments: bool) -> Measure:
     """run_trial's time per step, a random CA policy."""
     params = WorldParams()
@@ -174,6 +202,8 @@ def measurements() -> dict[str, tuple[Measure, bool]]:
     rows["gymnasium.make(...).step, task b"] = (env_us("b", make=True), False)
     rows["PursuitEnv hold_actions, per world step, task b"] = (env_us("b", hold=True), False)
     rows["PursuitParallelEnv.step, ea=agent, task b"] = (parallel_us("b"), False)
+    rows["sim.TrialStepper.step, task b"] = (trial_us("TrialStepper", "b"), False)
+    rows["EnvTrial.step, task b"] = (trial_us("EnvTrial", "b"), False)
     for label, measure in peers().items():
         rows[label] = (measure, True)
     return rows
