@@ -434,3 +434,61 @@ def test_bad_extension_and_trajectory(
     with pytest.raises(ValueError, match="step"):
         drawer.draw(moving.steps + 1)
     assert list(tmp_path.iterdir()) == []
+
+
+class Rotate:
+    """A CA that runs N, E, S, W, N, ..., each for 8 selections: into every wall."""
+
+    def __init__(self) -> None:
+        self.turns = itertools.cycle(ACTION_NAMES.index(f"run_{d}") for d in "NESW"
+                                     for _ in range(8))
+
+    def select(self, inputs: tuple[int, ...]) -> int:
+        return next(self.turns)
+
+    def reward(self, events: tuple[Event, ...]) -> None:
+        pass
+
+
+@pytest.mark.parametrize("which", ["moving", "capture", "walls"])
+def test_a_drawer_extended_step_by_step_draws_the_whole_trajectorys_frames(
+    which: str, moving: TrialResult, short_params: WorldParams,
+    capture: tuple[WorldParams, TrialResult],
+) -> None:
+    """What an environment does (append a step, extend, draw) gives the frame of a drawer
+    built on the trajectory up to that step (trails, markers, capture ring, overlay text,
+    which says "step t/t"), and the arena of the whole trajectory's frame."""
+    if which == "moving":
+        params, result = short_params, moving
+    elif which == "capture":
+        params, result = capture
+    else:
+        params = WorldParams(arena_size=100.0, ca_start=(30.0, 50.0), ea_start=(75.0, 25.0),
+                             vr=40.0, e_ca0=1000.0, hold_limit=5)
+        result = run_trial(params, Rotate(), make_escape_strategy("random", params),
+                           random.Random(2), record=True)
+        assert sum(trajectory_of(result).wall_touches) > 3
+    traj = trajectory_of(result)
+    options = VideoOptions(trail=40)
+    whole = FrameDrawer(traj, params, None, options)
+    live = traj.head(0)
+    drawer = FrameDrawer(live, params, None, options)
+    width = drawer.size[0]
+    per_state = ("ca_x", "ca_y", "ea_x", "ea_y", "energy")
+    per_step = ("ca_action", "ea_action", "ca_inputs", "events", "wall_touches")
+    for t in range(traj.steps + 1):
+        if t:
+            for name in per_state:
+                getattr(live, name).append(getattr(traj, name)[t])
+            for name in per_step:
+                getattr(live, name).append(getattr(traj, name)[t - 1])
+            live.captured = traj.captured and t == traj.steps
+        assert drawer.extend() == t
+        if t % 7 == 0 or t == traj.steps:
+            frame = pixels(drawer, t)
+            head = FrameDrawer(traj.head(t), params, None, options)
+            assert frame.tobytes() == pixels(head, t).tobytes(), t
+            assert frame[:width].tobytes() == pixels(whole, t)[:width].tobytes(), t
+            rgb = drawer.rgb_array()
+            assert rgb.dtype == np.uint8 and rgb.flags.writeable
+            assert np.array_equal(rgb, frame), t
