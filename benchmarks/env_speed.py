@@ -24,8 +24,9 @@ The goal (issue 13): ``PursuitEnv.step`` within 3x of run_trial's step, compared
 step-by-step loop (the like-for-like figure: segment stepping skips Python for most steps,
 which no per-step API can), and at least 5x faster than ``simple_tag``'s step.
 
-mpe2 is not a dependency of the project: it declares upstream ``pygame``, which would
-overwrite pygame-ce's ``pygame`` module. To compare with it, install it without its
+mpe2 is not a dependency of the project: its first release (0.0.1) declares upstream
+``pygame``, which would overwrite pygame-ce's ``pygame`` module (1.1.1 declares pygame-ce, but
+a resolver may still pick the old one). To compare with it, install it without its
 dependencies (it runs on pygame-ce and the project's scipy, which are installed already):
 
     pip install --no-deps mpe2

@@ -337,3 +337,20 @@ def test_gymnasium_make_finds_the_env(code: str) -> None:
     out = subprocess.run([sys.executable, "-c", code + check], cwd=ROOT, capture_output=True,
                          text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, check=True)
     assert out.stdout.split() == ["pursuit-bn/Pursuit-v0", "b", "1"]
+
+
+def test_gymnasiums_vector_env_steps_seeded_copies() -> None:
+    def play() -> list[Any]:
+        envs = gymnasium.make_vec(ENV_ID, num_envs=2, vectorization_mode="sync", task="c",
+                                  hold_actions=True)
+        envs.action_space.seed(0)
+        obs, info = envs.reset(seed=5)
+        out = [obs.tolist()]
+        for _ in range(30):
+            obs, reward, _, _, info = envs.step(envs.action_space.sample())
+            out.append((obs.tolist(), reward.tolist(), info["steps"].tolist()))
+        envs.close()
+        return out
+
+    first = play()
+    assert play() == first and first[-1][2][0] != first[-1][2][1]
