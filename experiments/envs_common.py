@@ -17,7 +17,7 @@ from experiments.config import Config, load_config, with_task
 from experiments.envs_trial import EnvTrial
 from renderers import FrameDrawer, VideoOptions
 from sim import N_STATES, Event, Trajectory, WorldParams
-from sim.sensing import DEFAULT_LAYOUT, make_sensor_layout
+from sim.sensing import state_names as layout_state_names
 
 __all__ = [
     "EVENT_NAMES",
@@ -65,9 +65,9 @@ def resolve_config(config: EnvConfig, task: str | None = None) -> Config:
 
 
 def state_names(params: WorldParams) -> tuple[str, ...]:
-    """The names of the 25 inputs (observation index i is input i) in the world's layout."""
-    layout = getattr(params, "sensor_layout", DEFAULT_LAYOUT)
-    return make_sensor_layout(layout, params).state_names
+    """The names of the 25 inputs (observation element i is input i) in the configured
+    layout, ``sim.sensor_layout``."""
+    return layout_state_names(params)
 
 
 def reward_table(config: Config) -> tuple[float, ...]:

@@ -39,7 +39,7 @@ class EnvTrial:
 
     __slots__ = (
         "_ca_body", "_ca_held", "_ca_velocity", "_capture", "_costs", "_e_wall", "_ea_body",
-        "_ea_held", "_ea_moves", "_ea_velocity", "_hold", "_log", "_lose", "_position",
+        "_ea_held", "_ea_hold", "_ea_moves", "_ea_velocity", "_hold", "_log", "_lose", "_position",
         "_raw_step", "_see", "_set_velocity", "_space", "_touch", "_world", "ca_action",
         "ca_inputs", "ca_must_select", "captured", "cx", "cy", "done", "ea_action", "ea_inputs",
         "ea_must_select", "ea_rng", "energy", "escape", "ex", "ey", "history", "params",
@@ -60,6 +60,8 @@ class EnvTrial:
         self._costs = rules.costs
         self._e_wall = rules.e_wall
         self._hold = rules.hold
+        # An EA that selects at every step has a hold limit of one step (as in run_trial).
+        self._ea_hold = 1 if escape is not None and escape.selects_every_step else rules.hold
         self._ca_velocity = rules.ca_velocity
         # Without a strategy (the caller plays the EA) it moves at the world's speeds.
         self._ea_velocity = escape.velocity_table if escape is not None else rules.ca_velocity
@@ -173,9 +175,8 @@ class EnvTrial:
         wins even when the energy ran out in the same step)."""
         log = self._log
         ca_inputs, ea_inputs, visible = self.sensor.sense(cx, cy, self.ex, self.ey)
-        hold = self._hold
-        self.ca_must_select = ca_inputs != self.ca_inputs or self._ca_held == hold
-        self.ea_must_select = ea_inputs != self.ea_inputs or self._ea_held == hold
+        self.ca_must_select = ca_inputs != self.ca_inputs or self._ca_held == self._hold
+        self.ea_must_select = ea_inputs != self.ea_inputs or self._ea_held == self._ea_hold
         self.ca_inputs, self.ea_inputs = ca_inputs, ea_inputs
         captured, touches, was_visible = log.captured, log.wall_touches, self.visible
         self.touches = touches

@@ -257,7 +257,9 @@ def record_run(config: Config, seed: int, items: Sequence[int | str], *,
             runner.improve(apply=exp.method.bn)  # as Runner.advance does
         picks.before(runner)
         runner.run_trials(trial, record=picks.fixed.__contains__, progress=progress)
-        picks.after(runner.records[-1])
+        record = runner.last_record
+        assert record is not None  # a trial just ran
+        picks.after(record)
     result = runner.result()
     return RecordedRun(result, picks.trajectories(config, result.trajectories, runner.escape),
                        picks.unmatched())

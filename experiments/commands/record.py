@@ -14,6 +14,7 @@ from experiments.provenance import code_fingerprint
 from experiments.recording import parse_trials, record_run, resolve_trials, verify_replay
 from experiments.rundir import RUN_FILE, RunData, load_run, run_dir_name
 from experiments.runner import run
+from experiments.workspace import check_writable
 from renderers import VideoLabel, VideoOptions, render_trial
 from sim import Trajectory
 
@@ -93,6 +94,7 @@ def record_folder(folder: Path, trials: str, out: Path, *, suffix: str = ".mp4",
 def record_command(source: Path | tuple[Config, int], trials: str, out: Path, *,
                    suffix: str, options: VideoOptions, quiet: bool = False) -> list[Path]:
     """Record from a run folder or from (config, seed), and print the videos' paths."""
+    check_writable(out, create=False)  # before the replay, not after it
     if isinstance(source, Path):
         paths = record_folder(source, trials, out, suffix=suffix, options=options,
                               quiet=quiet)

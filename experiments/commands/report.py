@@ -11,6 +11,7 @@ from typing import Any
 
 from experiments.atomic import write_atomic
 from experiments.family import definitions, family_section, main_runs
+from experiments.figures import FIGURES
 from experiments.methods import Task
 from experiments.metrics import (
     set_summary,
@@ -24,14 +25,16 @@ from experiments.report_tables import (
     steps_table,
     success_table,
 )
-from experiments.rundir import RunData, check_one_config, load_runs
+from experiments.resume import check_one_config
+from experiments.rundir import RunData, load_runs
 from experiments.stats import (
     BOOTSTRAP_MIN_SEEDS,
 )
 from experiments.tables import csv_text
+from experiments.workspace import output_folder
 
 __all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "build_report", "render_report",
-           "sets_csv"]
+           "report_command", "sets_csv"]
 
 REPORT_FILE = "report.md"
 HTML_FILE = "report.html"
@@ -157,8 +160,9 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
                  figures: bool = True) -> list[Path]:
     """Write report.md, report.html (figures inlined, the videos in ``out/videos`` shown),
     sets.csv and (optionally) the figures from the run folders in ``out`` (all of them, or
-    those named). Raises ValueError when there is nothing to report or the runs do not
-    share one config."""
+    those named). Raises ValueError when there is nothing to report, a run folder is
+    incomplete or altered, or the runs do not share one config; all of it is checked before
+    anything is written."""
     from experiments.html_report import report_html
     from experiments.videos import video_section
 
@@ -182,3 +186,13 @@ def build_report(out: Path, names: Sequence[str] | None = None, *,
     write_atomic(out / REPORT_FILE, markdown)
     write_atomic(out / HTML_FILE, report_html(markdown, out, "pursuit-bn report"))
     return [*written, out / REPORT_FILE, out / HTML_FILE]
+
+
+def report_command(folder: Path, *, figures: bool = True) -> list[Path]:
+    """``build_report`` of every run folder in ``folder``, holding it while it writes."""
+    if not folder.exists():
+        raise ValueError(f"no complete run folders in {folder} (it does not exist)")
+    if not folder.is_dir():
+        raise ValueError(f"DIR {folder} is a file, not a folder of run folders")
+    with output_folder(folder, option="DIR", subfolders=[FIGURES]):
+        return build_report(folder, figures=figures)

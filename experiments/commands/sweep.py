@@ -15,13 +15,15 @@ from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
 from experiments.config import Config, load_config, parse_assignment, toml_value, with_method
 from experiments.executors import open_executor
-from experiments.jobs import Job, run_pairs, slots_for
+from experiments.figures import FIGURES
+from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import MethodSpec, Task
 from experiments.metrics import after, mean_steps_success, success_rate
+from experiments.resume import prepare_out
 from experiments.rundir import RunData, load_runs
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
-from experiments.workspace import clean_stray_temp
+from experiments.workspace import output_folder
 
 if TYPE_CHECKING:
     from experiments.figures import Metric
@@ -196,14 +198,19 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
         for method in methods:
             with_method(point.config, method)
     out = out.resolve()
-    with open_executor(workers, scheduler) as executor:
-        out.mkdir(parents=True, exist_ok=True)
-        clean_stray_temp(out)
+    with open_executor(workers, scheduler) as executor, output_folder(out, subfolders=[FIGURES]):
         serial = workers == 1 and scheduler is None
         jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
                 for p in points for seed in range(seed_start, seed_start + seeds)]
+        prepare_out(out, jobs)
         outcomes = run_pairs(executor, jobs, desc="sweep runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)
+        return _write_sweep(out, points, seeds, outcomes, metric)
+
+
+def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
+                 outcomes: Sequence[JobOutcome], metric: str) -> list[Path]:
+    """sweep.csv, sweep.md and the figures of ``metric`` of the runs the jobs made."""
     # The folder names the jobs wrote (not recomputed here: they carry the code fingerprint
     # of the process that ran them).
     params_of = {name: job_point.params
@@ -219,7 +226,7 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
                                          keys))
     from experiments.figures import sweep_figures
 
-    written += sweep_figures(runs, params_of, keys, out / "figures", *METRICS[metric])
+    written += sweep_figures(runs, params_of, keys, out / FIGURES, *METRICS[metric])
     return written
 
 

@@ -34,6 +34,7 @@ from sim import (  # noqa: E402
     make_escape_strategy,
     run_trial,
 )
+from sim.sensing import state_names as layout_state_names  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The EA close enough that random walks find it and the walls within a few hundred steps.
@@ -76,9 +77,10 @@ def test_gymnasiums_checker_passes_without_warnings(options: dict[str, Any]) -> 
     no_warnings(check_env, env)
 
 
-def replay_in_env(task: str, seed: int, *, hold: bool) -> None:
+def replay_in_env(task: str, seed: int, *, hold: bool,
+                  config: dict[str, Any] | None = None) -> None:
     """Play run_trial's trial (its choices, its EA stream) through the env."""
-    env = PursuitEnv(CLOSE, task=task, hold_actions=hold)
+    env = PursuitEnv({**CLOSE, **(config or {})}, task=task, hold_actions=hold)
     obs, info = env.reset(seed=seed)
     params, rewards = env.params, env.config.learning
     policy = Chooser(seed)
@@ -122,6 +124,18 @@ def test_env_plays_run_trials_trial(task: str, seed: int, hold: bool) -> None:
     replay_in_env(task, seed, hold=hold)
 
 
+READINGS = {"sim.sensor_layout": "walls8", "sim.flee_mode": "all17",
+            "sim.random_redraw": "every_step"}
+
+
+@pytest.mark.parametrize("task", ["b", "c"])
+@pytest.mark.parametrize("hold", [False, True])
+def test_env_plays_run_trials_trial_in_other_readings(task: str, hold: bool) -> None:
+    replay_in_env(task, 4, hold=hold, config=READINGS)
+    env = PursuitEnv(READINGS)
+    assert env.state_names == layout_state_names(env.params) != PursuitEnv().state_names
+
+
 def test_a_replayed_trial_has_every_kind_of_event() -> None:
     """The replays above are not vacuous: across them every event happens."""
     seen = set()
@@ -140,6 +154,12 @@ WORLDS = [
                 e_ca0=700.0, hold_limit=3, e_run=2.5, e_wall=0.75),
     WorldParams(arena_size=200.0, ca_start=(60.0, 100.0), ea_start=(140.0, 100.0), vr=90.0,
                 e_ca0=600.0, hold_limit=0, reward_detect=False, reward_wall_touch=False),
+    # The other readings: sensor layouts, the fleeing EA's 17 actions, a random EA that
+    # redraws at every step (a hold limit of one step).
+    WorldParams(ea_start=(250.0, 250.0), e_ca0=700.0, sensor_layout="walls8",
+                flee_mode="all17", random_redraw="every_step"),
+    WorldParams(arena_size=200.0, ca_start=(60.0, 100.0), ea_start=(140.0, 100.0), vr=90.0,
+                e_ca0=600.0, sensor_layout="other_split_walls8", hold_limit=1),
 ]
 
 
