@@ -23,9 +23,9 @@ from sim import WorldParams
 from sim.params import param
 from sim.validation import check_bool, check_int
 
-__all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash", "describe_keys",
+__all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash",
            "known_keys", "load_config", "parse_assignment", "plain", "read_toml", "to_dict",
-           "to_toml", "toml_value", "with_method", "with_sample_rows", "with_task"]
+           "toml_value", "with_method", "with_sample_rows", "with_task"]
 
 
 #: The most trials of a run: 10^7 short ones take a day on one core; more is surely a typo.
@@ -173,28 +173,6 @@ def toml_value(value: Any) -> str:
     raise TypeError(f"cannot write {value!r} as TOML")
 
 
-def to_toml(config: Config | None = None, *, comments: bool = True) -> str:
-    """The config as a TOML document (defaults when ``config`` is None), one key per line,
-    each with its meaning and allowed range as a comment. An unset key (None; TOML has no
-    null) is written as a comment."""
-    defaults = config is None
-    values = to_dict(config or Config())
-    lines = ["# pursuit-bn configuration; `pursuit-bn config` explains every key."]
-    for name, cls in SECTIONS.items():
-        lines.append(f"\n[{name}]")
-        for f in dataclasses.fields(cls):
-            if comments:
-                lines.append(f"# {f.metadata['doc']} (allowed: {f.metadata['allowed']})")
-            value = values[name][f.name]
-            if value is None:
-                lines.append(f"# {f.name} =  (unset)")
-            elif defaults and (name, f.name) == ("experiment", "improve_at"):
-                lines.append(f"# {f.name} = {toml_value(value)}  (unset: trials // 2)")
-            else:
-                lines.append(f"{f.name} = {toml_value(value)}")
-    return "\n".join(lines) + "\n"
-
-
 def parse_assignment(text: str) -> tuple[str, Any]:
     """Split ``section.key=TOML_VALUE`` into (key, value); exactly one TOML value. A
     ValueError says what is wrong.
@@ -294,18 +272,3 @@ def load_config(
 def build_config(raw: Mapping[str, Mapping[str, Any]]) -> Config:
     """Construct the dataclasses from plain sections (every value is validated there)."""
     return Config(**{name: SECTIONS[name](**raw.get(name, {})) for name in SECTIONS})
-
-
-def describe_keys() -> list[tuple[str, str, str, str]]:
-    """(key, default, allowed, meaning) of every config key, for ``pursuit-bn config``."""
-    defaults = to_dict(Config())
-    rows = []
-    for name, cls in SECTIONS.items():
-        for f in dataclasses.fields(cls):
-            value = defaults[name][f.name]
-            if (name, f.name) == ("experiment", "improve_at"):
-                shown = "trials // 2"
-            else:
-                shown = "unset" if value is None else toml_value(value)
-            rows.append((f"{name}.{f.name}", shown, f.metadata["allowed"], f.metadata["doc"]))
-    return rows

@@ -5,7 +5,6 @@ a sweep's metric against each swept key (and a heatmap when two keys are swept).
 
 from __future__ import annotations
 
-import csv
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -19,7 +18,9 @@ from experiments.methods import MethodSpec, Task
 from experiments.metrics import SET_SIZE, set_summary
 from experiments.rundir import RunData
 from experiments.stats import mean_ci
+from experiments.strengths import load_strengths
 from learning import REWARD_NODE
+from sim import ACTION_NAMES, state_names
 
 __all__ = ["FIGURES", "Metric", "draw_network", "paper_figures", "relations_at_r",
            "sweep_figures"]
@@ -123,8 +124,6 @@ def network_figure(run: RunData, path: Path) -> Path:
     """Fig. 4: the learned network of one run, R and its neighbours highlighted."""
     import networkx as nx
 
-    from sim import state_names
-
     graph = nx.DiGraph()
     graph.add_nodes_from([*state_names(run.config.sim), REWARD_NODE])
     graph.add_edges_from(run.edges)
@@ -163,13 +162,6 @@ def edges_at_r_figure(runs: Sequence[RunData], path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def _strengths(path: Path) -> tuple[list[str], list[str], np.ndarray]:
-    with open(path, newline="") as handle:
-        rows = list(csv.reader(handle))
-    return ([r[0] for r in rows[1:]], rows[0][1:],
-            np.array([[float(v) for v in r[1:]] for r in rows[1:]]))
-
-
 def strengths_figure(folder: Path, run: RunData, path: Path) -> Path:
     """The strength table (state x action, log scale) before and after the boost and at
     the end of one run with the improvement."""
@@ -177,13 +169,14 @@ def strengths_figure(folder: Path, run: RunData, path: Path) -> Path:
 
     panels = [("before the boost", "strengths_before.csv"),
               ("after the boost", "strengths_after.csv"), ("end of the run", "strengths.csv")]
-    tables = [(title, *_strengths(folder / name)) for title, name in panels]
-    high = max(float(t[3].max()) for t in tables)
-    low = max(min(float(t[3].min()) for t in tables), 1e-9)
+    states, actions = state_names(run.config.sim), ACTION_NAMES
+    tables = [(title, np.array(load_strengths(folder / name, states))) for title, name in panels]
+    high = max(float(t[1].max()) for t in tables)
+    low = max(min(float(t[1].min()) for t in tables), 1e-9)
     fig = new_figure(18.0, 7.0)
     fig.subplots_adjust(left=0.07, right=0.88, bottom=0.14, top=0.93, wspace=0.3)
     image = None
-    for i, (title, states, actions, values) in enumerate(tables):
+    for i, (title, values) in enumerate(tables):
         ax = fig.add_subplot(1, 3, i + 1)
         image = ax.imshow(values, aspect="auto", cmap="viridis",
                           norm=LogNorm(vmin=low, vmax=max(high, low * 1.0001)))

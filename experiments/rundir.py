@@ -16,8 +16,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from experiments.atomic import atomic_folder, remove_folder
 from experiments.config import Config, build_config, config_hash, to_dict
 from experiments.manifest import MANIFEST_FILE, manifest_problem, write_manifest
@@ -25,35 +23,18 @@ from experiments.methods import MethodSpec, Task
 from experiments.provenance import result_version, versions
 from experiments.runner import RunResult
 from experiments.samples import NETWORK_FILES, network_files, write_samples_csv
-from experiments.tables import csv_text
+from experiments.strengths import strengths_csv
 from experiments.trial_log import TrialRecord, trials_csv
 from learning import REWARD_NODE, SampleRows
-from sim import ACTION_NAMES, state_names
+from sim import state_names
 
-__all__ = [
-    "NETWORK_FILES",
-    "RUN_FILE",
-    "BnSummary",
-    "RunData",
-    "RunHead",
-    "check_folders",
-    "is_complete",
-    "is_run_folder",
-    "load_head",
-    "load_run",
-    "load_runs",
-    "load_strengths",
-    "run_dir_name",
-    "run_folders",
-    "run_problem",
-    "trials_csv",
-    "write_run",
-]
+__all__ = ["NETWORK_FILES", "RUN_FILE", "BnSummary", "RunData", "RunHead", "check_folders",
+           "is_complete", "is_run_folder", "load_head", "load_run", "load_runs", "run_dir_name",
+           "run_folders", "run_problem", "trials_csv", "write_run"]
 
 RUN_FILE = "run.json"
 TRIALS_FILE = "trials.csv"
 TIMING_FILE = "timing.json"
-#: The network of a run with the improvement.
 
 
 def run_dir_name(config: Config, seed: int) -> str:
@@ -81,14 +62,6 @@ def is_run_folder(path: Path) -> bool:
     is never one): it holds a run.json, a manifest or a trials.csv."""
     return (path.is_dir() and not path.name.startswith(".")
             and any((path / n).exists() for n in (RUN_FILE, MANIFEST_FILE, TRIALS_FILE)))
-
-
-def strengths_csv(strengths: np.ndarray, names: Sequence[str]) -> str:
-    """The strength table: one row per state (``names``: the run's sensor layout's), one
-    column per action."""
-    rows = [[state, *(float(v) for v in row)]
-            for state, row in zip(names, strengths, strict=True)]
-    return csv_text(["state", *ACTION_NAMES], rows)
 
 
 def run_json(result: RunResult) -> dict[str, Any]:
@@ -273,22 +246,6 @@ def _bn_summary(block: dict[str, Any] | None) -> BnSummary | None:
         return None
     return BnSummary(int(block["n_samples"]), [(str(u), str(v)) for u, v in block["edges"]],
                      list(block["boosted"]))
-
-
-def load_strengths(path: Path, names: Sequence[str]) -> list[list[float]]:
-    """A strength table as ``strengths_csv`` writes it (rows = the states ``names``, the
-    run's sensor layout's; columns = actions, in sim's order); ValueError naming the file
-    when it is not one."""
-    try:
-        with open(path, newline="") as handle:
-            rows = list(csv.reader(handle))
-        if not rows or rows[0] != ["state", *ACTION_NAMES] or \
-                [r[0] for r in rows[1:]] != list(names) or \
-                any(len(r) != len(rows[0]) for r in rows):
-            raise ValueError("its states or actions are not those of the run's sensor layout")
-        return [[float(v) for v in row[1:]] for row in rows[1:]]
-    except (OSError, ValueError, IndexError) as exc:
-        raise ValueError(f"{path} is not a strength table: {exc}") from None
 
 
 def load_run(folder: Path) -> RunData:

@@ -8,7 +8,8 @@ import sys
 from pathlib import Path
 
 from experiments.atomic import write_atomic
-from experiments.config import Config, describe_keys, to_toml
+from experiments.config import Config
+from experiments.config_toml import describe_keys, to_toml
 from experiments.workspace import check_writable
 
 __all__ = ["config_command"]

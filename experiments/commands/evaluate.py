@@ -13,8 +13,9 @@ from experiments.commands.record import read_folder
 from experiments.evaluation import Evaluation, PolicyMode, evaluate
 from experiments.progress import trial_bar
 from experiments.provenance import versions
-from experiments.rundir import load_strengths, trials_csv
+from experiments.rundir import trials_csv
 from experiments.stats import Estimate
+from experiments.strengths import load_strengths
 from renderers import VideoLabel, VideoOptions, render_trial
 from sim import state_names
 

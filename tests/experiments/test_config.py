@@ -7,15 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from experiments.config import (
-    Config,
-    build_config,
-    describe_keys,
-    load_config,
-    parse_assignment,
-    to_dict,
-    to_toml,
-)
+from experiments.config import Config, build_config, load_config, parse_assignment, to_dict
+from experiments.config_toml import describe_keys, to_toml
 from learning import SampleRows
 
 

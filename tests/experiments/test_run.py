@@ -8,8 +8,9 @@ import pytest
 
 from experiments.config import load_config
 from experiments.metrics import SetSummary, set_summary
-from experiments.rundir import load_strengths, write_run
+from experiments.rundir import write_run
 from experiments.runner import Runner, run
+from experiments.strengths import load_strengths
 from learning import SampleMemory, SampleRows
 from sim import ACTION_NAMES, N_STATES, STATE_NAMES, state_names
 
