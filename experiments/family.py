@@ -25,10 +25,13 @@ def definitions(runs: Sequence[RunData]) -> list[SampleRows]:
 
 
 def main_runs(runs: Sequence[RunData]) -> list[RunData]:
-    """The runs the main tables show: without the improvement, and with it under the first
-    definition (the family's other definitions appear in its own section)."""
-    first = definitions(runs)[:1]
-    return [r for r in runs if not r.method.bn or r.sample_rows in first]
+    """The runs the main tables show: without the improvement, and with it under the
+    definition the runs without it were configured with (``learning.sample_rows``, the
+    family's first), else the first one (the family's others appear in its own section)."""
+    found = definitions(runs)
+    own = {r.sample_rows for r in runs if not r.method.bn} & set(found)
+    shown = sorted(own)[:1] or found[:1]
+    return [r for r in runs if not r.method.bn or r.sample_rows in shown]
 
 
 def _second_half(run: RunData) -> float | None:

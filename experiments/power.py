@@ -23,7 +23,10 @@ def power_helps(n: int, sd: float, delta: float, level: float) -> float:
     df = n - 1
     nc = delta / (sd / math.sqrt(n))
     crit = float(sps.t.ppf(1 - level / 2, df))
-    return float(sps.nct.sf(crit, df, nc) + sps.nct.cdf(-crit, df, nc))
+    power = float(sps.nct.sf(crit, df, nc) + sps.nct.cdf(-crit, df, nc))
+    if not math.isfinite(power):  # scipy's noncentral t fails far out: the normal limit
+        power = float(sps.norm.sf(crit - nc) + sps.norm.cdf(-crit - nc))
+    return power
 
 
 def power_no_effect(n: int, sd: float, delta: float, level: float) -> float:

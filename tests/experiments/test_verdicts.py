@@ -68,3 +68,8 @@ def test_verdicts_in_their_order() -> None:
     verdicts = {v.member.name: v.verdict for v in judge_family(members)}
     assert verdicts == {"big": "helps", "small": "helps, negligibly", "flat": "no effect",
                         "noisy": "inconclusive", "worse": "harms"}
+
+
+def test_power_far_out_is_one_not_nan() -> None:
+    # A noncentrality of about 34, where scipy's noncentral t gives nan: power is 1.
+    assert power_helps(67, 0.0119, 0.05, 0.05 / 6) == pytest.approx(1.0)
