@@ -10,15 +10,17 @@ import dataclasses
 import time
 from collections import deque
 from collections.abc import Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from experiments.config import Config, with_method, with_sample_rows
+from experiments.executors import stop_workers
 from experiments.methods import PAPER_METHODS, MethodSpec
 from experiments.progress import progress_bar, trial_bar
 from experiments.rundir import is_complete, run_dir_name, write_run
 from experiments.runner import Runner, run
+from experiments.workspace import clean_stray_temp
 from learning import SampleRows
 
 __all__ = ["Job", "JobOutcome", "continue_job", "pair_job", "run_pairs", "slots_for"]
@@ -160,7 +162,9 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     On a Dask cluster see ``experiments.dask_jobs.run_pairs_on_dask``. Elsewhere at most
     ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
     finished, and so written to disk, as early as they can be (an interrupted command loses
-    at most the jobs in flight), and no prefixes pile up in memory."""
+    at most the jobs in flight), and no prefixes pile up in memory. When it fails or is
+    interrupted, local workers are stopped at once and the temporaries of those stopped while
+    writing a run folder removed (the output folders are still the command's then)."""
     if slots < 1:
         raise ValueError(f"slots = {slots!r}: must be >= 1")
     from experiments.dask_jobs import cluster_client, run_pairs_on_dask
@@ -199,5 +203,14 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
                 if outcome.prefix is not None:
                     ready.extend((index, outcome.prefix, m) for m in outcome.continuations)
         return [m for m in merged if m is not None]
+    except BaseException:
+        if isinstance(executor, ProcessPoolExecutor):
+            # A stopped worker dies with no clean-up, its run folder's temporary left: stop
+            # them here (open_executor would, but after the output folder is let go), then
+            # remove what they left.
+            stop_workers(executor)
+            for out in dict.fromkeys(job.out for job in jobs):
+                clean_stray_temp(out)
+        raise
     finally:
         bar.close()
