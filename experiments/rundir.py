@@ -136,19 +136,13 @@ def arm(config: Config) -> tuple[MethodSpec, SampleRows | None]:
 
 
 @dataclass(frozen=True)
-class RunData:
-    """One complete run folder read back: its name, config, seed, trials, network (``bn``:
-    the improvement applied), the versions that made it (run.json's ``versions``: ``code``
-    is the code fingerprint), and ``shadow_bn``: the network a run without the BN learned at
-    improve_at and never applied, which tables never count as the BN's."""
+class RunHead:
+    """A run folder's name, config and seed (its run.json only), and what follows from the
+    config."""
 
     name: str
     config: Config
     seed: int
-    records: list[TrialRecord]
-    bn: BnSummary | None
-    versions: dict[str, str] = field(default_factory=dict)
-    shadow_bn: BnSummary | None = None
 
     @property
     def task(self) -> Task:
@@ -174,6 +168,20 @@ class RunData:
     def arm(self) -> tuple[MethodSpec, SampleRows | None]:
         """What the run compares as (``arm``)."""
         return arm(self.config)
+
+
+
+@dataclass(frozen=True)
+class RunData(RunHead):
+    """One complete run folder read back: its name, config, seed, trials, network (``bn``:
+    the improvement applied), the versions that made it (run.json's ``versions``: ``code``
+    is the code fingerprint), and ``shadow_bn``: the network a run without the BN learned at
+    improve_at and never applied, which tables never count as the BN's."""
+
+    records: list[TrialRecord]
+    bn: BnSummary | None
+    versions: dict[str, str] = field(default_factory=dict)
+    shadow_bn: BnSummary | None = None
 
     @property
     def edges(self) -> list[tuple[str, str]]:
@@ -205,23 +213,6 @@ def load_trials(folder: Path) -> list[TrialRecord]:
         raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
     except (ValueError, KeyError, TypeError, UnicodeDecodeError, csv.Error) as exc:
         raise ValueError(f"{path} is not a trials table ({exc})") from None
-
-
-@dataclass(frozen=True)
-class RunHead:
-    """A run folder's name, config and seed (its run.json only)."""
-
-    name: str
-    config: Config
-    seed: int
-
-    @property
-    def task(self) -> Task:
-        return self.config.experiment.task
-
-    @property
-    def method(self) -> MethodSpec:
-        return self.config.experiment.method
 
 
 def _run_info(folder: Path) -> tuple[RunHead, dict[str, Any]]:
