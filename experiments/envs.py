@@ -19,6 +19,7 @@ from experiments.envs_common import (
     EnvConfig,
     InputObservations,
     LiveFrames,
+    check_options,
     ea_stream,
     resolve_config,
     reward_table,
@@ -103,10 +104,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         max_steps: int | None = None,
         render_options: VideoOptions | None = None,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode = {render_mode!r}: must be None or 'rgb_array'")
-        if max_steps is not None and (not isinstance(max_steps, int) or max_steps < 1):
-            raise ValueError(f"max_steps = {max_steps!r}: must be None or an integer >= 1")
+        check_options(render_mode, max_steps, self.metadata["render_modes"])
         self.config = resolve_config(config, task)
         self.params = params = self.config.sim
         self.task = self.config.experiment.task

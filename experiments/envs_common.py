@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import os
 import random
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +24,7 @@ __all__ = [
     "EnvConfig",
     "InputObservations",
     "LiveFrames",
+    "check_options",
     "ea_stream",
     "resolve_config",
     "reward_table",
@@ -37,6 +38,16 @@ EnvConfig = Config | Mapping[str, Any] | str | os.PathLike[str] | None
 
 #: The reward events by the names ``info["events"]`` uses, in ``sim.Event`` order.
 EVENT_NAMES: tuple[str, ...] = tuple(e.name.lower() for e in Event)
+
+
+def check_options(render_mode: str | None, max_steps: int | None,
+                  render_modes: Sequence[str]) -> None:
+    """The options both environments take: a render mode of ``render_modes`` (or None) and a
+    step limit (None or an integer >= 1); ValueError naming the option."""
+    if render_mode is not None and render_mode not in render_modes:
+        raise ValueError(f"render_mode = {render_mode!r}: must be None or 'rgb_array'")
+    if max_steps is not None and (not isinstance(max_steps, int) or max_steps < 1):
+        raise ValueError(f"max_steps = {max_steps!r}: must be None or an integer >= 1")
 
 
 def resolve_config(config: EnvConfig, task: str | None = None) -> Config:

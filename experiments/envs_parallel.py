@@ -16,6 +16,7 @@ from experiments.envs_common import (
     EnvConfig,
     InputObservations,
     LiveFrames,
+    check_options,
     ea_stream,
     resolve_config,
     reward_table,
@@ -79,10 +80,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         max_steps: int | None = None,
         render_options: VideoOptions | None = None,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode = {render_mode!r}: must be None or 'rgb_array'")
-        if max_steps is not None and (not isinstance(max_steps, int) or max_steps < 1):
-            raise ValueError(f"max_steps = {max_steps!r}: must be None or an integer >= 1")
+        check_options(render_mode, max_steps, self.metadata["render_modes"])
         self.config = resolve_config(config, task)
         self.params = params = self.config.sim
         self.ea = ea if ea is not None else self.config.experiment.task.escape
