@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 
 from experiments.cli_options import add_config_options
-from experiments.methods import PAPER_METHODS, Task
+from experiments.methods import Task
 from experiments.objectives import BUILTIN, OBJECTIVE_DOCS
 
 __all__ = ["add_tune_parser", "cmd_tune"]
@@ -73,8 +73,10 @@ def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                    help="points to evaluate in all, pruned ones included (default 20)")
     p.add_argument("--task", help="task(s), e.g. b or a,b,c (default: paper-pm a,b,c; "
                                   "otherwise the config's, a)")
-    p.add_argument("--method", choices=[m.name for m in PAPER_METHODS],
-                   help="ps (default; every point is a candidate default) or ps+bn")
+    p.add_argument("--method",
+                   help="ps (default; every point is a candidate default), ps+bn, or any "
+                        "method `run` takes: q, sarsa (a learner alone, e.g. to calibrate "
+                        "it), q+bn, package.module:Class[+bn]")
     p.add_argument("--seed", type=int, default=0,
                    help="the sampler's seed (default 0): with one worker and no interruption "
                         "the same seed proposes the same points")

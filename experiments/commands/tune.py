@@ -210,7 +210,8 @@ def _write_outputs(tune: TuneSetup, study: Any, objective: Objective, budget: in
         header = [f"pursuit-bn tune: the study's best point (trial {best[0].number}, "
                   f"point {best[0].user_attrs['point']})",
                   f"objective {tune.objective_name} = {best[0].value!r} ({objective.direction})",
-                  "run it: pursuit-bn run --config best.toml --task TASK --seed SEED"]
+                  "run it: pursuit-bn run --config best.toml --task TASK --seed SEED"
+                  f" --method {config.experiment.method} (or another method)"]
         written.append(out / "best.toml")
         write_atomic(written[-1], best_toml(config, tune.space.keys, header))
     return written

@@ -86,6 +86,19 @@ def test_a_planted_objective_finds_the_better_value_and_best_toml_reruns_it(
     assert all(rows[int(r["same_as"])]["value"] == r["value"] for r in rows[2:])
 
 
+def test_a_value_learner_alone_is_tuned_on_its_own_keys(tmp_path: Path) -> None:
+    """--method q: every run is Q-learning without the improvement, and the point's key is
+    the learner's (learning.temperature), as docs/learners.md's calibration runs it."""
+    out = tmp_path / "q"
+    space = "[learning.temperature]\nchoices = [0.05, 0.5]\n"
+    assert _tune(tmp_path, space, out, "--method", "q", "--seeds", "1", "--trials", "100",
+                 "--budget", "2", "--no-figures") == 0
+    runs = [json.loads((f / "run.json").read_text()) for f in _run_folders(out)]
+    assert {r["config"]["experiment"]["method"] for r in runs} == {"q"}
+    assert sorted(r["config"]["learning"]["temperature"] for r in runs) == [0.05, 0.5]
+    assert "--method q " in (out / "best.toml").read_text()  # the hint; best.toml has no method
+
+
 def test_the_same_seed_proposes_the_same_points(tmp_path: Path) -> None:
     common = ["--budget", "3", "--seeds", "1", "--trials", "100", "--set", "sim.e_ca0=200",
               "--no-figures"]
@@ -124,6 +137,7 @@ def test_the_same_seed_proposes_the_same_points(tmp_path: Path) -> None:
     ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "nosuch.module:f"], "cannot load"),
     ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "best"], "must be one of"),
     ("[sim.vr\n", [], "not valid TOML"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--method", "qq"], "experiment.method"),
 ])
 def test_a_bad_space_or_objective_is_refused_before_anything_runs(
         tmp_path: Path, capsys: pytest.CaptureFixture[str], space: str, extra: list[str],
