@@ -196,9 +196,24 @@ class SegmentPlanner:
                 n = (root - dw) / w2 if dw < 0.0 else room / (dw + root)
             else:  # beyond the largest circle: only the inner one
                 n = math.inf
-            # The closest approach may be inside (with slack for its rounding): Lipschitz.
+            # The closest approach may be inside (with slack for its rounding): then the
+            # inner circle is not reached before the Lipschitz bound (the distance changes by
+            # at most |w| a step), nor before the first root of |d + s w| = pad, the circle
+            # padded by another delta that absorbs the root's own rounding. The root's form
+            # c / (sqrt(disc) - dw) adds two non-negative terms below (dw < 0), and disc is
+            # raised by more than its worst rounding (every term is below
+            # 2**-49 (dw^2 + w2 (c + d2))): a larger disc gives an earlier root, never a later
+            # one; a disc that stays negative even so means the padded circle is never met.
             if dw < 0.0 and d2 - dw * dw / w2 <= below * below + d2 * 2.0**-48:
                 inner = (dist - below) / math.sqrt(w2)
+                pad = below + delta
+                c = d2 - pad * pad
+                if c > 0.0:
+                    disc = dw * dw - w2 * c
+                    disc += (dw * dw + w2 * (c + d2)) * 2.0**-46
+                    root = c / (math.sqrt(disc) - dw) if disc >= 0.0 else math.inf
+                    if root > inner:
+                        inner = root
                 if inner < n:
                     n = inner
             if n < k:

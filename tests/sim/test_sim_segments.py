@@ -195,6 +195,11 @@ def test_planner_circles_and_sector_lines_inside_vr() -> None:
     # past it, at 100 + sqrt(140^2 - 80^2) = 214.9 steps; the sector edge at 157.5° comes
     # first: |side| = 100 cos 22.5° - 80 sin 22.5° = 61.78, closed at cos 22.5° a step: 66.87.
     assert plan(200.0, 330.0, (1.0, 0.0), 300.0, 250.0) == 66
+    # Passing 60 south of the EA, inside the near circle (70): d = (100, -60), w = (-1, 0).
+    # The near circle is met at 100 - sqrt(70^2 - 60^2) = 63.94 steps (before the sector edge
+    # at 157.5°, 100 - 60 tan 22.5° = 75.1); the distance alone would promise only
+    # |d| - 70 = 46.6.
+    assert plan(200.0, 310.0, (1.0, 0.0), 300.0, 250.0) == 63
     # Exactly on a sector edge now: no segment.
     b = math.radians(22.5)
     assert plan(250.0, 250.0, (0.0, 1.0), 250.0 + 100 * math.sin(b), 250.0 + 100 * math.cos(b)) == 0
@@ -265,9 +270,47 @@ def test_planned_steps_change_nothing_replayed(
     offset: tuple[float, float], vc: tuple[float, float], ve: tuple[float, float],
 ) -> None:
     params = WorldParams(vr=vr, near_fraction=near_fraction)
-    lay = ALL[layout](params)
-    sensor, planner = Sensor(params, lay), SegmentPlanner(params, lay)
     (cx, cy), (ex, ey) = ca, (ca[0] + offset[0], ca[1] + offset[1])
+    _replay(params, ALL[layout](params), cx, cy, vc, ex, ey, ve)
+
+
+@settings(SETTINGS, max_examples=400)
+@given(
+    layout=st.sampled_from(sorted(ALL)),
+    ring=st.integers(0, 3),
+    steps=st.integers(1, 60),
+    miss=st.one_of(st.floats(-1e-6, 1e-6), st.floats(-1e-3, 1e-3), st.just(0.0)),
+    at=st.floats(0.0, 2 * math.pi),
+    slant=st.one_of(st.floats(-math.pi / 2, math.pi / 2),
+                    st.sampled_from([math.pi / 2 - 1e-3, -math.pi / 2 + 1e-6])),
+    speed=st.floats(0.01, 3.0),
+    vc=velocity,
+)
+def test_planned_steps_change_nothing_at_a_circle_s_edge(
+    layout: str, ring: int, steps: int, miss: float, at: float, slant: float, speed: float,
+    vc: tuple[float, float],
+) -> None:
+    """After ``steps`` steps the offset is ``miss`` outside a circle (a ring, Vr or the
+    contact distance), coming in at ``slant`` to its normal (near ±90°: grazing, where the
+    inner circle's root rounds worst): a plan of ``steps`` or more steps when the crossing
+    comes just before them is caught, as is one that misses a graze."""
+    params = WorldParams()
+    lay = ALL[layout](params)
+    radii = sorted({2 * params.radius, params.vr, *lay.other_distances})
+    radius = radii[ring % len(radii)]
+    nx, ny = math.cos(at), math.sin(at)  # the circle's outward normal there
+    wx = -speed * (nx * math.cos(slant) - ny * math.sin(slant))
+    wy = -speed * (nx * math.sin(slant) + ny * math.cos(slant))
+    dx, dy = (radius + miss) * nx - steps * wx, (radius + miss) * ny - steps * wy
+    cx, cy = 250.0 - dx / 2, 250.0 - dy / 2
+    _replay(params, lay, cx, cy, vc, cx + dx, cy + dy, (vc[0] + wx, vc[1] + wy))
+
+
+def _replay(params: WorldParams, lay: SensorLayout, cx: float, cy: float,
+            vc: tuple[float, float], ex: float, ey: float, ve: tuple[float, float]) -> None:
+    """Plan from here and play the planned steps as pymunk would (``p += v``): nothing the
+    planner promised may change (inputs, visibility, wall contacts, the capture)."""
+    sensor, planner = Sensor(params, lay), SegmentPlanner(params, lay)
     r, size = params.radius, params.arena_size
 
     def clear(x: float, y: float) -> bool:  # no wall contact: centre >= radius from each line
