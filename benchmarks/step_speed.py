@@ -1,8 +1,8 @@
 """Microseconds per time step of a whole trial (both agents sensing and acting, a random CA
 policy), per EA, for the segment loop (``run_trial``'s default) and the step-by-step loop
 (``segments=False``), against a bare pymunk loop over the same two bodies (two velocity writes
-and ``space.step`` a step), measured in one run, interleaved; and what the profit-sharing
-learner adds on top of the random policy.
+and ``space.step`` a step), measured in one run, interleaved; and the whole loop per step
+with each built-in learner (ps, q, sarsa) beside the random policy.
 
     python benchmarks/step_speed.py [--steps N] [--repeats R]
     python benchmarks/step_speed.py --readings [--steps N] [--repeats R]
@@ -39,15 +39,17 @@ from sim.world import World
 
 ROOT = Path(__file__).resolve().parents[1]
 TASKS = ("static", "flee", "random")
+#: The built-in learners timed beside the random policy (``learning.make_learner`` names).
+LEARNERS = ("ps", "q", "sarsa")
 
 
 def trial_us_per_step(
-    params: WorldParams, task: str, min_steps: int, seed: int, learner: bool = False,
+    params: WorldParams, task: str, min_steps: int, seed: int, learner: str | None = None,
     **options: bool,
 ) -> float:
-    """Per-step time of whole trials with a random CA policy, or with the profit-sharing
-    learner (kept across trials, as in a run); ``options`` go to ``run_trial``
-    (``segments=False``: the step-by-step loop)."""
+    """Per-step time of whole trials with a random CA policy, or with a learner (``ps``,
+    ``q``, ``sarsa``: ``learning.make_learner``'s names; kept across trials, as in a run);
+    ``options`` go to ``run_trial`` (``segments=False``: the step-by-step loop)."""
     steps = 0
     elapsed = 0.0
     trial = 0
@@ -55,9 +57,9 @@ def trial_us_per_step(
     ea_rng = random.Random(seed + 1)
     ps = None
     if learner:
-        from learning import LearningParams, ProfitSharing
+        from learning import LearningParams, make_learner
 
-        ps = ProfitSharing(LearningParams(), random.Random(seed))
+        ps = make_learner(learner, LearningParams(), random.Random(seed))
     while steps < min_steps:
         policy: Policy = ps if ps is not None else RandomPolicy(random.Random(seed * 1000 + trial))
         start = time.perf_counter()
@@ -227,7 +229,7 @@ def readings_report(steps: int, repeats: int) -> None:
             got[label]["step-by-step"].append(
                 trial_us_per_step(params, task, steps, seed, segments=False))
             got[label]["learner"].append(
-                trial_us_per_step(params, task, steps, seed, learner=True))
+                trial_us_per_step(params, task, steps, seed, learner="ps"))
         print(f"  repeat {seed + 1}/{repeats} done", file=sys.stderr, flush=True)
     print(f"us/step, median of {repeats} interleaved repeats of >= {steps} steps; 'vs split': "
           "segments (and with the learner) over round 1's reading of the same EA")
@@ -268,9 +270,10 @@ def main() -> None:
 
 def report(steps: int, repeats: int) -> None:
     """The segment loop, the step-by-step loop and the bare loop per EA, interleaved repeat
-    by repeat (the machine's speed drifts), medians of ``repeats``; then the learner."""
+    by repeat (the machine's speed drifts), medians of ``repeats``; then each learner (its
+    trials are its own, so its figure is the whole loop's per step with that learner)."""
     params = WorldParams()
-    names = ("segments", "step-by-step", "bare", "raw step", "learner")
+    names = ("segments", "step-by-step", "bare", "raw step", *LEARNERS)
     got: dict[str, dict[str, list[float]]] = {t: {n: [] for n in names} for t in TASKS}
     for seed in range(repeats):
         for task in TASKS:
@@ -280,19 +283,25 @@ def report(steps: int, repeats: int) -> None:
                 trial_us_per_step(params, task, steps, seed, segments=False))
             row["bare"].append(bare_us_per_step(params, steps))
             row["raw step"].append(raw_us_per_step(params, steps))
-            row["learner"].append(trial_us_per_step(params, task, steps, seed, learner=True))
+            for name in LEARNERS:
+                row[name].append(trial_us_per_step(params, task, steps, seed, learner=name))
         print(f"  repeat {seed + 1}/{repeats} done", file=sys.stderr, flush=True)
     print(f"us/step, median of {repeats} interleaved repeats of >= {steps} steps; random CA "
           "policy unless said")
     print("'bare': 2 velocity writes + space.step a step (pymunk's API); 'raw step': "
           "cpSpaceStep alone")
     print(f"{'EA':<8}{'segments':>10}{'step-by-step':>14}{'bare':>8}{'raw step':>10}"
-          f"{'seg/bare':>10}{'seg/step':>10}{'PS learner':>12}")
+          f"{'seg/bare':>10}{'seg/step':>10}" + "".join(f"{n:>8}{'x rand':>7}" for n in LEARNERS))
     for task in TASKS:
         m = {n: statistics.median(v) for n, v in got[task].items()}
         print(f"{task:<8}{m['segments']:>10.3f}{m['step-by-step']:>14.3f}{m['bare']:>8.3f}"
               f"{m['raw step']:>10.3f}{m['segments'] / m['bare']:>10.3f}"
-              f"{m['segments'] / m['step-by-step']:>10.3f}{m['learner']:>12.3f}")
+              f"{m['segments'] / m['step-by-step']:>10.3f}"
+              + "".join(f"{m[n]:>8.3f}{m[n] / m['segments']:>7.2f}" for n in LEARNERS))
+    print("ps, q, sarsa: the segment loop with that learner, over its own trials (x rand: over "
+          "the random policy's segment loop). A learner's trials are not the random policy's "
+          "(more selections and contacts per step), so x rand is not its calls' cost: "
+          "benchmarks/learner_calls.py replays the same trials for that.")
 
 if __name__ == "__main__":
     main()
