@@ -44,8 +44,8 @@ class LearningParams:
     Profit sharing uses ``s_min`` .. ``r_im``; every learner gets the same reward events,
     ``positive_reward``, ``negative_reward`` and ``reward_decay``; the sample memory uses
     ``c`` and ``sample_rows`` whatever the learner; ``alpha`` .. ``boost_reference`` are the
-    value learners' own. Their defaults are provisional: the calibration sweep on the
-    learners alone (no BN) comes once the world's defaults settle (docs/learners.md).
+    value learners' own, their defaults from a calibration sweep on the learners alone (no
+    BN; docs/learners.md).
     """
 
     s_min: float = param(1.0, "lowest strength S_min (paper)", "> 0, <= s0")
@@ -75,23 +75,23 @@ class LearningParams:
         + ", ".join(r.value for r in SampleRows),
         ", ".join(r.value for r in SampleRows),
     )
-    alpha: float = param(0.1, "q, sarsa: step size alpha of the TD update (provisional)",
-                         "> 0, <= 1")
+    alpha: float = param(0.05, "q, sarsa: step size alpha of the TD update (calibrated: "
+                         "docs/learners.md)", "> 0, <= 1")
     discount: float = param(
-        0.9, "q, sarsa: discount of the TD target per decision, i.e. per selection "
-        "(provisional; not profit sharing's credit decay gamma)", "0..1",
+        0.8, "q, sarsa: discount of the TD target per decision, i.e. per selection "
+        "(calibrated; not profit sharing's credit decay gamma)", "0..1",
     )
-    q0: float = param(0.0, "q, sarsa: initial value of every pair (provisional)",
+    q0: float = param(0.0, "q, sarsa: initial value of every pair (not searched)",
                       "any finite number")
     temperature: float = param(
-        0.1, "q, sarsa: softmax temperature tau of the first trial (provisional)", "> 0"
+        0.03, "q, sarsa: softmax temperature tau of the first trial (calibrated)", "> 0"
     )
     temperature_decay: float = param(
-        1.0, "q, sarsa: tau is multiplied by this after every trial; 1 = constant "
-        "(provisional)", "> 0, <= 1",
+        0.999, "q, sarsa: tau is multiplied by this after every trial; 1 = constant "
+        "(calibrated)", "> 0, <= 1",
     )
     temperature_min: float = param(
-        0.01, "q, sarsa: tau never falls below this (provisional)", "> 0, <= temperature"
+        0.01, "q, sarsa: tau never falls below this (not searched)", "> 0, <= temperature"
     )
     boost_reference: float = param(
         BOOST_REFERENCE,
