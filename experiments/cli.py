@@ -194,10 +194,12 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                     "seed, skip runs already complete in OUT, and write OUT/sweep.csv (one "
                     "row per run x set, swept keys as columns), OUT/sweep.md and "
                     "OUT/figures/ (--metric against each key; a heatmap when two are "
-                    "swept).")
+                    "swept). OUT/sweep.json records the swept keys and the fixed config: "
+                    "more values, seeds or methods extend the sweep, and a sweep of other "
+                    "keys or another fixed config into the same OUT is refused.")
     p.add_argument("--task", help="task(s), e.g. b or a,b,c (default: the config's, else b)")
-    p.add_argument("--method", help="method(s): ps, ps+bn or ps,ps+bn (default: the "
-                                    "config's, else ps,ps+bn)")
+    p.add_argument("--method", help="method(s), e.g. ps,ps+bn or q,q+bn (any of run's; "
+                                    "default: the config's, else ps,ps+bn)")
     p.add_argument("--sweep", action="append", default=[], dest="sweeps",
                    metavar="KEY=TOML_ARRAY",
                    help="values to try, e.g. --sweep sim.vr=[60,100,140] (repeatable; keys as "

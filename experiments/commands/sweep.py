@@ -6,6 +6,7 @@ the swept keys as columns, a Markdown table, and plots of the success rate after
 from __future__ import annotations
 
 import itertools
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,7 +14,14 @@ from typing import TYPE_CHECKING, Any
 
 from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
-from experiments.config import Config, load_config, parse_assignment, toml_value, with_method
+from experiments.config import (
+    Config,
+    load_config,
+    parse_assignment,
+    to_dict,
+    toml_value,
+    with_method,
+)
 from experiments.executors import open_executor
 from experiments.figures import FIGURES
 from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
@@ -28,11 +36,14 @@ from experiments.workspace import output_folder
 if TYPE_CHECKING:
     from experiments.figures import Metric
 
-__all__ = ["SWEEP_FILE", "TABLE_FILE", "SweepPoint", "expand_grid", "parse_sweeps",
-           "run_sweep", "sweep_command", "sweep_points", "sweep_table"]
+__all__ = ["DEFINITION_FILE", "SWEEP_FILE", "TABLE_FILE", "SweepPoint", "claim_folder",
+           "expand_grid", "parse_sweeps", "run_sweep", "sweep_command", "sweep_definition",
+           "sweep_points", "sweep_table"]
 
 SWEEP_FILE = "sweep.csv"
 TABLE_FILE = "sweep.md"
+#: What the folder's sweep is over: its swept keys and its fixed config (``sweep_definition``).
+DEFINITION_FILE = "sweep.json"
 #: Keys that have their own options (--task, --method) instead of --sweep.
 NOT_SWEPT = ("experiment.task", "experiment.method")
 
@@ -186,6 +197,34 @@ METRICS: dict[str, tuple[Metric, str]] = {
 }
 
 
+def sweep_definition(points: Sequence[SweepPoint]) -> dict[str, Any]:
+    """What makes a sweep's table: the swept keys and the config every point shares (the
+    swept keys, task and method left out). Another grid of the same keys, other seeds or
+    methods extend the same sweep; other keys or another fixed config are another sweep."""
+    keys = list(points[0].params)
+    fixed = to_dict(points[0].config)
+    for key in (*keys, *NOT_SWEPT):
+        section, name = key.split(".")
+        fixed[section].pop(name, None)
+    return {"keys": keys, "fixed": fixed}
+
+
+def claim_folder(out: Path, definition: Mapping[str, Any]) -> None:
+    """Refuse ``out`` when it holds another sweep (its sweep.json differs), so its table is
+    never replaced by one of other keys or another fixed config; else record this one."""
+    path = out / DEFINITION_FILE
+    if path.exists():
+        held = json.loads(path.read_text())
+        if held != json.loads(json.dumps(definition)):
+            what = ("over " + ", ".join(held["keys"]) if held["keys"] != definition["keys"]
+                    else "of the same keys with another fixed config (--set, --config or "
+                    "--trials)")
+            raise ValueError(f"--out {out} holds another sweep, {what}; give another --out, "
+                             f"or rerun that sweep there (its runs are reused)")
+        return
+    write_atomic(path, json.dumps(definition, indent=1, sort_keys=True) + "\n")
+
+
 def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds: int,
               out: Path, *, workers: int, scheduler: str | None = None,
               quiet: bool = False, metric: str = "success", seed_start: int = 0) -> list[Path]:
@@ -202,6 +241,7 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
         serial = workers == 1 and scheduler is None
         jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
                 for p in points for seed in range(seed_start, seed_start + seeds)]
+        claim_folder(out, sweep_definition(points))
         prepare_out(out, jobs)
         outcomes = run_pairs(executor, jobs, desc="sweep runs",
                              slots=slots_for(workers, scheduler), quiet=quiet)

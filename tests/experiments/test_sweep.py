@@ -110,3 +110,24 @@ def test_sweep_table_averages_sets_over_seeds_and_leaves_no_success_empty() -> N
     # 800 / 5 = 160 (not the mean of its sets' means, 150); the mean over seeds is 230.
     assert "| ps | 60 | 0.10 | 0.40 | 230 ± 889 (n=2) | 2 |" in table
     assert "| ps | 140 | 0.00 | 0.00 |  | 1 |" in table
+
+
+def test_a_sweep_into_another_sweep_s_folder_is_refused_and_changes_nothing(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "sweep"
+    common = ["sweep", "--task", "a", "--method", "ps", "--seeds", "1", "--trials", "10",
+              "--workers", "1", "--quiet", "--out", str(out)]
+    assert main([*common, "--sweep", "sim.vr=[100,140]"]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    capsys.readouterr()
+    for other, said in ((["--sweep", "sim.e_run=[2,3]"], "holds another sweep, over sim.vr"),
+                        (["--sweep", "sim.vr=[100,140]", "--set", "sim.e_ca0=300"],
+                         "another fixed config")):
+        assert main([*common, *other]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and said in err, err
+        assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    # The same keys over more values extend the sweep: its runs are reused, the table grows.
+    assert main([*common, "--sweep", "sim.vr=[100,140,180]"]) == 0
+    with open(out / "sweep.csv", newline="") as handle:
+        assert {r["sim.vr"] for r in csv.DictReader(handle)} == {"100", "140", "180"}
