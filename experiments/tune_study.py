@@ -1,43 +1,24 @@
 """The Optuna study of ``pursuit-bn tune``, kept in its output folder so that a killed tune
-resumes: a journal file (Optuna's ``JournalFileBackend``), one tune at a time per folder, the
-study's setup recorded and checked on every resume, and trials left running by a kill marked
-failed and proposed again."""
+resumes: a journal file (Optuna's ``JournalFileBackend``), written by one command at a time (the
+folder's lock, ``experiments.workspace.output_folder``), the study's setup recorded and checked
+on every resume, and trials left running by a kill marked failed and proposed again."""
 
 from __future__ import annotations
 
-import fcntl
 import json
-from collections.abc import Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 __all__ = ["JOURNAL_FILE", "PRUNE_AFTER_POINTS", "counts_toward_budget", "first_prunable_set",
-           "folder_lock", "make_sampler", "open_study", "recover_running"]
+           "make_sampler", "open_study", "recover_running"]
 
 JOURNAL_FILE = "study.journal"
-LOCK_FILE = ".tune.lock"
 STUDY_NAME = "tune"
 #: The setup attribute of the study: what must be the same for a rerun to resume it.
 SETUP_ATTR = "setup"
 #: Complete points before the pruner compares with their median.
 PRUNE_AFTER_POINTS = 5
-
-
-@contextmanager
-def folder_lock(out: Path) -> Iterator[None]:
-    """Hold ``out`` for this tune (an advisory lock on ``out/.tune.lock``); a ValueError when
-    another tune holds it, so that no two commands run one study's trials."""
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / LOCK_FILE, "a") as handle:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise ValueError(f"{out}: another tune is running in this folder") from None
-        try:
-            yield
-        finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
 
 
 def first_prunable_set(n_sets: int) -> int:
@@ -53,7 +34,7 @@ def first_prunable_set(n_sets: int) -> int:
 def _repair(journal: Path) -> None:
     """A kill in the middle of an append can leave a last line without its newline, which
     Optuna would read together with the next append, and the journal's lock link. Under the
-    folder lock nobody else writes: cut the line, drop the link."""
+    folder's lock nobody else writes: cut the line, drop the link."""
     if journal.exists():
         data = journal.read_bytes()
         if data and not data.endswith(b"\n"):
@@ -93,7 +74,7 @@ def make_sampler(name: str, grid: Mapping[str, list[Any]] | None, seed: int) -> 
 
 def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: Any,
                prune: bool, n_sets: int) -> Any:
-    """Create the study in ``out`` or load it (call under ``folder_lock``). ``setup`` (plain
+    """Create the study in ``out`` or load it (call while holding the folder). ``setup`` (plain
     JSON: objective, space, tasks, seeds, trials, config, code version) must equal the
     stored one: ValueError naming what differs. The pruner is the median rule from set
     ``first_prunable_set`` on, once ``PRUNE_AFTER_POINTS`` points are complete; or none."""

@@ -28,12 +28,11 @@ from experiments.tune_space import SearchSpace, read_space
 from experiments.tune_study import (
     PRUNE_AFTER_POINTS,
     first_prunable_set,
-    folder_lock,
     make_sampler,
     open_study,
     recover_running,
 )
-from experiments.workspace import clean_stray_temp
+from experiments.workspace import clean_stray_temp, output_folder
 
 __all__ = ["TuneSetup", "prepare_tune", "run_tune", "tune_command"]
 
@@ -146,7 +145,7 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
         budget = min(budget, math.prod(len(v) for v in grid.values()))
     described = (f"Optuna's grid over the {budget} points, each once, in an order "
                  f"shuffled by --seed {seed}" if use_grid else f"Optuna's TPE (--seed {seed})")
-    with folder_lock(out):
+    with output_folder(out, subfolders=[POINTS]):  # one command per folder, tune or not
         for folder in sorted((out / POINTS).glob("*")):
             clean_stray_temp(folder)  # run folders an interrupted tune left half-written
         study = open_study(out, tune.objective.direction, tune.setup(), sampler=chosen,

@@ -22,7 +22,8 @@ from experiments.cli import main
 from experiments.config import build_config
 from experiments.rundir import write_run
 from experiments.runner import run
-from experiments.tune_study import JOURNAL_FILE, folder_lock
+from experiments.tune_study import JOURNAL_FILE
+from experiments.workspace import output_folder
 
 ROOT = Path(__file__).resolve().parents[2]
 #: Energy decides success at these sizes: 150 hardly ever catches the static EA, 600 often.
@@ -196,9 +197,9 @@ def test_a_user_objective_is_called_with_the_point_s_runs(
 def test_a_second_tune_on_the_same_folder_is_refused(tmp_path: Path,
                                                      capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "study"
-    with folder_lock(out):
+    with output_folder(out):  # as another tune, or any other command, holds it
         assert _tune(tmp_path, PLANTED, out, "--trials", "100", "--budget", "1") == 2
-    assert "another tune is running" in capsys.readouterr().err
+    assert f"--out {out} is in use by pid {os.getpid()}" in capsys.readouterr().err
     assert not (out / JOURNAL_FILE).exists()
 
 
