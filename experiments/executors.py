@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, TypeVar
 
 from experiments.lifeline import WorkerContext, worker_init
@@ -21,6 +22,7 @@ __all__ = [
     "max_workers",
     "open_executor",
     "run_jobs",
+    "stop_and_clean",
     "stop_workers",
 ]
 
@@ -111,6 +113,19 @@ def stop_workers(pool: ProcessPoolExecutor, timeout: float = 5.0) -> None:
             process.kill()
 
 
+def stop_and_clean(executor: Executor, folders: Iterable[Path]) -> None:
+    """After a failure or an interrupt, while the command still holds its output folders:
+    stop a process pool's workers now (a stopped worker dies with no clean-up, and
+    open_executor would stop them only after the folders are let go), then remove the
+    temporaries they left in ``folders``."""
+    if isinstance(executor, ProcessPoolExecutor):
+        from experiments.workspace import clean_stray_temp
+
+        stop_workers(executor)
+        for folder in dict.fromkeys(folders):
+            clean_stray_temp(folder)
+
+
 def run_jobs(
     executor: Executor,
     fn: Callable[..., T],
@@ -119,9 +134,12 @@ def run_jobs(
     desc: str = "runs",
     quiet: bool = False,
     unit: str = "job",
+    writes_to: Iterable[Path] = (),
 ) -> list[T]:
     """Submit ``fn(*job)`` for every job and return the results in job order, with a
-    progress bar over finished jobs on stderr."""
+    progress bar over finished jobs on stderr. When one fails or the command is
+    interrupted, the workers are stopped and their temporaries in ``writes_to`` (the folders
+    the jobs write into) removed (``stop_and_clean``)."""
     from experiments.progress import progress_bar
 
     job_list = list(jobs)
@@ -139,5 +157,8 @@ def run_jobs(
             future.result()  # re-raise a failed job at once
             bar.update(1)
         return [f.result() for f in futures]
+    except BaseException:
+        stop_and_clean(executor, writes_to)
+        raise
     finally:
         bar.close()

@@ -10,17 +10,16 @@ import dataclasses
 import time
 from collections import deque
 from collections.abc import Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from experiments.config import Config, with_method, with_sample_rows
-from experiments.executors import stop_workers
+from experiments.executors import stop_and_clean
 from experiments.methods import PAPER_METHODS, MethodSpec
 from experiments.progress import progress_bar, trial_bar
 from experiments.rundir import is_complete, run_dir_name, write_run
 from experiments.runner import Runner, run
-from experiments.workspace import clean_stray_temp
 from learning import SampleRows
 
 __all__ = ["Job", "JobOutcome", "continue_job", "pair_job", "run_pairs", "slots_for"]
@@ -204,13 +203,7 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
                     ready.extend((index, outcome.prefix, m) for m in outcome.continuations)
         return [m for m in merged if m is not None]
     except BaseException:
-        if isinstance(executor, ProcessPoolExecutor):
-            # A stopped worker dies with no clean-up, its run folder's temporary left: stop
-            # them here (open_executor would, but after the output folder is let go), then
-            # remove what they left.
-            stop_workers(executor)
-            for out in dict.fromkeys(job.out for job in jobs):
-                clean_stray_temp(out)
+        stop_and_clean(executor, (job.out for job in jobs))
         raise
     finally:
         bar.close()

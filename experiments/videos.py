@@ -33,7 +33,8 @@ def record_report_videos(executor: Executor, out: Path, runs: Sequence[RunData],
                          quiet: bool = False) -> list[Path]:
     """Record the report's videos of ``runs`` (folders in ``out``) into ``out/videos``."""
     jobs = [(out / run.name, ",".join(REPORT_TRIALS), out / VIDEOS) for run in video_runs(runs)]
-    done = run_jobs(executor, record_folder, jobs, desc="videos", quiet=quiet, unit="run")
+    done = run_jobs(executor, record_folder, jobs, desc="videos", quiet=quiet, unit="run",
+                    writes_to=[out / VIDEOS])
     return [path for paths in done for path in paths]
 
 

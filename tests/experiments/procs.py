@@ -74,3 +74,17 @@ def snapshot(folder: Path) -> dict[str, bytes]:
 
 def linux() -> bool:
     return sys.platform.startswith("linux") and os.path.isdir("/proc")
+
+
+def leave_temporary_or_fail(kind: str, folder: str) -> None:
+    """A job for process workers: ``write`` leaves a temporary in ``folder`` as a worker
+    stopped while writing would, then waits; ``fail`` raises once that temporary exists."""
+    temporary = Path(folder) / ".pursuit-bn-video.k3j_9x0a.tmp"
+    if kind == "write":
+        temporary.write_text("half a file")
+        time.sleep(60)
+        return
+    deadline = time.monotonic() + 30
+    while not temporary.exists() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    raise RuntimeError("a job failed")
