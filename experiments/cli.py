@@ -122,10 +122,13 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 def cmd_structure(args: argparse.Namespace) -> None:
     from experiments.commands.structure import structure_command
 
-    with as_usage_error():
-        refuse_written(args, "experiment.method", "structure compares the row definitions "
-                       "on ps data only", allowed=PAPER_METHODS[0].name)
-    base = with_method(batch_config(args), PAPER_METHODS[0])
+    methods = chosen(args, "method", MethodSpec.parse, [PAPER_METHODS[0]])
+    if len(methods) != 1 or methods[0].bn:
+        raise UsageError(f"--method {','.join(m.name for m in methods)}: structure compares "
+                         "the row definitions on one learner's trials up to improve_at, "
+                         "where no improvement has acted: give one learner, e.g. --method "
+                         f"{methods[0].learner}")
+    base = with_method(batch_config(args), methods[0])
     configs = [with_task(base, t) for t in chosen(args, "task", Task.parse, [Task.A, Task.C])]
     with as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
@@ -212,12 +215,16 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
 
     p = sub.add_parser(
         "structure", help="compare the sample-row definitions on ps data (edges at R)",
-        description="Run ps up to improve_at for each task and seed, learn the network from "
+        description="Run ps (or --method's learner) up to improve_at for each task and "
+                    "seed, learn the network from "
                     "the same episodes under every sample-row definition, and write "
                     "OUT/structure.csv and OUT/structure.md (edges at R beside the paper's "
                     "Table 4). Nothing after improve_at is run.")
     p.add_argument("--task", help="task(s), e.g. a,c (default: the config's, else a,c: "
                                   "Table 4's tasks)")
+    p.add_argument("--method", help="the learner whose trials give the samples: ps (default), "
+                                    "q, sarsa or package.module:Class (no +bn: the "
+                                    "improvement acts only after improve_at)")
     add_batch_options(p, "structure", seeds=5)
     p.set_defaults(func=cmd_structure)
 

@@ -1,7 +1,7 @@
-"""``pursuit-bn structure``: the structure side on its own. Run profit sharing (ps) up to
-``improve_at`` and learn the network from the same episodes under every sample-row
-definition, so the definitions can be compared on ps data only (Table 4's edges at R are a
-property of the data, not of the ps+bn effect)."""
+"""``pursuit-bn structure``: the structure side on its own. Run profit sharing (ps), or another
+learner, up to ``improve_at`` and learn the network from the same episodes under every
+sample-row definition, so the definitions can be compared on the learner's data alone
+(Table 4's edges at R are a property of the data, not of the ps+bn effect)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 from experiments.atomic import write_atomic
 from experiments.config import Config, with_method
 from experiments.executors import open_executor, run_jobs
-from experiments.methods import PS, Task
+from experiments.methods import MethodSpec, Task
 from experiments.paper_reference import PAPER_EDGES_AT_R
 from experiments.runner import Runner, learn_network
 from experiments.samples import sample_data
@@ -27,9 +27,10 @@ __all__ = ["StructureRow", "memory_study", "structure_command", "structure_csv",
 
 @dataclass(frozen=True)
 class StructureRow:
-    """The network one row definition gives on one task and seed's ps prefix."""
+    """The network one row definition gives on one task and seed's prefix of a learner."""
 
     task: str
+    learner: str
     seed: int
     sample_rows: str
     n_samples: int
@@ -50,7 +51,8 @@ def memory_study(memory: SampleMemory, config: Config, seed: int,
         dag, best = learn_network(data, config.bayes, search_seed,
                                   boost_p0=config.learning.boost_p0)
         rows.append(StructureRow(
-            task=str(config.experiment.task), seed=seed, sample_rows=definition.value,
+            task=str(config.experiment.task), learner=config.experiment.method.learner,
+            seed=seed, sample_rows=definition.value,
             n_samples=data.n_rows, edges=dag.number_of_edges(),
             edges_at_r=dag.degree(REWARD_NODE), boosted=len(best),
             boosted_on_le2_samples=sum(1 for b in best if b.n_samples <= 2),
@@ -60,10 +62,11 @@ def memory_study(memory: SampleMemory, config: Config, seed: int,
 
 
 def structure_study(config: Config, seed: int) -> list[StructureRow]:
-    """``memory_study`` of the ps prefix of ``config`` and ``seed`` (the method is forced to
-    ps; nothing after ``improve_at`` is run). A top-level function, so an executor can take
-    it."""
-    runner = Runner(with_method(config, PS), seed)
+    """``memory_study`` of the prefix of ``config``'s learner with ``seed`` (without the
+    improvement; nothing after ``improve_at`` is run). A top-level function, so an executor
+    can take it."""
+    runner = Runner(with_method(config, MethodSpec(config.experiment.method.learner, False)),
+                    seed)
     runner.run_trials(config.experiment.split)
     return memory_study(runner.recorder.memory, config, seed, runner.search_seed)
 
@@ -77,7 +80,8 @@ def summarize(rows: Sequence[StructureRow], paper: Mapping[Task, int]) -> str:
     """A Markdown table: per definition and task, edges at R, samples and boosted pairs on
     at most 2 samples as mean ± 95% CI over seeds, beside the paper's Table 4."""
     tasks = sorted({r.task for r in rows})
-    header = ["sample rows",
+    learners = ", ".join(sorted({r.learner for r in rows}))
+    header = [f"sample rows ({learners})",
               *(f"edges at R ({t}; paper {paper.get(Task(t), '-')})" for t in tasks),
               *(f"samples ({t})" for t in tasks),
               *(f"boosted on <= 2 samples ({t})" for t in tasks)]

@@ -147,6 +147,9 @@ def test_sweep_takes_the_task_and_method_the_user_wrote(tmp_path: Path) -> None:
       "sim.vr=[140]"], "--method ps+bn and --set experiment.method=\"ps\" disagree"),
     (["paper", "--set", 'experiment.task="b"'], "paper runs every task"),
     (["structure", "--set", 'experiment.method="ps+bn"'], "structure compares"),
+    (["structure", "--method", "q+bn"], "give one learner, e.g. --method q"),
+    (["structure", "--method", "ps,q"], "structure compares"),
+    (["structure", "--method", "nosuch:Learner"], "cannot import 'nosuch'"),
 ])
 def test_a_task_or_method_the_command_cannot_take_is_refused(
         argv: list[str], match: str, tmp_path: Path,

@@ -52,3 +52,22 @@ def test_structure_command_writes_csv_and_table(tmp_path: Path,
     assert len(rows) == 2 * len(SampleRows)
     assert "edges at R (a; paper 8)" in (tmp_path / "structure.md").read_text()
     assert "episode_newest" in capsys.readouterr().out
+
+
+def test_structure_of_a_value_learner_uses_its_own_trials(tmp_path: Path) -> None:
+    """--method q: the samples are Q-learning's trials up to improve_at, those of its q+bn
+    twin (the same prefix), and the CSV says whose they are."""
+    rows = structure_study(load_config(overrides=['experiment.task="a"', "experiment.trials=40",
+                                                  'experiment.method="q"']), 2)
+    bn = run(load_config(overrides=['experiment.task="a"', "experiment.trials=40",
+                                    'experiment.method="q+bn"', 'learning.sample_rows="trial"']),
+             2)
+    trial_rows = next(r for r in rows if r.sample_rows == "trial")
+    assert bn.improvement is not None and trial_rows.learner == "q"
+    assert (trial_rows.n_samples, trial_rows.edges_at_r) == (bn.improvement.n_samples,
+                                                             bn.improvement.edges_at_r)
+    assert main(["structure", "--task", "a", "--method", "q", "--seeds", "1", "--trials", "30",
+                 "--workers", "1", "--out", str(tmp_path), "--quiet"]) == 0
+    with open(tmp_path / "structure.csv", newline="") as handle:
+        assert {r["learner"] for r in csv.DictReader(handle)} == {"q"}
+    assert "sample rows (q)" in (tmp_path / "structure.md").read_text()
