@@ -1,5 +1,5 @@
-"""Golden output: a small ``paper`` run under a pinned config gives the same data files as
-when the digests were recorded. A change that alters results on purpose updates
+"""Golden output: a small ``paper --learners ps,q,sarsa`` run under a pinned config gives the
+same data files as when the digests were recorded. A change that alters results on purpose updates
 ``tests/golden/digests.json`` in the same commit (``python tests/experiments/test_golden.py``)
 and says why.
 
@@ -54,7 +54,7 @@ def run_golden(out: Path) -> None:
     from experiments.cli import main
 
     code = main(["paper", "--config", str(GOLDEN / "golden.toml"), "--seeds", str(SEEDS),
-                 "--workers", "1", "--quiet", "--out", str(out)])
+                 "--learners", "ps,q,sarsa", "--workers", "1", "--quiet", "--out", str(out)])
     assert code == 0
 
 
