@@ -37,12 +37,13 @@ def measure(seeds: int, trials: int, workers: int, out: Path,
     """Run the command once into ``out``; its timings and the process's wall time."""
     argv = [sys.executable, "-m", "experiments.cli", "paper", "--seeds", str(seeds),
             "--trials", str(trials), "--workers", str(workers), "--quiet", "--out", str(out)]
-    env = dict(os.environ)
+    path = [str(ROOT)]  # this checkout's code, whatever the installed package points at
     if step_by_step:
         site = out.parent / f"{out.name}-site"
         site.mkdir(parents=True, exist_ok=True)
         (site / "sitecustomize.py").write_text(STEP_BY_STEP)
-        env["PYTHONPATH"] = os.pathsep.join([str(site), str(ROOT), env.get("PYTHONPATH", "")])
+        path.insert(0, str(site))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(path)}
     start = time.perf_counter()
     subprocess.run(argv, cwd=ROOT, check=True, stdout=subprocess.DEVNULL, env=env)
     total = time.perf_counter() - start
@@ -97,12 +98,13 @@ def main() -> None:
 def _same_tree(a: Path, b: Path) -> bool:
     """Whether two output folders hold the same files with the same bytes (timing files and
     the report and the manifests, which quote wall times or their digests, aside)."""
-    skip = {"paper_timing.json", "timing.json", "report.md", "report.html", "manifest.json"}
-    def files(root: Path) -> set[Path]:
-        return {p.relative_to(root) for p in root.rglob("*") if p.is_file() and p.name not in skip}
+    names = _files(a)
+    return names == _files(b) and all(filecmp.cmp(a / n, b / n, shallow=False) for n in names)
 
-    names = files(a)
-    return names == files(b) and all(filecmp.cmp(a / n, b / n, shallow=False) for n in names)
+
+def _files(root: Path) -> set[Path]:
+    skip = {"paper_timing.json", "timing.json", "report.md", "report.html", "manifest.json"}
+    return {p.relative_to(root) for p in root.rglob("*") if p.is_file() and p.name not in skip}
 
 
 if __name__ == "__main__":
