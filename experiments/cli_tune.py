@@ -8,7 +8,7 @@ from pathlib import Path
 
 from experiments.cli_options import add_config_options
 from experiments.methods import Task
-from experiments.objectives import BUILTIN, OBJECTIVE_DOCS
+from experiments.tune.objectives import BUILTIN, OBJECTIVE_DOCS
 
 __all__ = ["add_tune_parser", "cmd_tune"]
 

@@ -18,14 +18,14 @@ from experiments.config import Config, load_config, parse_assignment, to_dict
 from experiments.dask_jobs import worker_count
 from experiments.executors import open_executor
 from experiments.methods import Task
-from experiments.objectives import OBJECTIVE_DOCS, Objective, make_objective
 from experiments.provenance import result_version
-from experiments.tune_figures import TUNE_FIGURES, tune_figures
-from experiments.tune_loop import StudyLoop
-from experiments.tune_output import StudySummary, best_toml, points_csv, ranked, tune_md
-from experiments.tune_points import POINTS, Plan, advance_job, slots_of
-from experiments.tune_space import SearchSpace, read_space
-from experiments.tune_study import (
+from experiments.tune.figures import TUNE_FIGURES, tune_figures
+from experiments.tune.loop import StudyLoop
+from experiments.tune.objectives import OBJECTIVE_DOCS, Objective, make_objective
+from experiments.tune.output import StudySummary, best_toml, points_csv, ranked, tune_md
+from experiments.tune.points import POINTS, Plan, advance_job, slots_of
+from experiments.tune.space import SearchSpace, read_space
+from experiments.tune.study import (
     PRUNE_AFTER_POINTS,
     first_prunable_set,
     make_sampler,

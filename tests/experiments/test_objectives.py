@@ -8,7 +8,9 @@ from collections.abc import Callable
 import pytest
 
 from experiments.config import load_config
-from experiments.objectives import (
+from experiments.rundir import BnSummary, RunData
+from experiments.runner import TrialRecord
+from experiments.tune.objectives import (
     WORST_STEPS,
     last_half_success,
     make_objective,
@@ -17,8 +19,6 @@ from experiments.objectives import (
     per_seed,
     truncated,
 )
-from experiments.rundir import BnSummary, RunData
-from experiments.runner import TrialRecord
 
 
 def _run(task: str, seed: int, outcome: Callable[[int], int | None], edges_at_r: int = 0,

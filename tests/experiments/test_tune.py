@@ -22,7 +22,7 @@ from experiments.cli import main
 from experiments.config import build_config
 from experiments.rundir import write_run
 from experiments.runner import run
-from experiments.tune_study import JOURNAL_FILE
+from experiments.tune.study import JOURNAL_FILE
 from experiments.workspace import output_folder
 
 ROOT = Path(__file__).resolve().parents[2]

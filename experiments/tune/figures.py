@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.figures import save_figure
-from experiments.objectives import WORST_STEPS
+from experiments.tune.objectives import WORST_STEPS
 
 __all__ = ["TUNE_FIGURES", "tune_figures"]
 

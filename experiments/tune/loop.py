@@ -13,11 +13,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from experiments.metrics import SET_SIZE
-from experiments.objectives import Objective, per_seed, truncated
 from experiments.rundir import load_run
-from experiments.tune_points import Plan, Point, RunSlot, advance_job, slots_of
-from experiments.tune_space import SearchSpace
-from experiments.tune_study import counts_toward_budget
+from experiments.tune.objectives import Objective, per_seed, truncated
+from experiments.tune.points import Plan, Point, RunSlot, advance_job, slots_of
+from experiments.tune.space import SearchSpace
+from experiments.tune.study import counts_toward_budget
 
 __all__ = ["Outcome", "StudyLoop"]
 
