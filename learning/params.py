@@ -4,11 +4,16 @@ docs/learners.md): one frozen, validated dataclass, the config's ``learning`` se
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import TYPE_CHECKING
 
 from sim.params import param
 from sim.validation import check_bool, check_int, check_number
+
+if TYPE_CHECKING:
+    from sim import Event
 
 #: The strength S_ref at which a value learner's boost matches profit sharing's +r_im in
 #: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
@@ -100,6 +105,11 @@ class LearningParams:
         "from ps data, docs/learners.md)",
         "> 0",
     )
+
+    def summed_reward(self, events: Iterable[Event]) -> float:
+        """One step's reward before any scaling (DESIGN §2 step 6): ``positive_reward`` per
+        positive event (capture, detect), ``negative_reward`` per other one, summed."""
+        return sum(self.positive_reward if e.positive else self.negative_reward for e in events)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

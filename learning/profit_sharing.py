@@ -108,8 +108,7 @@ class ProfitSharing:
         if self._frozen:
             return
         p = self.params
-        r = sum(p.positive_reward if e.positive else p.negative_reward for e in events)
-        r *= self.scale
+        r = p.summed_reward(events) * self.scale
         if r != 0 and self.episode:
             credit(self.strengths, self.episode, r, p.gamma, p.s_min, p.s_max)
         self.episode.clear()

@@ -89,9 +89,7 @@ class SampleRecorder:
     def reward(self, events: tuple[Event, ...]) -> None:
         """Pass the events on; a row from the episode when the summed reward is not 0."""
         self.learner.reward(events)
-        p = self.params
-        r = sum(p.positive_reward if e.positive else p.negative_reward for e in events)
-        r *= self.scale
+        r = self.params.summed_reward(events) * self.scale
         if r != 0 and self.episode and self.recording:
             self.memory.add(self.episode, positive=r > 0)
         self.episode.clear()

@@ -161,9 +161,7 @@ class TabularTD:
         """One step's reward events, summed and scaled, added to the pending reward."""
         if self._frozen:
             return
-        p = self.params
-        r = sum(p.positive_reward if e.positive else p.negative_reward for e in events)
-        self.pending += r * self.scale
+        self.pending += self.params.summed_reward(events) * self.scale
 
     # -- the run loop's hooks ----------------------------------------------------------------
     def begin_trial(self) -> None:

@@ -48,9 +48,7 @@ class AverageReward:
 
     def reward(self, events: tuple[Event, ...]) -> None:
         if self.mode is Mode.LEARN and self.last_pair[0] >= 0:
-            p = self.params
-            self.total[self.last_pair] += sum(
-                p.positive_reward if e.positive else p.negative_reward for e in events)
+            self.total[self.last_pair] += self.params.summed_reward(events)
 
     def begin_trial(self) -> None:
         self.last_pair = (-1, -1)
