@@ -166,26 +166,29 @@ def run_trial_us(task: str, *, segments: bool) -> Measure:
     return measure
 
 
-def _quiet_import(name: str) -> Any:
-    """Import a module or None; the peers' deprecation notices are not ours to show."""
+def _quiet_import(*names: str) -> Any:
+    """The first of the modules (newest name first) that imports, or None; the peers'
+    deprecation notices are not ours to show."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        try:
-            return importlib.import_module(name)
-        except ImportError:
-            return None
+        for name in names:
+            try:
+                return importlib.import_module(name)
+            except ImportError:
+                continue
+    return None
 
 
 def peers() -> dict[str, Measure]:
     """The peers that are importable here."""
     found: dict[str, Measure] = {}
-    tag = _quiet_import("mpe2.simple_tag_v3")
+    # mpe2 renames an environment when its behaviour changes (1.2.0 has simple_tag_v4 only).
+    tag = _quiet_import("mpe2.simple_tag_v4", "mpe2.simple_tag_v3")
     if tag is not None:
         found["mpe2 simple_tag (1 adversary, 1 good, 0 obstacles)"] = _parallel_measure(
             tag.parallel_env(num_good=1, num_adversaries=1, num_obstacles=0,
                              max_cycles=10**9), 5)
-    pursuit = _quiet_import("pettingzoo.sisl.pursuit_v6") or _quiet_import(
-        "pettingzoo.sisl.pursuit_v4")
+    pursuit = _quiet_import("pettingzoo.sisl.pursuit_v6", "pettingzoo.sisl.pursuit_v4")
     if pursuit is not None:
         found["SISL pursuit (1 pursuer, 1 evader)"] = _parallel_measure(
             pursuit.parallel_env(n_pursuers=1, n_evaders=1, n_catch=1, max_cycles=10**9), 5)

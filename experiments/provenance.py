@@ -11,7 +11,8 @@ from functools import cache
 from importlib import metadata
 from pathlib import Path
 
-__all__ = ["RESULT_CODE", "code_fingerprint", "package_version", "result_version", "versions"]
+__all__ = ["RESULT_CODE", "RESULT_LIBRARIES", "code_fingerprint", "package_version",
+           "result_version", "versions"]
 
 #: The code a run's numbers depend on (the rest only formats, stores or reports them).
 RESULT_CODE = ("sim", "learning", "bayes", "experiments/runner.py", "experiments/config.py",
@@ -53,14 +54,21 @@ def result_version() -> str:
     return f"{package_version()}+{code_fingerprint()}"
 
 
+#: The libraries that compute a number in a run or a report: the world and the learners
+#: (pymunk, numpy), the network (networkx), the statistics (scipy), tune (optuna) and the
+#: tables bayes reads (pandas, an extra).
+RESULT_LIBRARIES = ("pymunk", "numpy", "networkx", "scipy", "optuna", "pandas")
+
+
 @cache
 def versions() -> dict[str, str]:
-    """Versions of what a result depends on (stored in run.json)."""
+    """Versions of what a result depends on (stored in run.json); a library that is not
+    installed is "not installed"."""
     found = {"pursuit-bn": package_version(), "code": code_fingerprint(),
              "python": platform.python_version()}
-    for name in ("pymunk", "numpy", "networkx"):
+    for name in RESULT_LIBRARIES:
         try:
             found[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
-            found[name] = "unknown"
+            found[name] = "not installed"
     return found

@@ -12,11 +12,16 @@ import tomllib
 from importlib import metadata
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("sim", "learning", "bayes", "renderers", "experiments")
 #: Modules that are an extra's feature: they may import that extra at import time.
 EXTRA_MODULES = {"experiments/envs.py": "gym", "experiments/envs_parallel.py": "gym"}
 GYM_MODULES = {"gymnasium", "pettingzoo"}
+LOCK = "requirements-lock.txt"
+#: How the lock is made (its header says so too): pip's resolver, every extra, hashes.
+LOCK_COMMAND = "pip-compile --all-extras --generate-hashes"
 
 
 def _name(requirement: str) -> str:
@@ -92,3 +97,45 @@ def test_only_the_environment_modules_import_gymnasium_or_pettingzoo() -> None:
                           and (m in gym_only or m.split(".")[0] in GYM_MODULES)]
     assert found == []
     assert {"gymnasium", "pettingzoo", "moviepy"} <= _extra("gym") <= _extra("test")
+
+
+def test_a_deprecated_api_called_from_the_project_fails_its_test() -> None:
+    """pyproject's ``filterwarnings`` makes a deprecation warned at the project's own code
+    an error, and leaves one warned at a library's (a dependency's own business) a warning."""
+    import warnings
+
+    for category in (DeprecationWarning, PendingDeprecationWarning, FutureWarning):
+        with pytest.raises(category):
+            warnings.warn_explicit("old API", category, "sim/world.py", 1, module="sim.world")
+        with pytest.warns(category):
+            warnings.warn_explicit("old API", category, "simplejson/x.py", 1,
+                                   module="simplejson.x")
+
+
+def _locked() -> dict[str, tuple[str, int]]:
+    """The lock's pins: name -> (version, number of hashes)."""
+    pins: dict[str, tuple[str, int]] = {}
+    name = ""
+    for line in (ROOT / LOCK).read_text().splitlines():
+        if match := re.match(r"^([A-Za-z0-9_.-]+)==(\S+)", line):
+            name = _name(match[1])
+            pins[name] = (match[2], 0)
+        elif "--hash=sha256:" in line:
+            pins[name] = (pins[name][0], pins[name][1] + 1)
+    return pins
+
+
+def test_the_lock_pins_every_declared_dependency_within_its_range_with_hashes() -> None:
+    """A dependency added to pyproject.toml without regenerating the lock fails here; the
+    command that regenerates it is the lock's own header."""
+    from packaging.requirements import Requirement
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    wanted = [Requirement(r) for r in project["dependencies"]] + [
+        Requirement(r) for reqs in project["optional-dependencies"].values() for r in reqs]
+    pins = _locked()
+    problems = [f"{r} (locked: {pins.get(_name(r.name), ('none',))[0]})" for r in wanted
+                if _name(r.name) not in pins or pins[_name(r.name)][0] not in r.specifier]
+    assert problems == [], f"regenerate {LOCK}: {LOCK_COMMAND}"
+    assert all(hashes > 0 for _, hashes in pins.values())
+    assert LOCK_COMMAND in (ROOT / LOCK).read_text()

@@ -25,6 +25,11 @@ def test_run_writes_its_files_and_prints_the_sets(tmp_path: Path,
     assert data["seed"] == 1 and len(data["sets"]) == 1
     assert len((folder / "trials.csv").read_text().splitlines()) == 31
     assert "wrote" in capsys.readouterr().out
+    from importlib import metadata
+
+    # Every library that computes a number in a report, at the version installed.
+    for name in ("pymunk", "numpy", "networkx", "scipy", "optuna", "pandas"):
+        assert data["versions"][name] == metadata.version(name), name
 
 
 @pytest.mark.parametrize(

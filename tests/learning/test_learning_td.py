@@ -63,9 +63,19 @@ def play_toy(learner: TabularTD) -> list[tuple[int, int, float]]:
     return seen
 
 
+Update = tuple[int, int, float]
+
+
+def assert_updates(seen: list[Update], expected: list[Update]) -> None:
+    """The updated pairs exactly, their values to float precision (pytest 9's `approx`
+    refuses nested sequences)."""
+    assert [(s, a) for s, a, _ in seen] == [(s, a) for s, a, _ in expected]
+    assert [v for _, _, v in seen] == pytest.approx([v for _, _, v in expected])
+
+
 def test_q_learning_updates_by_hand() -> None:
     learner = QLearning(TOY, Draws(FIRST, FIRST, LAST, FIRST, LAST, FIRST))
-    assert play_toy(learner) == pytest.approx([
+    assert_updates(play_toy(learner), [
         (0, 0, 0.5 * (-5 + 0.9 * 0)),  # -2.5
         (1, 0, 0.5 * (10 + 0.9 * 0)),  # 5.0: max over both states' pairs is 0
         (1, 16, 0.5 * (-5 + 0.9 * 5.0)),  # -0.25: max of state 1 is Q(1, 0) = 5
@@ -77,7 +87,7 @@ def test_q_learning_updates_by_hand() -> None:
 
 def test_sarsa_updates_by_hand() -> None:
     learner = Sarsa(TOY, Draws(FIRST, FIRST, LAST, FIRST, LAST, FIRST))
-    assert play_toy(learner) == pytest.approx([
+    assert_updates(play_toy(learner), [
         (0, 0, -2.5),
         (1, 0, 5.0),  # the next pair (1, 16) has Q 0
         (1, 16, -0.25),  # the next pair (1, 0) has Q 5
