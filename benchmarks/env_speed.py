@@ -24,13 +24,8 @@ The goal (issue 13): ``PursuitEnv.step`` within 3x of run_trial's step, compared
 step-by-step loop (the like-for-like figure: segment stepping skips Python for most steps,
 which no per-step API can), and at least 5x faster than ``simple_tag``'s step.
 
-mpe2 is not a dependency of the project: its first release (0.0.1) declares upstream
-``pygame``, which would overwrite pygame-ce's ``pygame`` module (1.1.1 declares pygame-ce, but
-a resolver may still pick the old one). To compare with it, install it without its
-dependencies (it runs on pygame-ce and the project's scipy, which are installed already):
-
-    pip install --no-deps mpe2
-    python -c "import pygame; print(pygame.__file__, pygame.version.ver)"   # still pygame-ce
+mpe2 comes with the ``bench`` extra (``pip install -e '.[bench]'``: mpe2 1.1.1 or newer,
+which runs on pygame-ce); SISL's pursuit comes with PettingZoo.
 """
 
 from __future__ import annotations
