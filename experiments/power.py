@@ -21,12 +21,18 @@ def power_helps(n: int, sd: float, delta: float, level: float) -> float:
     0.989
     """
     df = n - 1
-    nc = delta / (sd / math.sqrt(n))
+    nc = abs(delta) / (sd / math.sqrt(n))  # the power is symmetric in the sign of delta
     crit = float(sps.t.ppf(1 - level / 2, df))
-    power = float(sps.nct.sf(crit, df, nc) + sps.nct.cdf(-crit, df, nc))
-    if not math.isfinite(power):  # scipy's noncentral t fails far out: the normal limit
-        power = float(sps.norm.sf(crit - nc) + sps.norm.cdf(-crit - nc))
-    return power
+    right = float(sps.nct.sf(crit, df, nc))
+    # Rejections on the wrong side: P(T < -crit), below P(Z < -nc). scipy's noncentral t
+    # returns nan that far in its lower tail (n = 5, nc = 9), where the value is ~0; the
+    # right side, never that far out at the levels used, keeps its exact value.
+    wrong = float(sps.nct.cdf(-crit, df, nc))
+    if not math.isfinite(wrong):
+        wrong = 0.0
+    if not math.isfinite(right):  # beyond anything seen: the normal limit
+        right = float(sps.norm.sf(crit - nc))
+    return right + wrong
 
 
 def power_no_effect(n: int, sd: float, delta: float, level: float) -> float:

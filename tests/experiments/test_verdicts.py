@@ -41,7 +41,8 @@ def _simulated(n: int, sd: float, mean: float, level: float, what: str) -> float
     return float(np.mean((mu - c * se > -0.05) & (mu + c * se < 0.05)))
 
 
-@pytest.mark.parametrize(("n", "sd"), [(10, 0.05), (30, 0.1), (68, 0.109)])
+@pytest.mark.parametrize(("n", "sd"), [(3, 0.0097), (3, 0.0063), (4, 0.02), (5, 0.0124),
+                                       (10, 0.05), (30, 0.1), (68, 0.109)])
 def test_power_matches_a_simulation(n: int, sd: float) -> None:
     level = 0.05 / 6
     assert power_helps(n, sd, 0.05, level) == pytest.approx(
@@ -68,6 +69,26 @@ def test_verdicts_in_their_order() -> None:
     verdicts = {v.member.name: v.verdict for v in judge_family(members)}
     assert verdicts == {"big": "helps", "small": "helps, negligibly", "flat": "no effect",
                         "noisy": "inconclusive", "worse": "harms"}
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 7, 10, 20, 50, 100])
+@pytest.mark.parametrize("sd", [0.0063, 0.0097, 0.0124, 0.03, 0.06, 0.11])
+def test_power_agrees_with_statsmodels(n: int, sd: float) -> None:
+    """statsmodels' TTestPower wherever it gives a number (its noncentral t is scipy's, and
+    gives nan far in the lower tail as ours did: there the simulation above decides)."""
+    from statsmodels.stats.power import TTestPower
+
+    level = 0.05 / 6
+    theirs = TTestPower().power(effect_size=0.05 / sd, nobs=n, alpha=level,
+                                alternative="two-sided")
+    if math.isfinite(theirs):
+        assert power_helps(n, sd, 0.05, level) == pytest.approx(theirs, abs=0.005)
+
+
+def test_seeds_needed_at_small_sds() -> None:
+    # At these SDs three seeds give 0.79-0.71 power for "helps": four are needed.
+    for sd in (0.0063, 0.0067, 0.0071):
+        assert seeds_needed(sd, 0.05, 0.05 / 6)[0] == 4
 
 
 def test_power_far_out_is_one_not_nan() -> None:
