@@ -15,7 +15,7 @@ from experiments.tables import markdown_table
 from experiments.verdicts import DELTA, Member, judge_family
 from learning import SampleRows
 
-__all__ = ["definitions", "family_members", "family_section", "main_runs"]
+__all__ = ["definitions", "family_members", "family_section", "family_table", "main_runs"]
 
 
 def definitions(runs: Sequence[RunData]) -> list[SampleRows]:
@@ -49,15 +49,16 @@ def family_members(runs: Sequence[RunData]) -> list[Member]:
             for rows in definitions(runs):
                 boosted = {r.seed: r for r in runs if r.task == task and r.method == with_bn
                            and r.sample_rows == rows}
-                seeds = sorted(set(plain) & set(boosted))
-                diffs = []
-                for s in seeds:
+                diffs, seeds = [], []
+                for s in sorted(set(plain) & set(boosted)):
                     a, b = _second_half(plain[s]), _second_half(boosted[s])
                     if a is not None and b is not None:
                         diffs.append(b - a)
+                        seeds.append(s)
                 if len(diffs) >= 2:
                     learner = "" if without.learner == "ps" else f"{without.learner}, "
-                    members.append(Member(f"{learner}({task}) {rows}", tuple(diffs)))
+                    members.append(Member(f"{learner}({task}) {rows}", tuple(diffs),
+                                          tuple(seeds)))
     return members
 
 
@@ -67,11 +68,17 @@ def _interval(low: float, high: float) -> str:
 
 def family_section(runs: Sequence[RunData], alpha: float = 0.05,
                    delta: float = DELTA) -> list[str]:
-    """The family's table (Markdown lines): per member n, the mean difference, its 95% and
-    90% t-intervals, the paired t-test's p and its Holm-adjusted p, TOST's (±delta) p and
-    its Holm-adjusted p, Wilcoxon's p, the bootstrap interval and P(with > without), the
-    observed SD, the power achieved, and the verdict."""
-    members = family_members(runs)
+    """The family's section (Markdown lines) of the runs' ``family_members``: its heading,
+    what it computes and its ``family_table``; none when there is no member."""
+    return family_table(family_members(runs), alpha, delta)
+
+
+def family_table(members: Sequence[Member], alpha: float = 0.05,
+                 delta: float = DELTA) -> list[str]:
+    """The family's table (Markdown lines, with its heading): per member n, the mean
+    difference, its 95% and 90% t-intervals, the paired t-test's p and its Holm-adjusted p,
+    TOST's (±delta) p and its Holm-adjusted p, Wilcoxon's p, the bootstrap interval and
+    P(with > without), the observed SD, the power achieved, and the verdict."""
     if not members:
         return []
     verdicts = judge_family(members, alpha=alpha, delta=delta)

@@ -89,10 +89,12 @@ def tost_p(differences: Sequence[float], delta: float = DELTA) -> float:
 @dataclass(frozen=True)
 class Member:
     """One comparison of the family: its name (e.g. task and row definition) and the
-    per-seed differences (with − without the improvement)."""
+    per-seed differences (with − without the improvement), and the seeds they are of, in
+    the same order (empty when not known)."""
 
     name: str
     differences: tuple[float, ...]
+    seeds: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

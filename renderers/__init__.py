@@ -1,5 +1,5 @@
-"""Headless videos of recorded trials: pygame-ce draws each frame off-screen (SDL's dummy video
-driver, no window), imageio-ffmpeg's bundled ffmpeg encodes MP4 (libx264, yuv420p) and
+"""Headless videos of recorded trials: pygame-ce draws each frame off-screen (plain surfaces: no
+video driver, no window), imageio-ffmpeg's bundled ffmpeg encodes MP4 (libx264, yuv420p) and
 Pillow writes GIF. ``import renderers`` does not import pygame: the first drawing
 does."""
 

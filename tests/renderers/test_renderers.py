@@ -355,9 +355,13 @@ def test_interrupted_render_keeps_the_old_file_and_no_temp(
     assert target.read_bytes() == b"old video"
 
 
-def test_headless_without_sdl_videodriver(tmp_path: Path) -> None:
+def test_headless_without_sdl_videodriver_and_the_environment_untouched(tmp_path: Path) -> None:
+    """Frames need no video driver: none is set, no display opened, no greeting printed, and
+    the process environment is what it was (a window elsewhere in the process keeps its
+    driver)."""
     script = f"""
 import os, random, sys
+before = dict(os.environ)
 import renderers
 assert "pygame" not in sys.modules, "import renderers must not import pygame"
 from sim import WorldParams, make_escape_strategy, run_trial
@@ -369,9 +373,10 @@ result = run_trial(params, Stay(), make_escape_strategy("static", params), rando
                    record=True)
 renderers.render_trial(result.trajectory, params, {str(tmp_path / "h.mp4")!r})
 import pygame
-print(os.environ["SDL_VIDEODRIVER"], "pygame" in sys.modules, pygame.display.get_init())
+print(dict(os.environ) == before, "pygame" in sys.modules, pygame.display.get_init())
 """
-    env = {k: v for k, v in os.environ.items() if k not in ("SDL_VIDEODRIVER", "DISPLAY")}
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("SDL_VIDEODRIVER", "DISPLAY", "PYGAME_HIDE_SUPPORT_PROMPT")}
     done = subprocess.run(
         [sys.executable, "-c", script],
         cwd=ROOT,
@@ -381,7 +386,7 @@ print(os.environ["SDL_VIDEODRIVER"], "pygame" in sys.modules, pygame.display.get
         timeout=120,
     )
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["dummy", "True", "False"]  # no display was opened
+    assert done.stdout.split() == ["True", "True", "False"]  # no display was opened
     assert len(read_frames(tmp_path / "h.mp4")) == 41
 
 
