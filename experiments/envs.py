@@ -26,9 +26,9 @@ from experiments.envs_common import (
     state_names,
     step_info,
 )
-from experiments.envs_trial import EnvTrial
 from renderers import VideoOptions
-from sim import N_ACTIONS, N_STATES, make_escape_strategy
+from sim import N_ACTIONS, N_STATES, Event, TrialStepper, make_escape_strategy
+from sim.kernel import NO_LIMIT
 
 __all__ = ["ENV_ID", "PursuitEnv"]
 
@@ -116,7 +116,10 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         self.state_names = state_names(params)
         self._rewards = reward_table(self.config)
         self._inputs = InputObservations()
-        self._trial = EnvTrial(params, make_escape_strategy(self.task.escape, params))
+        # Held actions play in segments between the CA's selections (sim.kernel), except
+        # when every world step is drawn.
+        self._trial = TrialStepper(params, make_escape_strategy(self.task.escape, params),
+                                   segments=self.hold_actions and render_mode is None)
         self._frames = LiveFrames(params, render_options) if render_mode is not None else None
         self.action_space = spaces.Discrete(N_ACTIONS)
         inputs = spaces.MultiBinary(N_STATES)
@@ -149,32 +152,32 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         ``hold_actions`` until the paper's rule asks for a new selection."""
         trial, rewards, frames = self._trial, self._rewards, self._frames
         action = operator.index(action)
-        events = trial.step(action)
-        touches = trial.touches
+        steps, touches = trial.steps, trial.wall_touches
+        limit = self.max_steps
+        if not self.hold_actions:
+            events = trial.advance(action, None, steps + 1)
+            if frames is not None:
+                frames.add(trial, events, trial.wall_touches - touches)
+        elif frames is None:
+            events = trial.advance(action, None, NO_LIMIT if limit is None else limit)
+        else:  # every world step drawn
+            held: list[Event] = []
+            while True:
+                before = trial.wall_touches
+                more = trial.advance(action, None, trial.steps + 1)
+                held.extend(more)
+                frames.add(trial, more, trial.wall_touches - before)
+                if trial.done or trial.ca_must_select or (limit is not None
+                                                          and trial.steps >= limit):
+                    break
+            events = tuple(held)
         reward = 0.0
         for event in events:
             reward += rewards[event]
-        if frames is not None:
-            frames.add(trial, events)
-        world_steps = 1
-        limit = self.max_steps
-        if self.hold_actions:
-            held = list(events)
-            while not (trial.done or trial.ca_must_select
-                       or (limit is not None and trial.steps >= limit)):
-                more = trial.step(action)
-                world_steps += 1
-                touches += trial.touches
-                for event in more:
-                    reward += rewards[event]
-                held.extend(more)
-                if frames is not None:
-                    frames.add(trial, more)
-            events = tuple(held)
         captured = trial.captured
         truncated = not captured and (trial.done or (limit is not None and trial.steps >= limit))
         return (self._observation(), reward, captured, truncated,
-                step_info(trial, events, touches, world_steps))
+                step_info(trial, events, trial.wall_touches - touches, trial.steps - steps))
 
     def render(self) -> np.ndarray | None:
         """The latest state as an H x W x 3 ``uint8`` array (``render_mode="rgb_array"``);

@@ -14,9 +14,8 @@ from typing import Any
 import numpy as np
 
 from experiments.config import Config, load_config, with_task
-from experiments.envs_trial import EnvTrial
 from renderers import FrameDrawer, VideoOptions
-from sim import N_STATES, Event, Trajectory, WorldParams
+from sim import N_STATES, Event, Trajectory, TrialStepper, WorldParams
 from sim.sensing import state_names as layout_state_names
 
 __all__ = [
@@ -112,7 +111,7 @@ class InputObservations:
         return array.copy()
 
 
-def step_info(trial: EnvTrial, events: tuple[Event, ...], touches: int,
+def step_info(trial: TrialStepper, events: tuple[Event, ...], touches: int,
               world_steps: int) -> dict[str, Any]:
     """The info dict of a reset (``world_steps`` 0) or a step: the step's reward events by
     name, its new wall contacts, the world steps it took, and the trial's state after it."""
@@ -143,21 +142,25 @@ class LiveFrames:
         self.trajectory = Trajectory()
         self._drawer: FrameDrawer | None = None
 
-    def start(self, trial: EnvTrial) -> None:
+    def start(self, trial: TrialStepper) -> None:
         """A new episode: the start state."""
         self.trajectory = Trajectory()
         self.trajectory.add_state(trial.cx, trial.cy, trial.ex, trial.ey, trial.energy)
         self._drawer = None
 
-    def add(self, trial: EnvTrial, events: tuple[Event, ...]) -> None:
-        """The step ``trial`` just played, with its reward events."""
+    def add(self, trial: TrialStepper, events: tuple[Event, ...], touches: int) -> None:
+        """The step ``trial`` just played, with its reward events and new wall contacts."""
         traj = self.trajectory
         traj.add_state(trial.cx, trial.cy, trial.ex, trial.ey, trial.energy)
         traj.ca_action.append(trial.ca_action)
         traj.ea_action.append(trial.ea_action)
         traj.events.append(events)
-        traj.wall_touches.append(trial.touches)
+        traj.wall_touches.append(touches)
         traj.captured = trial.captured
+
+    def __getstate__(self) -> dict[str, Any]:
+        # A copy redraws from the trajectory (a drawer holds pygame surfaces).
+        return {**vars(self), "_drawer": None}
 
     def frame(self) -> np.ndarray:
         """The latest state, H x W x 3 ``uint8`` (``renderers.frame_size`` gives H and W)."""

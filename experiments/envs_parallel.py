@@ -23,9 +23,8 @@ from experiments.envs_common import (
     state_names,
     step_info,
 )
-from experiments.envs_trial import EnvTrial
 from renderers import VideoOptions
-from sim import ESCAPE_STRATEGIES, N_ACTIONS, N_STATES, Event, make_escape_strategy
+from sim import ESCAPE_STRATEGIES, N_ACTIONS, N_STATES, Event, TrialStepper, make_escape_strategy
 
 __all__ = ["EA_CHOICES", "PursuitParallelEnv", "parallel_env"]
 
@@ -97,7 +96,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self._action_spaces = {a: spaces.Discrete(N_ACTIONS) for a in self.possible_agents}
         self.np_random: np.random.Generator | None = None
         escape = None if self.ea == "agent" else make_escape_strategy(self.ea, params)
-        self._trial = EnvTrial(params, escape)
+        self._trial = TrialStepper(params, escape)
         rewards = reward_table(self.config)
         self._rewards = rewards
         self._ea_rewards = tuple(0.0 if e is Event.WALL_TOUCH else -rewards[e] for e in Event)
@@ -124,9 +123,9 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
             return {"ca": self._inputs(trial.ca_inputs), "ea": self._inputs(trial.ea_inputs)}
         return {"ca": self._inputs(trial.ca_inputs)}
 
-    def _infos(self, events: tuple[Event, ...], world_steps: int) -> dict[str, dict[str, Any]]:
+    def _infos(self, events: tuple[Event, ...], touches: int,
+               world_steps: int) -> dict[str, dict[str, Any]]:
         """Each agent its own info dict (``PursuitEnv``'s keys)."""
-        touches = self._trial.touches if world_steps else 0
         return {a: step_info(self._trial, events, touches, world_steps) for a in self.agents}
 
     def reset(
@@ -140,7 +139,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self.agents = list(self.possible_agents)
         if self._frames is not None:
             self._frames.start(self._trial)
-        return self._observe(), self._infos((), 0)
+        return self._observe(), self._infos((), 0, 0)
 
     def step(self, actions: dict[str, int]) -> tuple[
         dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool],
@@ -154,18 +153,20 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
             raise ValueError(f"actions = {actions!r}: no action for {', '.join(missing)}")
         trial = self._trial
         ea_action = operator.index(actions["ea"]) if self.ea == "agent" else None
-        events = trial.step(operator.index(actions["ca"]), ea_action)
+        touches = trial.wall_touches
+        events = trial.advance(operator.index(actions["ca"]), ea_action, trial.steps + 1)
+        touches = trial.wall_touches - touches
         rewards = {"ca": sum([self._rewards[e] for e in events], 0.0)}
         if self.ea == "agent":
             rewards["ea"] = sum([self._ea_rewards[e] for e in events], 0.0)
         if self._frames is not None:
-            self._frames.add(trial, events)
+            self._frames.add(trial, events, touches)
         captured = trial.captured
         limit = self.max_steps
         truncated = not captured and (trial.done or (limit is not None and trial.steps >= limit))
         agents = self.agents
         result = (self._observe(), rewards, dict.fromkeys(agents, captured),
-                  dict.fromkeys(agents, truncated), self._infos(events, 1))
+                  dict.fromkeys(agents, truncated), self._infos(events, touches, 1))
         if captured or truncated:
             self.agents = []
         return result

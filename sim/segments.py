@@ -88,7 +88,9 @@ class SegmentPlanner:
         scale = arena + max(self.radii) + max(walls)
         self.delta = scale * MARGIN
 
-    def plan(
+    # One function on purpose (STYLE habit 4): it runs at every step that needs Python, and
+    # a helper call per coordinate or circle would cost more than the bound it computes.
+    def plan(  # noqa: C901 - the declared hot planner (docs/segments.md, "The kernel")
         self,
         cx: float,
         cy: float,

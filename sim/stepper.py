@@ -1,22 +1,22 @@
-"""A steppable trial: one step of DESIGN §2's order per call, with the actions chosen by the
-caller, for environments (Gymnasium, PettingZoo) and anything else that cannot hand the loop a
-``Policy``. ``run_trial`` keeps its own fast loop; both give the same trial, float for float,
-for the same actions (tests/sim/test_sim_stepper.py).
-
-Written plainly on pymunk's public API, step by step: it is also an independent reference
-for ``run_trial``'s segments and raw Chipmunk calls.
-"""
+"""A steppable trial: the trial kernel (``sim.kernel``) driven by the caller's actions, one step
+or one held decision per call, for environments (Gymnasium, PettingZoo) and anything else that
+cannot hand the loop a ``Policy``. It plays ``run_trial``'s trial, float for float, for the
+same actions (tests/sim/test_sim_stepper.py), and it pickles and copies mid-trial: a copy is
+rebuilt from the parameters, the EA's stream at the start and the commands so far, since
+pymunk does not save Chipmunk's contact state."""
 
 from __future__ import annotations
 
 import random
 from dataclasses import dataclass
+from typing import Any
 
-from sim.actions import N_ACTIONS, STAY
+from sim.actions import N_ACTIONS
 from sim.escape import EscapeStrategy
+from sim.kernel import NO_LIMIT, Event, TrialKernel, TrialRules, trial_rules
 from sim.params import WorldParams
 from sim.sensing import inputs_of
-from sim.trial import Event, TrialResult, prepare
+from sim.trial import TrialResult
 from sim.world import World
 
 __all__ = ["StepResult", "TrialStepper"]
@@ -45,18 +45,19 @@ class StepResult:
     done: bool
 
 
-class TrialStepper:
-    """One trial, one step at a time.
+class TrialStepper(TrialKernel):
+    """One trial, played by the caller's actions.
 
-    Each ``step(ca_action, ea_action=None)`` plays one time step of DESIGN §2: the agents act
-    (the CA plays ``ca_action``; the EA plays ``ea_action`` if given, else its
-    ``EscapeStrategy`` selects with ``ea_rng`` when the paper's rule says so and keeps its
-    action otherwise), ``space.step(1.0)``, the CA is charged, the step's events are found,
-    and the end is checked. The caller selects for the CA; ``ca_must_select`` says when the
-    paper's rule (inputs changed since the last step, the hold limit reached, or the first
-    step) asks for a selection, so a caller that holds its action in between plays exactly
-    ``run_trial``'s trial. An agent counts as having selected at a step when the rule asked
-    for it or its action changed (that restarts its hold count).
+    ``step(ca_action, ea_action=None)`` plays one time step of DESIGN §2; ``advance`` plays
+    world steps with the CA's action held until the paper's rule asks the CA to select, the
+    trial ends or a given step (with ``segments=True`` in segments between: the paper's held
+    actions at ``run_trial``'s speed). The EA plays ``ea_action`` if given, else its
+    ``EscapeStrategy`` selects with ``ea_rng`` when the paper's rule says so. The state after
+    a call is in ``TrialKernel``'s attributes (``steps``, ``energy``, ``cx``... ,
+    ``ca_must_select``); a caller that selects only when ``ca_must_select`` is true and
+    holds its action in between plays exactly ``run_trial``'s trial. An agent counts as
+    having selected at a step when the rule asked for it or its action changed (that
+    restarts its hold count).
 
     >>> import random
     >>> from sim import WorldParams, make_escape_strategy
@@ -69,192 +70,134 @@ class TrialStepper:
     (False, 1999.0, 1)
     """
 
+    __slots__ = (
+        "_commands",
+        "_events",
+        "_game",
+        "_own_rules",
+        "_segments",
+        "_start_rng",
+        "params",
+    )
+
     def __init__(
         self,
         params: WorldParams,
         escape: EscapeStrategy | None = None,
         ea_rng: random.Random | None = None,
+        *,
+        segments: bool = False,
+        rules: TrialRules | None = None,
+        world: World | None = None,
     ) -> None:
         self.params = params
-        self.escape = escape
-        self.ea_rng = ea_rng
-        self._rules = rules = prepare(params)
-        # Without a strategy (the caller plays the EA) it moves at the world's speeds.
-        self._ea_velocity = escape.velocity_table if escape is not None else rules.ca_velocity
-        # An EA that selects at every step has a hold limit of one step (as in run_trial).
-        self._ea_hold = 1 if escape is not None and escape.selects_every_step else rules.hold
-        self._world = World(params)
-        self._start()
+        self._segments = segments
+        self._own_rules = rules is not None
+        rules = trial_rules(params) if rules is None else rules
+        super().__init__(rules, World(params) if world is None else world, escape, ea_rng)
+        self._begin()
+
+    def _begin(self) -> None:
+        self._events: list[Event] = []
+        self._commands: list[tuple[int, int, int]] = []
+        self._start_rng = None if self.ea_rng is None else self.ea_rng.getstate()
+        escape = self.escape
+        single = self.rules.hold == 1 or (escape is not None and escape.uses_inputs
+                                          and escape.selects_every_step)
+        self._game = self.play(None, self._events.extend,
+                               segments=self._segments and not single)
+        next(self._game)
 
     def reset(self, *, ea_rng: random.Random | None = None) -> None:
         """Start the trial again: both bodies at their starts, full energy, no history;
         ``ea_rng`` replaces the EA's random stream (an environment's seeding)."""
-        if ea_rng is not None:
-            self.ea_rng = ea_rng
-        self._world.reset()
-        self._start()
+        self._game.close()
+        self.world.reset()
+        TrialKernel.__init__(self, self.rules, self.world, self.escape,
+                             self.ea_rng if ea_rng is None else ea_rng)
+        self._begin()
 
-    def _start(self) -> None:
-        self.steps = 0
-        self.energy = self.params.e_ca0
-        self.wall_touches = 0
-        self.events: list[tuple[int, Event]] = []
-        self.captured = False
-        self.done = False
-        self.ca_action = self.ea_action = STAY
-        self._ca_held = self._ea_held = 0
-        self._ca_changed = self._ea_changed = True  # the first step always selects
-        cx, cy = self.params.ca_start
-        ex, ey = self.params.ea_start
-        self.ca_inputs, self.ea_inputs, self.visible = self._rules.sensor.sense(cx, cy, ex, ey)
+    def advance(self, ca_action: int, ea_action: int | None = None,
+                until: int = NO_LIMIT) -> tuple[Event, ...]:
+        """Play world steps, at least one, with the CA playing ``ca_action`` until the paper's
+        rule asks it to select, the trial ends, or step ``until`` is played; the reward
+        events of those steps, in order. The EA plays ``ea_action``, or, when it is None,
+        what its strategy selects (or keeps) by the paper's rule."""
+        if self.done:
+            raise RuntimeError("the trial has ended: call reset() first")
+        if ca_action.__class__ is not int or not 0 <= ca_action < N_ACTIONS:
+            raise ValueError(f"ca_action = {ca_action!r}: must be an action index 0..16")
+        if ea_action is None:
+            ea = -1
+            if self.escape is None:
+                raise ValueError("ea_action is None and this trial has no EA strategy")
+            if self.ea_rng is None and self.escape.uses_inputs:
+                raise ValueError("the EA's strategy selects and this trial has no ea_rng")
+        elif ea_action.__class__ is not int or not 0 <= ea_action < N_ACTIONS:
+            raise ValueError(f"ea_action = {ea_action!r}: must be an action index 0..16")
+        else:
+            ea = ea_action
+        events = self._events
+        events.clear()
+        command = (ca_action, ea, until)
+        self._commands.append(command)
+        self._game.send(command)
+        return tuple(events)
+
+    def step(self, ca_action: int, ea_action: int | None = None) -> StepResult:
+        """Play one step: the CA plays ``ca_action``; the EA plays ``ea_action``, or, when it
+        is None, what its strategy selects (or keeps) by the paper's rule."""
+        touches = self.wall_touches
+        events = self.advance(ca_action, ea_action, self.steps + 1)
+        return StepResult(
+            events=events, wall_touches=self.wall_touches - touches,
+            ca_action=self.ca_action, ea_action=self.ea_action,
+            ca_inputs=self.ca_inputs, ea_inputs=self.ea_inputs, visible=self.visible,
+            energy=self.energy, captured=self.captured, done=self.done)
 
     # ---- what the caller may look at ----
 
     @property
     def ca_input_names(self) -> tuple[str, ...]:
         """The CA's current inputs, by the layout's state names."""
-        names = self._rules.sensor.layout.state_names
+        names = self.rules.sensor.layout.state_names
         return tuple(names[i] for i in inputs_of(self.ca_inputs))
 
     @property
     def ea_input_names(self) -> tuple[str, ...]:
         """The EA's current inputs, by the layout's state names."""
-        names = self._rules.sensor.layout.state_names
+        names = self.rules.sensor.layout.state_names
         return tuple(names[i] for i in inputs_of(self.ea_inputs))
-
-    @property
-    def ca_must_select(self) -> bool:
-        """Whether the paper's rule asks the CA to select at the next step."""
-        return self._must_select(self._ca_changed, self._ca_held, self._rules.hold)
-
-    @property
-    def ea_must_select(self) -> bool:
-        """Whether the paper's rule asks the EA to select at the next step."""
-        return self._must_select(self._ea_changed, self._ea_held, self._ea_hold)
 
     @property
     def ca_position(self) -> tuple[float, float]:
         """The CA's centre now."""
-        x, y = self._world.ca.position
-        return (x, y)
+        return (self.cx, self.cy)
 
     @property
     def ea_position(self) -> tuple[float, float]:
         """The EA's centre now."""
-        x, y = self._world.ea.position
-        return (x, y)
+        return (self.ex, self.ey)
 
     def result(self) -> TrialResult:
         """The trial so far, as ``run_trial`` reports it (without a trajectory)."""
-        return TrialResult(
-            success=self.captured,
-            steps=self.steps,
-            energy_left=self.energy,
-            wall_touches=self.wall_touches,
-            events=tuple(self.events),
-        )
+        return TrialResult(success=self.captured, steps=self.steps, energy_left=self.energy,
+                           wall_touches=self.wall_touches, events=tuple(self.history))
 
-    @staticmethod
-    def _must_select(changed: bool, held: int, hold: int) -> bool:
-        return changed or held == hold
+    # ---- pickling and copying: rebuilt, then replayed ----
 
-    # ---- one step ----
+    def __getstate__(self) -> dict[str, Any]:
+        if self._own_rules:
+            raise TypeError("a TrialStepper built with its own rules cannot be pickled")
+        return {"params": self.params, "escape": self.escape, "start_rng": self._start_rng,
+                "segments": self._segments, "commands": list(self._commands)}
 
-    def step(self, ca_action: int, ea_action: int | None = None) -> StepResult:
-        """Play one step: the CA plays ``ca_action``; the EA plays ``ea_action``, or, when it
-        is None, what its strategy selects (or keeps) by the paper's rule."""
-        if self.done:
-            raise RuntimeError("the trial has ended: call reset() first")
-        for name, action in (("ca_action", ca_action), ("ea_action", ea_action)):
-            if action is not None and not (isinstance(action, int) and 0 <= action < N_ACTIONS):
-                raise ValueError(f"{name} = {action!r}: must be an action index 0..16")
-        # 2. Select (the CA's by the caller), then the EA's.
-        if self.ca_must_select or ca_action != self.ca_action:
-            self._ca_held = 0
-        self._ca_held += 1
-        self.ca_action = ca_action
-        self.ea_action = ea_action = self._ea_plays(ea_action)
-        self._ca_changed = self._ea_changed = False
-        cx, cy, ex, ey = self._act(ca_action, ea_action)
-        events, touches = self._events(cx, cy, ex, ey)
-        return StepResult(
-            events=tuple(events),
-            wall_touches=touches,
-            ca_action=ca_action,
-            ea_action=ea_action,
-            ca_inputs=self.ca_inputs,
-            ea_inputs=self.ea_inputs,
-            visible=self.visible,
-            energy=self.energy,
-            captured=self.captured,
-            done=self.done,
-        )
-
-    def _ea_plays(self, ea_action: int | None) -> int:
-        """The EA's action of this step: the caller's, or its strategy's by the paper's rule
-        (a static EA stays); its hold counter follows."""
-        if ea_action is not None:
-            if self.ea_must_select or ea_action != self.ea_action:
-                self._ea_held = 0
-            self._ea_held += 1
-            return ea_action
-        escape = self.escape
-        if escape is None:
-            raise ValueError("ea_action is None and this trial has no EA strategy")
-        if not escape.uses_inputs:
-            return STAY
-        if self.ea_must_select:
-            ea_action = escape.select(inputs_of(self.ea_inputs), self._rng())
-            self._ea_held = 0
-        else:
-            ea_action = self.ea_action
-        self._ea_held += 1
-        return ea_action
-
-    def _act(self, ca_action: int, ea_action: int) -> tuple[float, float, float, float]:
-        """3. Act (every step: writing the velocity a body already has changes nothing) and
-        4. charge; the positions after the step."""
-        rules, world, log = self._rules, self._world, self._world.log
-        world.ea.velocity = self._ea_velocity[ea_action]
-        world.ca.velocity = rules.ca_velocity[ca_action]
-        log.ca_dirty = log.ea_dirty = False
-        world.space.step(1.0)
-        self.steps += 1
-        cx, cy = world.ca.position
-        ex, ey = world.ea.position
-        cost = rules.costs[ca_action]
-        if log.ca_contacts > 0:
-            cost += rules.e_wall
-        self.energy = self.energy - cost if self.energy > cost else 0.0
-        return cx, cy, ex, ey
-
-    def _events(self, cx: float, cy: float, ex: float, ey: float) -> tuple[list[Event], int]:
-        """5. The step's events (in DESIGN §2's order) and wall touches; 7. whether it ends
-        (a capture wins even when the energy ran out in the same step)."""
-        rules, log = self._rules, self._world.log
-        ca_inputs, ea_inputs, visible = rules.sensor.sense(cx, cy, ex, ey)
-        self._ca_changed = ca_inputs != self.ca_inputs
-        self._ea_changed = ea_inputs != self.ea_inputs
-        events: list[Event] = []
-        captured = log.captured
-        if captured:
-            events.extend(rules.capture_events)
-        if visible and not self.visible:
-            events.extend(rules.see_events)
-        touches = log.wall_touches
-        log.wall_touches = 0
-        self.wall_touches += touches
-        if rules.touch_event:
-            events.extend([Event.WALL_TOUCH] * touches)
-        if self.visible and not visible:
-            events.extend(rules.lose_events)
-        self.ca_inputs, self.ea_inputs, self.visible = ca_inputs, ea_inputs, visible
-        self.events.extend((self.steps, e) for e in events)
-        self.captured = captured
-        self.done = captured or self.energy <= 0.0
-        return events, touches
-
-    def _rng(self) -> random.Random:
-        if self.ea_rng is None:
-            raise ValueError("the EA's strategy selects and this trial has no ea_rng")
-        return self.ea_rng
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        rng = None
+        if state["start_rng"] is not None:
+            rng = random.Random()
+            rng.setstate(state["start_rng"])
+        TrialStepper.__init__(self, state["params"], state["escape"], rng,
+                              segments=state["segments"])
+        for ca_action, ea, until in state["commands"]:
+            self.advance(ca_action, None if ea < 0 else ea, until)

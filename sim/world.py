@@ -3,6 +3,7 @@ collision handlers that only record what happened (the rules that act on it are 
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from enum import IntEnum
 from typing import Any, NamedTuple
@@ -85,6 +86,20 @@ class RawAccess(NamedTuple):
     set_velocity: Callable[[Any, tuple[float, float]], Any]
     ca: Any
     ea: Any
+    #: Chipmunk's own functions are in use (False: pymunk's wrappers, the slow path).
+    fast: bool = True
+
+
+#: Whether the slow path has been announced on stderr (once per process).
+_slow_said = False
+
+
+def _say_slow(why: str) -> None:
+    global _slow_said
+    if not _slow_said:
+        _slow_said = True
+        print(f"pursuit-bn: the trial loop runs on pymunk's Python wrappers ({why}): "
+              "correct but slower (sim.world.RawAccess)", file=sys.stderr)
 
 
 def _position(body: pymunk.Body) -> Any:
@@ -103,9 +118,11 @@ class World:
     contact changes it.
     """
 
-    def __init__(self, params: WorldParams) -> None:
+    def __init__(self, params: WorldParams, space: pymunk.Space | None = None) -> None:
+        """The world of ``params`` in ``space`` (an empty one: a new ``pymunk.Space`` by
+        default; a caller may pass a subclass, e.g. one that counts its steps)."""
         self.params = params
-        self.space = space = pymunk.Space()
+        self.space = space = pymunk.Space() if space is None else space
         space.gravity = (0.0, 0.0)
         space.damping = 1.0
         # Push overlaps apart fully in the next step, with no allowed overlap: a body pressed
@@ -165,12 +182,15 @@ class World:
         handle = getattr(space, "_space", None)
         ca, ea = getattr(self.ca, "_body", None), getattr(self.ea, "_body", None)
         if _chipmunk is None or handle is None or ca is None or ea is None:
-            return RawAccess(type(space).step, space, _position, _set_velocity, self.ca, self.ea)
-        if type(space).step is pymunk.space.Space.step and not space.threaded:
-            step, handle = _chipmunk.cpSpaceStep, handle
-        else:  # a subclass that overrides step (tests count steps that way)
-            step, handle = type(space).step, space
-        return RawAccess(step, handle, _chipmunk.cpBodyGetPosition,
+            _say_slow("its cffi binding or the private _space / _body handles are missing")
+            return RawAccess(type(space).step, space, _position, _set_velocity, self.ca, self.ea,
+                             False)
+        if type(space).step is not pymunk.space.Space.step or space.threaded:
+            # A space whose step does more (a subclass's, or a threaded one's) is stepped
+            # through it; the positions and velocities still go straight to Chipmunk.
+            return RawAccess(type(space).step, space, _chipmunk.cpBodyGetPosition,
+                             _chipmunk.cpBodySetVelocity, ca, ea, False)
+        return RawAccess(_chipmunk.cpSpaceStep, handle, _chipmunk.cpBodyGetPosition,
                          _chipmunk.cpBodySetVelocity, ca, ea)
 
     def _add_body(self, position: tuple[float, float], kind: CollisionType) -> pymunk.Body:

@@ -24,7 +24,6 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from experiments.envs import ENV_ID, PursuitEnv  # noqa: E402
 from experiments.envs_common import EVENT_NAMES, ea_stream  # noqa: E402
-from experiments.envs_trial import EnvTrial  # noqa: E402
 from renderers import CA_COLOR, EA_COLOR  # noqa: E402
 from sim import (  # noqa: E402
     N_ACTIONS,
@@ -35,6 +34,7 @@ from sim import (  # noqa: E402
     run_trial,
 )
 from sim.sensing import state_names as layout_state_names  # noqa: E402
+from tests.sim.oracle import PlainTrial  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The EA close enough that random walks find it and the walls within a few hundred steps.
@@ -165,14 +165,15 @@ WORLDS = [
 
 @pytest.mark.parametrize("world", range(len(WORLDS)))
 @pytest.mark.parametrize("task", ["static", "flee", "random", None])
-def test_fast_trial_plays_trial_steppers_trial(world: int, task: str | None) -> None:
-    """EnvTrial (raw Chipmunk calls) against TrialStepper (pymunk's API), float for float,
-    with actions changing at any step; task None: the caller plays the EA."""
+def test_kernel_trial_plays_the_oracles_trial(world: int, task: str | None) -> None:
+    """TrialStepper (the kernel, raw Chipmunk calls) against the oracle (pymunk's API, every
+    step plain), float for float, with actions changing at any step; task None: the caller
+    plays the EA."""
     params = WORLDS[world]
     for seed in range(3):
         escape = make_escape_strategy(task, params) if task else None
-        fast = EnvTrial(params, escape, random.Random(seed))
-        plain = TrialStepper(params, escape, random.Random(seed))
+        fast = TrialStepper(params, escape, random.Random(seed))
+        plain = PlainTrial(params, escape, random.Random(seed))
         moves = random.Random(100 + seed)
         ca = ea = 0
         while not plain.done:
@@ -183,16 +184,41 @@ def test_fast_trial_plays_trial_steppers_trial(world: int, task: str | None) -> 
             if moves.random() < 0.1:
                 ea = moves.randrange(N_ACTIONS)
             step = plain.step(ca, None if task else ea)
-            assert fast.step(ca, None if task else ea) == step.events
-            assert (fast.touches, fast.ca_action, fast.ea_action, fast.energy) == (
-                step.wall_touches, step.ca_action, step.ea_action, step.energy)
-            assert (fast.ca_inputs, fast.ea_inputs, fast.visible, fast.done) == (
-                step.ca_inputs, step.ea_inputs, step.visible, step.done)
-            assert ((fast.cx, fast.cy), (fast.ex, fast.ey)) == (plain.ca_position,
-                                                                plain.ea_position)
+            got = fast.step(ca, None if task else ea)
+            assert dataclasses.astuple(got) == dataclasses.astuple(step)
+            assert (fast.ca_position, fast.ea_position) == (plain.ca_position,
+                                                            plain.ea_position)
         assert fast.result() == plain.result()
         with pytest.raises(RuntimeError, match="reset"):
             fast.step(0)
+
+
+@pytest.mark.parametrize("world", range(len(WORLDS)))
+@pytest.mark.parametrize("task", ["static", "flee", "random"])
+@pytest.mark.parametrize("segments", [False, True])
+def test_held_actions_play_the_oracles_trial(world: int, task: str, segments: bool) -> None:
+    """``advance`` (held until the rule asks, in segments or not) against the oracle stepped
+    with the same held actions: the same events in order, positions and results."""
+    params = WORLDS[world]
+    for seed in range(3):
+        escape = make_escape_strategy(task, params)
+        held = TrialStepper(params, escape, random.Random(seed), segments=segments)
+        plain = PlainTrial(params, escape, random.Random(seed))
+        moves = random.Random(100 + seed)
+        while not plain.done:
+            assert held.steps == plain.steps and held.ca_must_select
+            assert held.ca_inputs == plain.ca_inputs and held.energy == plain.energy
+            ca = moves.randrange(N_ACTIONS)
+            events = held.advance(ca)
+            played: list[Event] = []
+            while True:
+                played.extend(plain.step(ca).events)
+                if plain.done or plain.ca_must_select:
+                    break
+            assert events == tuple(played)
+            assert (held.ca_position, held.ea_position) == (plain.ca_position,
+                                                            plain.ea_position)
+        assert held.result() == plain.result() and held.done
 
 
 def rollout(env: PursuitEnv, seed: int | None, actions: random.Random) -> list[Any]:

@@ -16,13 +16,13 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from sim_layouts import ALL, EXTRA
 
-import sim.trial
 from sim import N_ACTIONS, Event, RandomPolicy, TrialResult, WorldParams, make_escape_strategy
 from sim.actions import velocity_table
 from sim.escape import EscapeStrategy
+from sim.kernel import SegmentCheckError, TrialKernel, prepare
 from sim.segments import MAX_SEGMENT, SegmentPlanner, energy_steps
 from sim.sensing import SENSOR_LAYOUTS, Sensor, SensorLayout, split, walls8
-from sim.trial import SegmentCheckError, _run, prepare, run_trial
+from sim.trial import run_trial
 from sim.world import World
 
 SETTINGS = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -88,28 +88,20 @@ class Outcome:
 
 
 def play(params: WorldParams, task: str, seed: int, *, layout: SensorLayout | None = None,
-         stick: float = 0.0, segments: bool, check: bool = False,
-         monkeypatch: pytest.MonkeyPatch | None = None) -> Outcome:
-    worlds: list[World] = []
-
-    class Kept(World):
-        def __init__(self, p: WorldParams) -> None:
-            super().__init__(p)
-            worlds.append(self)
-
-    mp = monkeypatch or pytest.MonkeyPatch()
-    mp.setattr(sim.trial, "World", Kept)
-    try:
-        policy = Logged(seed, stick)
-        ea = LoggedEA(make_escape_strategy(task, params))
-        rng = random.Random(seed + 1)
-        rules = prepare(params, layout)
-        result = _run(rules, params, policy, ea, rng, record=False, segments=segments,
-                      check=check)
-    finally:
-        if monkeypatch is None:
-            mp.undo()
-    return Outcome(result, policy, ea, rng, worlds[0])
+         stick: float = 0.0, segments: bool, check: bool = False) -> Outcome:
+    """The trial driven straight through the kernel, so that the segment loop runs even where
+    run_trial would play step by step (an agent that selects at every step)."""
+    policy = Logged(seed, stick)
+    ea = LoggedEA(make_escape_strategy(task, params))
+    rng = random.Random(seed + 1)
+    world = World(params)
+    kernel = TrialKernel(prepare(params, layout), world, ea, rng)
+    # With a policy the kernel hands back only once, at the end.
+    assert list(kernel.play(policy.select, policy.reward, segments=segments, check=check)) == [None]
+    assert kernel.done
+    result = TrialResult(success=kernel.captured, steps=kernel.steps, energy_left=kernel.energy,
+                         wall_touches=kernel.wall_touches, events=tuple(kernel.history))
+    return Outcome(result, policy, ea, rng, world)
 
 
 def assert_same_three_ways(params: WorldParams, task: str, seed: int, **kw: Any) -> Outcome:
@@ -450,9 +442,8 @@ def test_segments_actually_skip_steps() -> None:
 
     params = WorldParams()
     rules = dataclasses.replace(prepare(params), planner=Counting(params, split(params)))
-    result = _run(rules, params, RandomPolicy(random.Random(0)),
-                  make_escape_strategy("static", params), random.Random(0),
-                  record=False, segments=True, check=False)
+    result = run_trial(params, RandomPolicy(random.Random(0)),
+                       make_escape_strategy("static", params), random.Random(0), rules=rules)
     assert sum(calls) > 0.7 * result.steps  # most steps of a random walk are in segments
 
 
@@ -472,8 +463,8 @@ def test_check_mode_catches_a_planner_that_promises_too_much() -> None:
             pass
 
     with pytest.raises(SegmentCheckError, match="step 60 .*sensed"):
-        _run(rules, params, WalkEast(), make_escape_strategy("static", params),
-             random.Random(0), record=False, segments=True, check=True)
+        run_trial(params, WalkEast(), make_escape_strategy("static", params),
+                  random.Random(0), check_segments=True, rules=rules)
 
 
 def test_record_uses_every_step() -> None:

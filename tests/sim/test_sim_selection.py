@@ -20,6 +20,7 @@ from sim import (
     Event,
     Gait,
     Sensor,
+    World,
     WorldParams,
     inputs_of,
     make_escape_strategy,
@@ -46,10 +47,14 @@ class CountingSpace(pymunk.Space):
 
 
 @pytest.fixture
-def clock(monkeypatch: pytest.MonkeyPatch) -> list[CountingSpace]:
+def clock() -> list[CountingSpace]:
     CountingSpace.made = []
-    monkeypatch.setattr(pymunk, "Space", CountingSpace)  # sim.world calls pymunk.Space()
     return CountingSpace.made
+
+
+def counted(params: WorldParams) -> World:
+    """A world whose space counts its steps (``clock`` sees it)."""
+    return World(params, space=CountingSpace())
 
 
 def now(clock: list[CountingSpace]) -> int:
@@ -106,7 +111,7 @@ def test_unchanged_inputs_select_at_1_then_every_hold_limit_steps(
 ) -> None:
     params = WorldParams(**{**QUIET.__dict__, "hold_limit": hold})
     policy, ea = Recorder(clock, "stay"), StayingEA(params, clock)
-    result = run_trial(params, policy, ea, random.Random(0))
+    result = run_trial(params, policy, ea, random.Random(0), world=counted(params))
     assert result.steps == 120  # 120 steps of E_tired = 1
     expected = list(range(1, 121, hold))  # 1, N + 1, 2N + 1, ...
     assert [step for step, _ in policy.asked] == expected
@@ -117,7 +122,7 @@ def test_unchanged_inputs_select_at_1_then_every_hold_limit_steps(
 def test_hold_limit_zero_selects_only_once(clock: list[CountingSpace]) -> None:
     params = WorldParams(**{**QUIET.__dict__, "hold_limit": 0, "e_ca0": 300.0})
     policy, ea = Recorder(clock, "stay"), StayingEA(params, clock)
-    result = run_trial(params, policy, ea, random.Random(0))
+    result = run_trial(params, policy, ea, random.Random(0), world=counted(params))
     assert result.steps == 300
     assert policy.asked == [(1, ("nothing",))]
     assert ea.asked == [1]
@@ -130,7 +135,7 @@ def test_a_change_of_inputs_selects_and_restarts_the_hold_count(
     # nothing until the EA is within Vr after step 60, far E until within 70 after step 130.
     policy = Recorder(clock, "walk_E")
     params = WorldParams(hold_limit=50)
-    result = run_trial(params, policy, Static(params), random.Random(0))
+    result = run_trial(params, policy, Static(params), random.Random(0), world=counted(params))
     assert result.success and result.steps == 191
     assert policy.asked == [
         (1, ("nothing",)),

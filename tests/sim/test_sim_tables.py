@@ -7,7 +7,7 @@ import random
 
 from sim import RandomPolicy, WorldParams, run_trial
 from sim.escape import RandomMoves
-from sim.trial import _rules
+from sim.kernel import trial_rules
 
 
 class CountingEA(RandomMoves):
@@ -24,15 +24,15 @@ def test_tables_are_built_once_for_many_trials() -> None:
     params = WorldParams(e_ca0=50.0, vr=123.0)  # a parameter set no other test uses
     escape = CountingEA(params)
     CountingEA.built = 0
-    before = _rules.cache_info()
+    before = trial_rules.cache_info()
     for seed in range(5):
         run_trial(params, RandomPolicy(random.Random(seed)), escape, random.Random(seed))
-    after = _rules.cache_info()
+    after = trial_rules.cache_info()
     assert after.misses - before.misses == 1
     assert after.hits - before.hits == 4
     assert CountingEA.built == 1
 
 
 def test_equal_parameters_share_their_tables() -> None:
-    assert _rules(WorldParams(vr=77.0)) is _rules(WorldParams(vr=77.0))
-    assert _rules(WorldParams(vr=77.0)) is not _rules(WorldParams(vr=78.0))
+    assert trial_rules(WorldParams(vr=77.0)) is trial_rules(WorldParams(vr=77.0))
+    assert trial_rules(WorldParams(vr=77.0)) is not trial_rules(WorldParams(vr=78.0))

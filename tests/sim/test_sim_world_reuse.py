@@ -11,8 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_sim_segments import Logged, configs
 
-from sim import WorldParams, make_escape_strategy
-from sim.trial import _run, prepare
+from sim import WorldParams, make_escape_strategy, run_trial
 from sim.world import World
 
 
@@ -21,14 +20,11 @@ def sequence(params: WorldParams, task: str, seed: int, trials: int, *, reuse: b
     policy = Logged(seed, stick=0.7)
     escape = make_escape_strategy(task, params)
     rng = random.Random(seed + 1)
-    rules = prepare(params)
     out = []
     for _ in range(trials):
-        if not reuse:
-            rules.idle_worlds.clear()  # a fresh World every trial
-        result = _run(rules, params, policy, escape, rng, record=False, segments=True,
-                      check=False)
-        out.append(result)
+        # The default: the world of the last trial, reset; else a fresh World every trial.
+        world = None if reuse else World(params)
+        out.append(run_trial(params, policy, escape, rng, world=world))
     return [out, policy.calls, rng.getstate()]
 
 
