@@ -5,16 +5,14 @@ records that is not kept and the run is never replayed twice."""
 
 from __future__ import annotations
 
-import copy
-import dataclasses
 import random
-from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from experiments.config import Config
 from experiments.runner import Runner, RunResult, TrialRecord
+from learning import make_learner
 from sim import Trajectory, run_trial
 
 __all__ = ["SELECTORS", "RecordedRun", "Selector", "TrialPicks", "parse_trials", "record_run",
@@ -116,47 +114,12 @@ def resolve_trials(items: Sequence[int | str], records: Sequence[TrialRecord]) -
     return sorted(found)
 
 
-class _Forgetful:
-    """Stands in for a sample memory in a replay: a replayed trial adds no rows."""
-
-    def __getattr__(self, name: str) -> Callable[..., None]:
-        return lambda *args, **kwargs: None
-
-
-def _copy_value(value: Any) -> Any:
-    """A copy that shares nothing mutable, fast for the learner's usual attributes (a
-    ``copy.deepcopy`` of a random stream or a table costs ~20x more)."""
-    if isinstance(value, random.Random):
-        twin = random.Random()
-        twin.setstate(value.getstate())
-        return twin
-    if isinstance(value, list):
-        return [_copy_value(v) for v in value] if value and isinstance(value[0], list) \
-            else value[:]
-    frozen = dataclasses.is_dataclass(value) and value.__dataclass_params__.frozen  # type: ignore[union-attr]
-    if frozen or isinstance(value, int | float | str | bool | tuple | type(None)):
-        return value
-    if isinstance(value, deque):
-        return deque(value, maxlen=value.maxlen)
-    return copy.deepcopy(value)
-
-
-def _replica(learner: Any) -> Any:
-    """What decides the learner's next trial, copied attribute by attribute; its sample
-    memory (which never changes how it acts) is left out."""
-    twin = copy.copy(learner)
-    for name, value in vars(learner).items():
-        memory = type(value).__name__ == "SampleMemory"
-        setattr(twin, name, _Forgetful() if memory else _copy_value(value))
-    return twin
-
-
 @dataclass
 class _Snapshot:
     """The state before one trial: enough to replay that trial alone."""
 
     record: TrialRecord | None
-    learner: Any
+    learner: dict[str, Any]  # the learner's to_state()
     ea_state: Any
 
 
@@ -178,7 +141,7 @@ class TrialPicks:
     def before(self, runner: Runner) -> None:
         self._next = None
         if self._open():
-            self._next = _Snapshot(None, _replica(runner.learner), runner.ea_rng.getstate())
+            self._next = _Snapshot(None, runner.learner.to_state(), runner.ea_rng.getstate())
 
     def after(self, record: TrialRecord) -> None:
         snapshot, self._next = self._next, None
@@ -218,7 +181,9 @@ def _replay(snapshot: _Snapshot, record: TrialRecord, config: Config,
             escape: Any) -> Trajectory:
     ea_rng = random.Random()
     ea_rng.setstate(snapshot.ea_state)
-    learner = snapshot.learner
+    # A new learner restored from the snapshot: it adds rows to no run's sample memory.
+    learner = make_learner(config.experiment.method.learner, config.learning, random.Random())
+    learner.from_state(snapshot.learner)
     learner.begin_trial()
     result = run_trial(config.sim, learner, escape, ea_rng, record=True)
     if (result.success, result.steps, result.energy_left) != (record.success, record.steps,

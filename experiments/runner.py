@@ -9,6 +9,7 @@ import random
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -158,10 +159,32 @@ class Runner:
         """The row of the newest trial (None before the first), without reading the log."""
         return self.log.last
 
+    def to_state(self) -> dict[str, Any]:
+        """Everything that decides this runner's future and what it has recorded, as data
+        that shares nothing with it: the recorder's and the learner's ``to_state`` (the
+        learners' one snapshot mechanism), the EA's stream, the trials so far."""
+        return {
+            "recorder": self.recorder.to_state(),
+            "ea_rng": self.ea_rng.getstate(),
+            "log": copy.deepcopy(self.log),  # its rows, compressed (TrialLog.__getstate__)
+            "trajectories": dict(self.trajectories),  # recorded once, never changed
+            "improvement": self.improvement,
+            "trial_seconds": self.trial_seconds,
+        }
+
+    def from_state(self, state: dict[str, Any]) -> None:
+        """Restore a ``to_state`` of a runner of the same seed and learner."""
+        self.recorder.from_state(state["recorder"])
+        self.ea_rng.setstate(state["ea_rng"])
+        self.log = copy.deepcopy(state["log"])
+        self.trajectories = dict(state["trajectories"])
+        self.improvement = state["improvement"]
+        self.trial_seconds = state["trial_seconds"]
+
     def fork(self, config: Config) -> Runner:
-        """A copy of this runner's state that continues under ``config`` (same seed)."""
-        twin = copy.deepcopy(self)
-        twin.config = config
+        """A runner of ``config`` (same seed) that continues from this one's state."""
+        twin = Runner(config, self.seed)
+        twin.from_state(self.to_state())
         return twin
 
     def run_trials(
