@@ -5,9 +5,8 @@ when they are importable, the peers a user would pick instead, all in one run, i
   task; the same through ``gymnasium.make`` (its order-enforcing and passive-checker
   wrappers); with ``hold_actions=True`` (per world step); ``PursuitParallelEnv.step`` with
   both agents acting (``ea="agent"``);
-- ``sim.TrialStepper.step`` (the plain reference on pymunk's API) and
-  ``experiments.envs_trial.EnvTrial.step`` (the environments' trial, on Chipmunk's own
-  calls) with the same actions, task b: what an environment's step is built on;
+- ``sim.TrialStepper.step`` (the trial kernel driven one step a call: what an environment's
+  step is built on) with the same actions, task b;
 - ``run_trial`` with a random CA policy (it selects when the paper's rule asks), per task,
   with ``segments=False`` (the step-by-step loop: every step sensed in Python, as an env's
   step is) and with its default segment stepping (runs of steps without Python in between);
@@ -19,6 +18,14 @@ is not counted; resets are not counted. Each repeat runs every measurement once,
 rotating order; the table shows the median over repeats and the ratios of the medians.
 
     python benchmarks/env_speed.py [--steps N] [--repeats R]
+    python benchmarks/env_speed.py --baseline REV [--steps N] [--repeats R] [--chunks C]
+
+``--baseline REV`` checks out REV (any git revision) into a temporary worktree and times
+``PursuitEnv.step`` per task and with ``hold_actions=True`` (per world step, task b) there and
+here, one subprocess per tree (``PYTHONPATH`` at it, both pinned to one CPU), interleaved in
+short chunks with alternating order; each repeat starts fresh processes and its ratio is the
+median of its chunks' paired ratios. It prints the median ratio current / REV over the
+repeats and their spread (min..max).
 
 The goal (issue 13): ``PursuitEnv.step`` within 3x of run_trial's step, compared with the
 step-by-step loop (the like-for-like figure: segment stepping skips Python for most steps,
@@ -37,18 +44,25 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
+import os
 import random
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout first
+ROOT = Path(__file__).resolve().parents[1]
+# This checkout first; a baseline's server gets its tree from PYTHONPATH instead.
+if "--serve" not in sys.argv:
+    sys.path.insert(0, str(ROOT))
 
-from sim import RandomPolicy, WorldParams, make_escape_strategy, run_trial
+from sim import RandomPolicy, WorldParams, make_escape_strategy, run_trial  # noqa: E402
 
 TASKS = {"a": "static", "b": "flee", "c": "random"}
 #: The peers get this fraction of the steps (they are ~50x slower).
@@ -122,14 +136,12 @@ def _parallel_measure(env: Any, n_actions: int) -> Measure:
     return measure
 
 
-def trial_us(kind: str, task: str) -> Measure:
-    """TrialStepper.step or EnvTrial.step (``kind``) with a random action every step."""
-    from experiments.envs_trial import EnvTrial
+def trial_us(task: str) -> Measure:
+    """TrialStepper.step with a random action every step."""
     from sim import TrialStepper
 
     params = WorldParams()
-    cls = EnvTrial if kind == "EnvTrial" else TrialStepper
-    trial = cls(params, make_escape_strategy(TASKS[task], params), random.Random(0))
+    trial = TrialStepper(params, make_escape_strategy(TASKS[task], params), random.Random(0))
 
     def measure(steps: int, seed: int) -> float:
         actions = _actions(steps, 17, seed)
@@ -206,11 +218,102 @@ def measurements() -> dict[str, tuple[Measure, bool]]:
     rows["gymnasium.make(...).step, task b"] = (env_us("b", make=True), False)
     rows["PursuitEnv hold_actions, per world step, task b"] = (env_us("b", hold=True), False)
     rows["PursuitParallelEnv.step, ea=agent, task b"] = (parallel_us("b"), False)
-    rows["sim.TrialStepper.step, task b"] = (trial_us("TrialStepper", "b"), False)
-    rows["EnvTrial.step, task b"] = (trial_us("EnvTrial", "b"), False)
+    rows["sim.TrialStepper.step, task b"] = (trial_us("b"), False)
     for label, measure in peers().items():
         rows[label] = (measure, True)
     return rows
+
+
+#: What ``--baseline`` compares: a label and how to build its measurement.
+BASELINE_ROWS: dict[str, Callable[[], Measure]] = {
+    **{f"PursuitEnv.step, task {t}": (lambda t=t: env_us(t)) for t in TASKS},
+    "PursuitEnv hold_actions, per world step, task b": lambda: env_us("b", hold=True),
+}
+
+
+def serve() -> None:
+    """Answer measurement requests (a JSON line in, one out) until stdin closes: the process
+    ``--baseline`` keeps open in each tree."""
+    built: dict[str, Measure] = {}
+    for line in sys.stdin:
+        request = json.loads(line)
+        label = request["label"]
+        if label not in built:
+            built[label] = BASELINE_ROWS[label]()
+        print(json.dumps(built[label](request["steps"], request["seed"])), flush=True)
+
+
+class _Server:
+    """A ``serve`` subprocess with ``PYTHONPATH`` at one tree, pinned to ``cpu``."""
+
+    def __init__(self, tree: Path, cpu: int | None) -> None:
+        self.proc = subprocess.Popen(
+            [sys.executable, str(Path(__file__).resolve()), "--serve"],
+            env={**os.environ, "PYTHONPATH": str(tree)}, cwd=tree, text=True,
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+            preexec_fn=None if cpu is None else lambda: os.sched_setaffinity(0, {cpu}))
+
+    def measure(self, label: str, steps: int, seed: int) -> float:
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        self.proc.stdin.write(json.dumps({"label": label, "steps": steps, "seed": seed}) + "\n")
+        self.proc.stdin.flush()
+        return float(json.loads(self.proc.stdout.readline()))
+
+    def close(self) -> None:
+        assert self.proc.stdin is not None
+        self.proc.stdin.close()
+        self.proc.wait()
+
+
+def _one_repeat(trees: dict[str, Path], r: int, steps: int, chunks: int,
+                cpu: int | None) -> dict[str, tuple[float, float, float]]:
+    """One repeat: fresh servers, chunks taking turns; per row the median chunk time of
+    each tree and the median of the chunks' paired ratios (current / baseline)."""
+    names = list(trees) if r % 2 == 0 else list(reversed(trees))
+    servers = {name: _Server(trees[name], cpu) for name in names}
+    base = next(n for n in trees if n != "current")
+    got: dict[str, list[tuple[float, float]]] = {label: [] for label in BASELINE_ROWS}
+    try:
+        for c in range(chunks):
+            order = names if c % 2 == 0 else names[::-1]
+            for label in BASELINE_ROWS:
+                t = {n: servers[n].measure(label, steps // chunks, r * chunks + c) for n in order}
+                got[label].append((t["current"], t[base]))
+    finally:
+        for server in servers.values():
+            server.close()
+    return {label: (statistics.median(a for a, _ in pairs),
+                    statistics.median(b for _, b in pairs),
+                    statistics.median(a / b for a, b in pairs)) for label, pairs in got.items()}
+
+
+def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
+    """Time ``BASELINE_ROWS`` here and at ``rev`` (a temporary worktree), interleaved."""
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    cpu = cpus[-1] if cpus else None
+    with tempfile.TemporaryDirectory(prefix="env-speed-") as tmp:
+        old = Path(tmp) / "baseline"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
+                        str(old), rev], check=True)
+        try:
+            label = subprocess.run(["git", "-C", str(old), "rev-parse", "--short", "HEAD"],
+                                   capture_output=True, text=True, check=True).stdout.strip()
+            trees = {"current": ROOT, label: old}
+            results = []
+            for r in range(repeats):
+                results.append(_one_repeat(trees, r, steps, chunks, cpu))
+                print(f"  repeat {r + 1}/{repeats} done", file=sys.stderr, flush=True)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
+                           check=False)
+    print(f"us per world step, median of {repeats} repeats, each of {chunks} interleaved "
+          f"chunks of {steps // chunks} steps; random actions")
+    print(f"{'':<50}{'current':>9}{label:>9}{'ratio':>8}  spread")
+    for row in BASELINE_ROWS:
+        ratios = [res[row][2] for res in results]
+        print(f"{row:<50}{statistics.median(res[row][0] for res in results):>9.3f}"
+              f"{statistics.median(res[row][1] for res in results):>9.3f}"
+              f"{statistics.median(ratios):>8.3f}  {min(ratios):.3f}..{max(ratios):.3f}")
 
 
 def main() -> None:
@@ -218,7 +321,18 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20000,
                         help="steps per measurement (the peers get 1/20 of them)")
     parser.add_argument("--repeats", type=int, default=7, help="repeats; medians are shown")
+    parser.add_argument("--baseline", metavar="REV",
+                        help="time PursuitEnv here against git revision REV, interleaved")
+    parser.add_argument("--chunks", type=int, default=10,
+                        help="with --baseline: interleaved chunks per repeat")
+    parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.serve:
+        serve()
+        return
+    if args.baseline:
+        compare_with(args.baseline, args.steps, args.repeats, args.chunks)
+        return
     rows = measurements()
     times: dict[str, list[float]] = {label: [] for label in rows}
     labels = list(rows)

@@ -4,11 +4,19 @@ output folder so nothing is skipped.
 
     python benchmarks/paper_speed.py [--seeds N] [--trials T] [--workers 1 2] [--keep DIR]
         [--step-by-step]
+    python benchmarks/paper_speed.py --baseline REV [--seeds N] [--repeats R] [--workers W]
 
 ``--step-by-step`` also runs the command with ``run_trial``'s step-by-step loop
 (``segments=False``) in every process, its workers included (a ``sitecustomize`` on
 ``PYTHONPATH`` sets the default; nothing of the project changes), and prints the two wall
 times and their ratio; the two outputs must be the same bytes, and are compared.
+
+``--baseline REV`` checks out REV (any git revision) into a temporary worktree and runs the
+command there and here (``PYTHONPATH`` and the working folder at each tree), alternating which
+goes first, ``--repeats`` times (default 5), each in fresh folders; it prints each repeat's
+wall times and ratio current / REV, and the median ratio with its spread (min..max). The data
+files of the two trees are compared (their run folders' names carry the code's fingerprint,
+so the comparison pairs them by task, method and seed).
 """
 
 from __future__ import annotations
@@ -17,6 +25,8 @@ import argparse
 import filecmp
 import json
 import os
+import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -33,11 +43,12 @@ sim.trial.run_trial.__kwdefaults__["segments"] = False
 
 
 def measure(seeds: int, trials: int, workers: int, out: Path,
-            step_by_step: bool = False) -> dict[str, float]:
-    """Run the command once into ``out``; its timings and the process's wall time."""
+            step_by_step: bool = False, root: Path = ROOT) -> dict[str, float]:
+    """Run the command once into ``out`` with the code of ``root``; its timings and the
+    process's wall time."""
     argv = [sys.executable, "-m", "experiments.cli", "paper", "--seeds", str(seeds),
             "--trials", str(trials), "--workers", str(workers), "--quiet", "--out", str(out)]
-    path = [str(ROOT)]  # this checkout's code, whatever the installed package points at
+    path = [str(root)]  # that tree's code, whatever the installed package points at
     if step_by_step:
         site = out.parent / f"{out.name}-site"
         site.mkdir(parents=True, exist_ok=True)
@@ -45,7 +56,7 @@ def measure(seeds: int, trials: int, workers: int, out: Path,
         path.insert(0, str(site))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(path)}
     start = time.perf_counter()
-    subprocess.run(argv, cwd=ROOT, check=True, stdout=subprocess.DEVNULL, env=env)
+    subprocess.run(argv, cwd=root, check=True, stdout=subprocess.DEVNULL, env=env)
     total = time.perf_counter() - start
     timing: dict[str, float] = json.loads((out / "paper_timing.json").read_text())
     timing["command_seconds"] = total
@@ -61,7 +72,13 @@ def main() -> None:
     parser.add_argument("--keep", type=Path, help="keep the outputs under this folder")
     parser.add_argument("--step-by-step", action="store_true",
                         help="also time the step-by-step loop (segments=False) and compare")
+    parser.add_argument("--baseline", metavar="REV",
+                        help="time the command here against git revision REV, interleaved")
+    parser.add_argument("--repeats", type=int, default=5, help="with --baseline: repeats")
     args = parser.parse_args()
+    if args.baseline:
+        compare_with(args.baseline, args.seeds, args.trials, args.workers[-1], args.repeats)
+        return
     base = args.keep or Path(tempfile.mkdtemp(prefix="paper_speed_"))
     results = {}
     for workers in args.workers:
@@ -93,6 +110,53 @@ def main() -> None:
         import shutil
 
         shutil.rmtree(base, ignore_errors=True)
+
+
+def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int) -> None:
+    """The command here and at ``rev`` (a temporary worktree), alternating, ``repeats``
+    times; the ratios of the command's wall times."""
+    with tempfile.TemporaryDirectory(prefix="paper-speed-") as tmp:
+        old = Path(tmp) / "baseline"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
+                        str(old), rev], check=True)
+        try:
+            trees = {"current": ROOT, rev: old}
+            ratios, times = [], {name: [] for name in trees}
+            same = True
+            for r in range(repeats):
+                names = list(trees) if r % 2 == 0 else list(reversed(trees))
+                got = {}
+                for name in names:
+                    out = Path(tmp) / f"r{r}-{'old' if name == rev else 'new'}"
+                    got[name] = measure(seeds, trials, workers, out,
+                                        root=trees[name])["command_seconds"]
+                    times[name].append(got[name])
+                same = same and _same_data(Path(tmp) / f"r{r}-new", Path(tmp) / f"r{r}-old")
+                ratios.append(got["current"] / got[rev])
+                print(f"  repeat {r + 1}/{repeats}: current {got['current']:.1f} s, {rev} "
+                      f"{got[rev]:.1f} s, ratio {ratios[-1]:.3f}", file=sys.stderr, flush=True)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
+                           check=False)
+    print(f"pursuit-bn paper --seeds {seeds} --trials {trials} --workers {workers}, "
+          f"{repeats} interleaved repeats: current {statistics.median(times['current']):.1f} s, "
+          f"{rev} {statistics.median(times[rev]):.1f} s (medians); ratio current / {rev} "
+          f"{statistics.median(ratios):.3f} (spread {min(ratios):.3f}..{max(ratios):.3f})")
+    print("same data files:", same)
+
+
+def _same_data(a: Path, b: Path) -> bool:
+    """Whether two outputs' run folders (paired by name without the fingerprint) hold the
+    same data files, byte for byte."""
+    def runs(root: Path) -> dict[str, Path]:
+        return {re.sub(r"-[0-9a-f]{10}$", "", p.parent.name): p.parent
+                for p in root.rglob("trials.csv")}
+
+    ra, rb = runs(a), runs(b)
+    data = ("trials.csv", "strengths.csv", "samples.csv")
+    return bool(ra) and ra.keys() == rb.keys() and all(
+        filecmp.cmp(ra[k] / n, rb[k] / n, shallow=False)
+        for k in ra for n in data if (ra[k] / n).exists())
 
 
 def _same_tree(a: Path, b: Path) -> bool:
