@@ -214,7 +214,7 @@ class TrialKernel:
         ca_mask, ea_mask, visible = self.ca_inputs, self.ea_inputs, self.visible
         prev_ca_mask = prev_ea_mask = -1  # the first step always selects
         ca_action = ea_action = STAY
-        ca_next, ea_next, until = STAY, -1, NO_LIMIT  # the driver's (select given: the loop's)
+        ca_next, ea_next, until = STAY, -1, NO_LIMIT  # the driver's last command
         ca_held = ea_held = 0
         wall_touches = 0
         step = 0
@@ -246,21 +246,22 @@ class TrialKernel:
                 self.ca_must_select = ca_must
                 self.ea_must_select = ea_mask != prev_ea_mask or ea_held == ea_hold
                 ca_next, ea_next, until = yield
+                # A driver's change that the rule did not ask for is a selection too (it
+                # restarts the hold count): forced here, so the loop below pays nothing for it.
+                if ca_next != ca_action:
+                    ca_must = True
+                if 0 <= ea_next != ea_action:
+                    prev_ea_mask = -1
             step += 1
             # 1-2. Sense (masks from the last positions) and select, or hold. The CA block and
             # the EA block are deliberately the same code, one inline copy per agent.
             ca_write = log.ca_dirty or log.ca_contacts > 0
             if ca_must:
                 action = ca_next if driven else select(inputs_of(ca_mask))  # type: ignore[misc]
-                ca_next = action
                 ca_held = 0
                 if action != ca_action:
                     ca_action = action
                     ca_write = True
-            elif ca_next != ca_action:  # a driver's change, unasked: a selection too
-                ca_held = 0
-                ca_action = ca_next
-                ca_write = True
             ca_held += 1
             prev_ca_mask = ca_mask
             ea_write = False
@@ -277,10 +278,6 @@ class TrialKernel:
                     if action != ea_action:
                         ea_action = action
                         ea_write = True
-                elif 0 <= ea_next != ea_action:
-                    ea_held = 0
-                    ea_action = ea_next
-                    ea_write = True
                 ea_held += 1
             prev_ea_mask = ea_mask
             if ca_write or ea_write:
