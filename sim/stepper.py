@@ -72,6 +72,7 @@ class TrialStepper(TrialKernel):
 
     __slots__ = (
         "_commands",
+        "_ea_missing",
         "_events",
         "_game",
         "_own_rules",
@@ -102,6 +103,11 @@ class TrialStepper(TrialKernel):
         self._commands: list[tuple[int, int, int]] = []
         self._start_rng = None if self.ea_rng is None else self.ea_rng.getstate()
         escape = self.escape
+        # Why the EA cannot play by its strategy here ("": it can), checked once a trial.
+        self._ea_missing = (
+            "ea_action is None and this trial has no EA strategy" if escape is None
+            else "the EA's strategy selects and this trial has no ea_rng"
+            if self.ea_rng is None and escape.uses_inputs else "")
         single = self.rules.hold == 1 or (escape is not None and escape.uses_inputs
                                           and escape.selects_every_step)
         self._game = self.play(None, self._events.extend,
@@ -128,21 +134,21 @@ class TrialStepper(TrialKernel):
         if ca_action.__class__ is not int or not 0 <= ca_action < N_ACTIONS:
             raise ValueError(f"ca_action = {ca_action!r}: must be an action index 0..16")
         if ea_action is None:
-            ea = -1
-            if self.escape is None:
-                raise ValueError("ea_action is None and this trial has no EA strategy")
-            if self.ea_rng is None and self.escape.uses_inputs:
-                raise ValueError("the EA's strategy selects and this trial has no ea_rng")
+            if self._ea_missing:
+                raise ValueError(self._ea_missing)
+            command = (ca_action, -1, until)
         elif ea_action.__class__ is not int or not 0 <= ea_action < N_ACTIONS:
             raise ValueError(f"ea_action = {ea_action!r}: must be an action index 0..16")
         else:
-            ea = ea_action
-        events = self._events
-        events.clear()
-        command = (ca_action, ea, until)
+            command = (ca_action, ea_action, until)
         self._commands.append(command)
         self._game.send(command)
-        return tuple(events)
+        events = self._events
+        if not events:
+            return ()
+        played = tuple(events)
+        events.clear()
+        return played
 
     def step(self, ca_action: int, ea_action: int | None = None) -> StepResult:
         """Play one step: the CA plays ``ca_action``; the EA plays ``ea_action``, or, when it
