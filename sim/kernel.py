@@ -268,12 +268,9 @@ class TrialKernel:
             if ea_moves:
                 ea_write = log.ea_dirty or log.ea_contacts > 0
                 if ea_mask != prev_ea_mask or ea_held == ea_hold:
-                    if ea_next >= 0:
-                        action = ea_next
-                    elif ea_select is not None:
-                        action = ea_select(inputs_of(ea_mask), ea_rng)  # type: ignore[arg-type]
-                    else:
-                        raise ValueError("ea_action is None and this trial has no EA strategy")
+                    # (A driver sends -1 only when the EA has a strategy: TrialStepper checks.)
+                    action = (ea_select(inputs_of(ea_mask), ea_rng)  # type: ignore[misc,arg-type]
+                              if ea_next < 0 else ea_next)
                     ea_held = 0
                     if action != ea_action:
                         ea_action = action
@@ -290,8 +287,8 @@ class TrialKernel:
             # energy's end. (Not at step 1, which must go through space.step; not straight
             # after a window that ran out, whose end is a boundary.)
             if (
-                not window
-                and segments
+                segments
+                and not window
                 and not ran_out
                 and step > 1
                 and not (log.ca_dirty or log.ca_contacts or log.ea_dirty or log.ea_contacts)
