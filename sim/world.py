@@ -18,7 +18,7 @@ except ImportError:  # pragma: no cover - another pymunk build
 
 from sim.params import WorldParams
 
-__all__ = ["CollisionType", "ContactLog", "RawAccess", "World"]
+__all__ = ["CollisionType", "ContactLog", "RawAccess", "World", "raw_access"]
 
 
 class CollisionType(IntEnum):
@@ -178,20 +178,7 @@ class World:
 
     def raw(self) -> RawAccess:
         """Direct access to Chipmunk for the trial loop's hot path (see ``RawAccess``)."""
-        space = self.space
-        handle = getattr(space, "_space", None)
-        ca, ea = getattr(self.ca, "_body", None), getattr(self.ea, "_body", None)
-        if _chipmunk is None or handle is None or ca is None or ea is None:
-            _say_slow("its cffi binding or the private _space / _body handles are missing")
-            return RawAccess(type(space).step, space, _position, _set_velocity, self.ca, self.ea,
-                             False)
-        if type(space).step is not pymunk.space.Space.step or space.threaded:
-            # A space whose step does more (a subclass's, or a threaded one's) is stepped
-            # through it; the positions and velocities still go straight to Chipmunk.
-            return RawAccess(type(space).step, space, _chipmunk.cpBodyGetPosition,
-                             _chipmunk.cpBodySetVelocity, ca, ea, False)
-        return RawAccess(_chipmunk.cpSpaceStep, handle, _chipmunk.cpBodyGetPosition,
-                         _chipmunk.cpBodySetVelocity, ca, ea)
+        return raw_access(self.space, self.ca, self.ea)
 
     def _add_body(self, position: tuple[float, float], kind: CollisionType) -> pymunk.Body:
         body = pymunk.Body(1.0, float("inf"))
@@ -202,3 +189,22 @@ class World:
         shape.collision_type = kind
         self.space.add(body, shape)
         return body
+
+
+def raw_access(space: pymunk.Space, ca: pymunk.Body, ea: pymunk.Body,
+               binding: Any = _chipmunk) -> RawAccess:
+    """``RawAccess`` for a space and its two bodies through ``binding`` (pymunk's cffi
+    library; None, or handles pymunk no longer keeps where it did: the slow path, said once
+    per process on stderr)."""
+    handle = getattr(space, "_space", None)
+    ca_handle, ea_handle = getattr(ca, "_body", None), getattr(ea, "_body", None)
+    if binding is None or handle is None or ca_handle is None or ea_handle is None:
+        _say_slow("its cffi binding or the private _space / _body handles are missing")
+        return RawAccess(type(space).step, space, _position, _set_velocity, ca, ea, False)
+    if type(space).step is not pymunk.space.Space.step or space.threaded:
+        # A space whose step does more (a subclass's, or a threaded one's) is stepped
+        # through it; the positions and velocities still go straight to Chipmunk.
+        return RawAccess(type(space).step, space, binding.cpBodyGetPosition,
+                         binding.cpBodySetVelocity, ca_handle, ea_handle, False)
+    return RawAccess(binding.cpSpaceStep, handle, binding.cpBodyGetPosition,
+                     binding.cpBodySetVelocity, ca_handle, ea_handle)

@@ -8,6 +8,8 @@ import ast
 import copy
 import pickle
 import random
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -28,6 +30,19 @@ def test_the_fast_raw_access_path_is_on() -> None:
     raw = World(WorldParams()).raw()
     assert isinstance(raw, RawAccess) and raw.fast
     assert raw.step.__class__.__name__ != "function"  # a cffi function, not Space.step
+
+
+def test_the_slow_path_says_so_once_on_stderr() -> None:
+    code = ("from sim import World, WorldParams\n"
+            "from sim.world import raw_access\n"
+            "w = World(WorldParams())\n"
+            "raws = [raw_access(w.space, w.ca, w.ea, binding=None) for _ in range(3)]\n"
+            "assert not any(r.fast for r in raws)\n"
+            "assert World(WorldParams()).raw().fast\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=SIM.parent, check=True)
+    lines = done.stderr.splitlines()
+    assert len(lines) == 1 and "slower" in lines[0]
 
 
 def test_functions_outside_the_hot_core_are_short() -> None:
