@@ -5,6 +5,7 @@ environments all drive ``TrialKernel.play``; nothing else in the project writes 
 
 from __future__ import annotations
 
+import atexit
 import functools
 import random
 import sys
@@ -116,6 +117,12 @@ def prepare(params: WorldParams, layout: SensorLayout | None = None) -> TrialRul
 def trial_rules(params: WorldParams) -> TrialRules:
     """``prepare(params)``, once per parameter set (frozen, so it can key the cache)."""
     return prepare(params)
+
+
+# The cached rules' idle worlds are freed while the interpreter is whole: left to its final
+# teardown, pymunk's cleanup calls back into a cffi module already torn down (cffi 2 prints
+# 'extern "Python": function ... called, but @ffi.def_extern() was not called' per shape).
+atexit.register(trial_rules.cache_clear)
 
 
 #: What a driver sends ``play`` at a hand-back: the CA's action, the EA's (-1: its strategy's,

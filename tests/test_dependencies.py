@@ -139,3 +139,17 @@ def test_the_lock_pins_every_declared_dependency_within_its_range_with_hashes() 
     assert problems == [], f"regenerate {LOCK}: {LOCK_COMMAND}"
     assert all(hashes > 0 for _, hashes in pins.values())
     assert LOCK_COMMAND in (ROOT / LOCK).read_text()
+
+
+def test_pymunk_worlds_are_freed_before_the_interpreter_tears_cffi_down() -> None:
+    """cffi 2 prints one 'extern "Python" ... not called' line per shape when pymunk frees a
+    world at the interpreter's final teardown; the trial rules' idle worlds are freed at exit
+    before it. (This pytest run of one test printed 15 such lines before.)"""
+    import subprocess
+
+    test = ("tests/learning/test_learning_td.py::"
+            "test_the_cached_weights_are_the_softmax_of_q")
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", test],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "extern" not in done.stdout + done.stderr
