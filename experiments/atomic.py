@@ -90,7 +90,7 @@ def atomic_folder(path: Path) -> Iterator[Path]:
         try:
             os.rename(tmp, path)
         except OSError:
-            if not path.is_dir():
+            if not path.is_dir() or path.is_symlink():  # never trust a link as our folder
                 raise
             shutil.rmtree(tmp)
     except BaseException:

@@ -5,6 +5,7 @@ one-line message naming what to fix, exit code 2, and nothing written."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -30,7 +31,7 @@ from experiments.cli_tune import add_tune_parser
 from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.provenance import code_fingerprint, package_version
-from learning import SampleRows
+from learning import TRACEBACK_ENV, SampleRows, UserCodeError
 
 __all__ = ["build_parser", "main"]
 
@@ -236,6 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Profit sharing supported by an MDL Bayesian network (Kitakoshi et al.) "
                     "in a pymunk pursuit world.",
     )
+    parser.add_argument("--traceback", action="store_true",
+                        help=f"when your own code (a learner, an objective) fails, also print "
+                             f"its traceback (or set {TRACEBACK_ENV}=1)")
     parser.add_argument("--version", action="version",
                         version=f"pursuit-bn {package_version()} (code {code_fingerprint()})")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -259,6 +263,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except UserCodeError as exc:  # the user's learner or objective: their bug, one line
+        if args.traceback or os.environ.get(TRACEBACK_ENV, "") not in ("", "0"):
+            print(exc.detail, end="", file=sys.stderr)
+        print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
+        return 1
     except OSError as exc:  # a file that cannot be written or read, after the checks
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 1

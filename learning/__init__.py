@@ -12,6 +12,7 @@ from learning.protocol import LEARNER_METHODS, Learner, Mode, Pair, check_mode, 
 from learning.recorder import SampleRecorder
 from learning.registry import BUILTIN_LEARNERS, learner_class, make_learner
 from learning.td import QLearning, Sarsa, TabularTD, boost_value
+from learning.user_code import TRACEBACK_ENV, CheckedLearner, UserCodeError, call_user
 
 __all__ = [
     "BUILTIN_LEARNERS",
@@ -21,6 +22,8 @@ __all__ = [
     "POSITIVE",
     "REWARD_NODE",
     "REWARD_VALUES",
+    "TRACEBACK_ENV",
+    "CheckedLearner",
     "Learner",
     "LearningParams",
     "Mode",
@@ -32,7 +35,9 @@ __all__ = [
     "SampleRows",
     "Sarsa",
     "TabularTD",
+    "UserCodeError",
     "boost_value",
+    "call_user",
     "check_mode",
     "check_pairs",
     "credit",

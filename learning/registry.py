@@ -13,6 +13,7 @@ from learning.params import LearningParams
 from learning.profit_sharing import ProfitSharing
 from learning.protocol import LEARNER_METHODS, Learner
 from learning.td import QLearning, Sarsa
+from learning.user_code import CheckedLearner
 
 __all__ = ["BUILTIN_LEARNERS", "learner_class", "make_learner"]
 
@@ -74,4 +75,8 @@ def make_learner(spec: str, params: LearningParams, rng: random.Random) -> Learn
     if not isinstance(getattr(learner, "value_name", None), str):
         raise ValueError(f"learner = {spec!r}: {cls.__name__} has no value_name string "
                          "(docs/learners.md)")
+    if spec not in BUILTIN_LEARNERS:
+        # A user's class: every call checked (an action out of range or an exception is one
+        # line naming the method), so a broken learner never ends in a trial loop traceback.
+        return CheckedLearner(learner, spec)  # type: ignore[return-value]
     return learner

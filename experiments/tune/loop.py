@@ -6,6 +6,7 @@ A point proposed again replays its earlier outcome (its runs are never run twice
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
@@ -18,6 +19,7 @@ from experiments.tune.objectives import Objective, per_seed, truncated
 from experiments.tune.points import Plan, Point, RunSlot, advance_job, slots_of
 from experiments.tune.space import SearchSpace
 from experiments.tune.study import counts_toward_budget
+from learning import UserCodeError
 
 __all__ = ["Outcome", "StudyLoop"]
 
@@ -157,7 +159,7 @@ class StudyLoop:
             unfinished = any(s.data is None for s in ev.slots)
             for j in range(ev.reported + 1, reached + 1):
                 runs = truncated([s.partial() for s in ev.slots], j * SET_SIZE)
-                value = self.objective.value(runs)
+                value = self._value(ev, functools.partial(self.objective.value, runs))
                 ev.trial.report(value, j)
                 ev.intermediate[j], ev.reported = value, j
                 if self.prunable and unfinished and ev.trial.should_prune():
@@ -168,16 +170,34 @@ class StudyLoop:
     def _seconds(self, ev: Evaluation) -> float:
         return math.fsum(s.seconds for s in ev.slots if s.computed)
 
+    def _value(self, ev: Evaluation, compute: Callable[[], Any]) -> Any:
+        """``compute()``; when the user's objective fails, the point fails (it counts toward
+        the budget: its answer is known) and the study ends with the error's one line."""
+        from optuna.trial import TrialState
+
+        try:
+            return compute()
+        except UserCodeError as exc:
+            ev.trial.set_user_attr("objective_error", str(exc))
+            self._tell(ev.trial, state=TrialState.FAIL)
+            del self.active[ev.point.id]
+            for follower in ev.followers:
+                follower.set_user_attr("objective_error", str(exc))
+                self._tell(follower, state=TrialState.FAIL)
+            raise
+
     def _finish(self, ev: Evaluation) -> None:
         runs = [s.data for s in ev.slots if s.data is not None]
-        value = self.objective.value(runs)
+        value = self._value(ev, lambda: self.objective.value(runs))
         result: dict[str, Any] = {
             "runs": [r.name for r in runs],
-            "per_seed": {f"s{s}": v for s, v in per_seed(self.objective, runs).items()},
+            "per_seed": {f"s{s}": v for s, v in
+                         self._value(ev, lambda: per_seed(self.objective, runs)).items()},
             "trial_loop_seconds": self._seconds(ev),
         }
-        if self.objective.terms is not None:
-            result["terms"] = self.objective.terms(runs)
+        terms = self.objective.terms
+        if terms is not None:
+            result["terms"] = self._value(ev, lambda: terms(runs))
         self._close(ev, Outcome(ev.point.id, ev.trial.number, "COMPLETE", value,
                                 ev.intermediate, result))
 

@@ -16,15 +16,19 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import math
+import numbers
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from experiments.config import Config
 from experiments.methods import PS, Task
 from experiments.metrics import after, before, mean_steps_success, success_rate
 from experiments.paper_reference import PAPER_EDGES_AT_R, PAPER_STEPS
 from experiments.rundir import RunData
+from learning import UserCodeError, call_user
 
 __all__ = [
     "BUILTIN",
@@ -32,6 +36,7 @@ __all__ = [
     "PAPER_PM_WEIGHTS",
     "WORST_STEPS",
     "Objective",
+    "finite_value",
     "last_half_success",
     "make_objective",
     "mean_steps",
@@ -163,13 +168,35 @@ def _user(name: str) -> Objective:
     module_name, _, attr = name.partition(":")
     try:
         fn = getattr(importlib.import_module(module_name), attr)
-    except (ImportError, AttributeError) as exc:
-        raise ValueError(f"--objective {name}: cannot load it ({exc})") from None
+    except Exception as exc:  # the user's module: any failure to load it is one line
+        raise ValueError(f"--objective {name}: cannot load it ({type(exc).__name__}: "
+                         f"{exc})") from None
     direction = getattr(fn, "direction", "minimize")
     if not callable(fn) or direction not in ("minimize", "maximize"):
         raise ValueError(f"--objective {name}: must be a function of the runs with "
                          "direction = 'minimize' or 'maximize'")
-    return Objective(name, direction, fn, partial=bool(getattr(fn, "partial", False)))
+
+    def value(runs: Runs) -> float:
+        return finite_value(f"--objective {name}", call_user(f"--objective {name}", fn, runs))
+
+    return Objective(name, direction, value, partial=bool(getattr(fn, "partial", False)))
+
+
+def finite_value(name: str, value: Any) -> float:
+    """``value`` as a float when it is a finite real number (numpy's too), else a
+    ``UserCodeError`` naming ``name`` and the value.
+
+    >>> finite_value("f", 3), finite_value("f", np.float32(0.5))
+    (3.0, 0.5)
+    >>> finite_value("f", float("nan"))
+    Traceback (most recent call last):
+    ...
+    learning.user_code.UserCodeError: f returned nan: must be a finite number (fix the function)
+    """
+    if (isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+            and math.isfinite(value)):
+        return float(value)
+    raise UserCodeError(f"{name} returned {value!r}: must be a finite number (fix the function)")
 
 
 BUILTIN = ("success", "steps", "paper-pm")

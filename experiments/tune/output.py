@@ -50,6 +50,8 @@ def state_text(trial: Any, retried: dict[int, int]) -> str:
     if state == "FAIL":
         if "invalid" in attrs:
             return f"refused: {attrs['invalid']}"
+        if "objective_error" in attrs:
+            return f"objective failed: {attrs['objective_error']}"
         if "error" in attrs:
             return f"failed: {attrs['error']}"
         again = retried.get(trial.number)

@@ -84,6 +84,10 @@ def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: 
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     journal = out / JOURNAL_FILE
+    if journal.is_symlink() or (journal.exists() and not journal.is_file()):
+        what = "a symbolic link" if journal.is_symlink() else "not a file"
+        raise ValueError(f"{journal} is {what}, not this program's study journal: remove it, "
+                         "or give another --out")
     _repair(journal)
     pruner: optuna.pruners.BasePruner = (
         optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER_POINTS,
@@ -121,9 +125,11 @@ def recover_running(study: Any, keys: Iterable[str]) -> list[int]:
 
 
 def counts_toward_budget(trial: Any) -> bool:
-    """Complete and pruned points count, and points whose config was refused (they were
-    evaluated: the answer is no); failures of a killed run do not."""
+    """Complete and pruned points count, and points whose config was refused or whose user
+    objective failed (they were evaluated: the answer is no); failures of a killed run do
+    not."""
     from optuna.trial import TrialState
 
     return bool(trial.state in (TrialState.COMPLETE, TrialState.PRUNED)
-                or (trial.state == TrialState.FAIL and "invalid" in trial.user_attrs))
+                or (trial.state == TrialState.FAIL
+                    and ("invalid" in trial.user_attrs or "objective_error" in trial.user_attrs)))

@@ -159,3 +159,44 @@ def test_paper_refuses_a_folder_with_runs_of_another_config_before_running(
     assert len(err.splitlines()) == 1 and "2 different configs" in err, err
     assert "experiment.trials" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("kind", ["symlink", "hardlink", "folder", "dangling"])
+def test_a_lock_path_that_is_no_file_of_ours_is_refused_and_never_written(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], kind: str) -> None:
+    """The lock used to be opened through a link: the user's file was truncated."""
+    out = tmp_path / "out"
+    out.mkdir()
+    target = tmp_path / "precious.txt"
+    target.write_text("the user's")
+    lock = out / ".pursuit-bn.lock"
+    if kind == "symlink":
+        lock.symlink_to(target)
+    elif kind == "hardlink":
+        os.link(target, lock)
+    elif kind == "folder":
+        lock.mkdir()
+    else:
+        lock.symlink_to(tmp_path / "nowhere")
+    assert main(["run", "--task", "a", "--method", "ps", *TINY, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(lock) in err and "remove it" in err, err
+    assert target.read_text() == "the user's"
+    assert not (tmp_path / "nowhere").exists()
+    assert not list(out.glob("a-*"))
+
+
+def test_a_study_journal_that_is_a_link_is_refused(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    out.mkdir()
+    target = tmp_path / "precious.txt"
+    target.write_text("the user's")
+    (out / "study.journal").symlink_to(target)
+    space = tmp_path / "space.toml"
+    space.write_text("[sim.vr]\nchoices = [100.0]\n")
+    assert main(["tune", "--space", str(space), "--workers", "1", "--quiet", "--budget", "1",
+                 *TINY, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "study.journal is a symbolic link" in err and len(err.splitlines()) == 1, err
+    assert target.read_text() == "the user's"

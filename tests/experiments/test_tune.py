@@ -313,3 +313,63 @@ def test_a_killed_study_resumes_to_its_budget_and_computes_no_run_twice(
     assert rows[again]["sim.e_run"] == failed["sim.e_run"]
     assert rows[again]["state"] == "complete"
     assert len(after) == 2 * len({r["point"] for r in counted})
+
+
+BAD_OBJECTIVES = '''
+import numpy as np
+
+def nan(runs):
+    return float("nan")
+
+def none(runs):
+    return None
+
+def text(runs):
+    return "0.5"
+
+def inf(runs):
+    return float("inf")
+
+def boom(runs):
+    raise ZeroDivisionError("no runs")
+
+def numpy(runs):
+    return np.float32(0.25)
+
+nan.partial = none.partial = True
+'''
+
+
+@pytest.mark.parametrize(("name", "shown"), [
+    ("nan", "returned nan"), ("none", "returned None"), ("text", "returned '0.5'"),
+    ("inf", "returned inf"), ("boom", "raised ZeroDivisionError: no runs")])
+@pytest.mark.parametrize("space", [PLANTED, "[sim.e_ca0]\nlow = 150.0\nhigh = 600.0\n"])
+def test_a_user_objective_that_fails_fails_its_point_and_ends_the_study(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+        name: str, shown: str, space: str) -> None:
+    """It used to be told to Optuna as a failure that never counted: points without end."""
+    import optuna
+
+    (tmp_path / "bad_objectives.py").write_text(BAD_OBJECTIVES)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = tmp_path / "study"
+    code = _tune(tmp_path, space, out, "--objective", f"bad_objectives:{name}", "--budget",
+                 "3", "--seeds", "1", "--trials", "100", "--no-figures", *NEAR)
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and len(err.splitlines()) == 1, err
+    assert f"--objective bad_objectives:{name} {shown}" in err
+    study = optuna.load_study(study_name="tune", storage=optuna.storages.JournalStorage(
+        optuna.storages.journal.JournalFileBackend(str(out / JOURNAL_FILE))))
+    (trial,) = study.get_trials()
+    assert trial.state.name == "FAIL" and shown in trial.user_attrs["objective_error"]
+    assert len(list((out / "points").iterdir())) == 1
+
+
+def test_a_user_objective_may_return_a_numpy_number(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "bad_objectives.py").write_text(BAD_OBJECTIVES)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = tmp_path / "study"
+    assert _tune(tmp_path, PLANTED, out, "--objective", "bad_objectives:numpy", "--budget",
+                 "1", "--seeds", "1", "--trials", "100", "--no-figures", *NEAR) == 0
+    assert [float(r["value"]) for r in _points(out)] == [0.25]

@@ -59,3 +59,41 @@ def test_a_bad_learner_is_one_line_before_anything_runs(
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and method in err
     assert not (tmp_path / "o").exists()
+
+
+BROKEN = '''
+from my_learner import AverageReward
+
+class Ninety(AverageReward):
+    def select(self, inputs):
+        super().select(inputs)
+        return 99
+
+class Float(AverageReward):
+    def select(self, inputs):
+        return float(super().select(inputs))
+
+class Raises(AverageReward):
+    def end_trial(self, success):
+        raise KeyError("success")
+'''
+
+
+@pytest.mark.parametrize(("cls", "shown"), [
+    ("Ninety", "returned 99"), ("Float", ".0: must be an action"),
+    ("Raises", "end_trial raised KeyError")])
+def test_a_users_learner_that_misbehaves_is_one_line(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+        cls: str, shown: str) -> None:
+    (tmp_path / "broken_learner.py").write_text(BROKEN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.syspath_prepend(str(ROOT / "tests" / "learning"))
+    assert main(["run", "--method", f"broken_learner:{cls}", *TINY, "--out",
+                 str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"broken_learner:{cls}." in err and shown in err, err
+    assert not [p for p in (tmp_path / "o").iterdir() if not p.name.startswith(".")]
+    monkeypatch.setenv("PURSUIT_BN_TRACEBACK", "1")
+    assert main(["run", "--method", f"broken_learner:{cls}", *TINY, "--out",
+                 str(tmp_path / "o")]) == 1
+    assert "Traceback" in capsys.readouterr().err or cls != "Raises"
