@@ -19,8 +19,8 @@ from experiments.stats import Estimate, mean_ci, proportion_ci
 from learning import Learner, Mode, make_learner
 from sim import Trajectory, make_escape_strategy, run_trial
 
-__all__ = ["EVAL_DOMAIN", "Evaluation", "PolicyMode", "evaluate", "evaluation_streams",
-           "frozen_learner"]
+__all__ = ["EVAL_DOMAIN", "Evaluation", "PolicyMode", "check_counts", "evaluate",
+           "evaluation_streams", "frozen_learner"]
 
 #: Mixed into the evaluation's seed, so its streams never coincide with a run's.
 EVAL_DOMAIN = 0x6576616C  # "eval"
@@ -84,15 +84,21 @@ class Evaluation:
         return mean_ci([e.steps for e in self.episodes])
 
 
+def check_counts(episodes: int, record: int) -> None:
+    """ValueError naming the option when ``episodes`` is not >= 1 or ``record`` not in
+    0..episodes."""
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"--episodes {episodes!r}: must be an integer >= 1")
+    if isinstance(record, bool) or not isinstance(record, int) or not 0 <= record <= episodes:
+        raise ValueError(f"--record {record!r}: must be in 0..episodes = {episodes}")
+
+
 def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]],
              episodes: int, *, mode: PolicyMode | str = PolicyMode.GREEDY, seed: int = 0,
              record: int = 0, progress: Callable[[int], None] | None = None) -> Evaluation:
     """``episodes`` fresh episodes of the world and task of ``config`` with the frozen
     ``strengths``; the first ``record`` episodes keep their trajectories."""
-    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise ValueError(f"--episodes {episodes!r}: must be an integer >= 1")
-    if not 0 <= record <= episodes:
-        raise ValueError(f"--record {record!r}: must be in 0..episodes = {episodes}")
+    check_counts(episodes, record)
     policy_rng, ea_rng = evaluation_streams(run_seed, seed)
     policy = frozen_learner(config, strengths, mode, policy_rng)
     escape = make_escape_strategy(config.experiment.escape, config.sim)

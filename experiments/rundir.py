@@ -20,7 +20,7 @@ from experiments.atomic import atomic_folder, remove_folder
 from experiments.config import Config, build_config, config_hash, to_dict
 from experiments.manifest import MANIFEST_FILE, manifest_problem, write_manifest
 from experiments.methods import MethodSpec, Task
-from experiments.provenance import result_version, versions
+from experiments.provenance import code_fingerprint, result_version, versions
 from experiments.runner import RunResult
 from experiments.samples import NETWORK_FILES, network_files, write_samples_csv
 from experiments.strengths import strengths_csv
@@ -219,12 +219,36 @@ def _run_info(folder: Path) -> tuple[RunHead, dict[str, Any]]:
     path = folder / RUN_FILE
     try:
         info = json.loads(path.read_text())
-        head = RunHead(folder.name, build_config(info["config"]), int(info["seed"]))
+        seed = info["seed"]
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed = {seed!r}, not an integer >= 0")
+        head = RunHead(folder.name, build_config(info["config"]), seed)
     except OSError as exc:
         raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
     except (ValueError, KeyError, TypeError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path} is not a run's description ({exc})") from None
+        raise ValueError(f"{path} is not a run's description ({exc}); remove the folder or "
+                         "rerun the command that wrote it") from None
+    _check_name(head, info, path)
     return head, info
+
+
+def _check_name(head: RunHead, info: dict[str, Any], path: Path) -> None:
+    """ValueError when the folder's name disagrees with its run.json: task, method and
+    seed always; the config hash when this code made it (older code hashed other keys)."""
+    exp = head.config.experiment
+    prefix = f"{exp.task}-{exp.method.folder_name}-s{head.seed}-"
+    made_by = info.get("versions")
+    name = head.name
+    if isinstance(made_by, dict) and made_by.get("code") == code_fingerprint():
+        expected = run_dir_name(head.config, head.seed)
+        if name != expected:
+            raise ValueError(f"{path} describes run {expected}, not {name}: the folder was "
+                             "renamed or its run.json altered; remove it or rerun the command "
+                             "that wrote it")
+    elif not name.startswith(prefix):
+        raise ValueError(f"{path} describes task {exp.task}, {exp.method}, seed {head.seed} "
+                         f"({prefix}...), not {name}: the folder was renamed or its run.json "
+                         "altered; remove it or rerun the command that wrote it")
 
 
 def load_head(folder: Path) -> RunHead:

@@ -29,9 +29,11 @@ class FolderInUse(ValueError):
 
 
 #: A video the renderer was writing (``renderers.video``: ``.<name>.<random>.part``), named
-#: as this program names videos (``<run folder>-t<trial>.mp4``).
+#: as this program names videos (``<run folder>-t<trial>.mp4``, and evaluate's
+#: ``<run folder>-<policy>-e<seed>-n<episodes>-ep<episode>.mp4``).
 _PARTIAL_VIDEO = re.compile(
-    r"^\.[abc]-\S+-s\d+-[0-9a-f]{10}-t\d{4}\.(mp4|gif)\.[a-z0-9_]{8}\.part$")
+    r"^\.[abc]-\S+-s\d+-[0-9a-f]{10}-(t\d{4}|(greedy|roulette)-e\d+-n\d+-ep\d{4})"
+    r"\.(mp4|gif)\.[a-z0-9_]{8}\.part$")
 
 
 def clean_stray_temp(folder: Path) -> list[Path]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,8 @@ from bayes import (
     to_bif,
     to_json,
 )
-from experiments.atomic import write_atomic
+from experiments.atomic import atomic_path
+from experiments.workspace import output_folder
 
 __all__ = ["CsvNetwork", "bn_command", "learn_csv"]
 
@@ -86,17 +88,11 @@ def bn_command(path: Path, out: Path, search: SearchParams | None = None, *,
     and ``<stem>.summary.json`` into ``out``; print the score, edges and best values."""
     net = learn_csv(path, search or SearchParams(), target=target, positive=positive,
                     missing=missing, max_states=max_states)
-    from experiments.figures import draw_network
 
-    stem = out / path.stem
-    written = [stem.with_suffix(".bif"), stem.with_suffix(".json"),
-               stem.with_suffix(".summary.json")]
-    write_atomic(written[0], to_bif(net.dag, net.data))
-    write_atomic(written[1], to_json(net.dag, net.data))
     summary = _summary(net, path, target, positive)
-    write_atomic(written[2], json.dumps(summary, indent=2) + "\n")
-    written.append(draw_network(net.dag, target, f"{path.name}: {net.dag.number_of_edges()} "
-                                f"edges, MDL {net.mdl:.1f}", stem.with_suffix(".png")))
+    with output_folder(out):
+        written = _write_all(net, summary, out / path.stem, f"{path.name}: "
+                             f"{net.dag.number_of_edges()} edges, MDL {net.mdl:.1f}", target)
     print(f"{path}: {net.data.n_rows} rows, {len(net.data.names)} columns; "
           f"{net.dag.number_of_edges()} edges; MDL {net.mdl:.3f} (nats, lower is better)")
     for u, v in summary["edges"]:
@@ -106,6 +102,22 @@ def bn_command(path: Path, out: Path, search: SearchParams | None = None, *,
     for file in written:
         print(f"wrote {file}")
     return written
+
+
+def _write_all(net: CsvNetwork, summary: dict[str, Any], stem: Path, title: str,
+               target: str | None) -> list[Path]:
+    """The four files, all or none: each made under a temporary name, then renamed in turn
+    (a failure before the renames leaves none of them)."""
+    from experiments.figures import draw_network
+
+    names = [stem.with_suffix(s) for s in (".bif", ".json", ".summary.json", ".png")]
+    with ExitStack() as stack:
+        tmps = [stack.enter_context(atomic_path(p)) for p in names]
+        tmps[0].write_text(to_bif(net.dag, net.data))
+        tmps[1].write_text(to_json(net.dag, net.data))
+        tmps[2].write_text(json.dumps(summary, indent=2) + "\n")
+        draw_network(net.dag, target, title, tmps[3])
+    return names
 
 
 def _best_table(best: Sequence[BestValue], target: str, positive: str) -> str:

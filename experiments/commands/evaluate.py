@@ -10,12 +10,13 @@ from typing import Any
 
 from experiments.atomic import write_atomic
 from experiments.commands.record import read_folder
-from experiments.evaluation import Evaluation, PolicyMode, evaluate
+from experiments.evaluation import Evaluation, PolicyMode, check_counts, evaluate
 from experiments.progress import trial_bar
 from experiments.provenance import versions
-from experiments.rundir import trials_csv
+from experiments.rundir import RunData, trials_csv
 from experiments.stats import Estimate
 from experiments.strengths import load_strengths
+from experiments.workspace import output_folder
 from renderers import VideoLabel, VideoOptions, render_trial
 from sim import state_names
 
@@ -62,9 +63,19 @@ def evaluate_command(folder: Path, episodes: int, out: Path, *,
                      record: int = 0, quiet: bool = False) -> list[Path]:
     """Evaluate the run in ``folder``; write ``<run>-<mode>-e<seed>-n<episodes>.csv`` (one
     row per episode) and ``.json`` (the estimates) and the videos into ``out``."""
+    check_counts(episodes, record)
     data = read_folder(folder)
     strengths = load_strengths(folder / "strengths.csv", state_names(data.config.sim))
     mode = PolicyMode(mode)
+    with output_folder(out):  # checked and held before the episodes, not after them
+        written = _evaluate(data, strengths, folder, episodes, out, mode, seed, record, quiet)
+    for path in written:
+        print(f"wrote {path}")
+    return written
+
+
+def _evaluate(data: RunData, strengths: Any, folder: Path, episodes: int, out: Path,
+              mode: PolicyMode, seed: int, record: int, quiet: bool) -> list[Path]:
     update, close = trial_bar(episodes, f"{folder.name} {mode.value}", not quiet)
     try:
         ev = evaluate(data.config, data.seed, strengths, episodes, mode=mode, seed=seed,
@@ -83,7 +94,5 @@ def evaluate_command(folder: Path, episodes: int, out: Path, *,
         written.append(render_trial(trajectory, data.config.sim,
                                     out / f"{stem}-ep{episode:04d}.mp4", label, VideoOptions()))
     print(format_evaluation(ev, folder.name))
-    for path in written:
-        print(f"wrote {path}")
     return written
 

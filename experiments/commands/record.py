@@ -12,9 +12,9 @@ from experiments.config import Config
 from experiments.progress import trial_bar
 from experiments.provenance import code_fingerprint
 from experiments.recording import parse_trials, record_run, resolve_trials, verify_replay
-from experiments.rundir import RUN_FILE, RunData, load_run, run_dir_name
+from experiments.rundir import RUN_FILE, RunData, load_run, run_dir_name, run_problem
 from experiments.runner import run
-from experiments.workspace import check_writable
+from experiments.workspace import check_writable, output_folder
 from renderers import VideoLabel, VideoOptions, render_trial
 from sim import Trajectory
 
@@ -57,9 +57,14 @@ def check_same_code(run: RunData, folder: Path) -> None:
 
 
 def read_folder(folder: Path) -> RunData:
-    """A run folder read back; ValueError when it is none."""
+    """A run folder read back, checked as ``report`` checks it (its manifest, its name
+    against its run.json); ValueError when it is none or not as written."""
     if not (folder / RUN_FILE).is_file():
         raise ValueError(f"{folder} is not a run folder (no {RUN_FILE})")
+    problem = run_problem(folder)
+    if problem is not None:
+        raise ValueError(f"{folder} is not a complete, unaltered run folder ({problem}); "
+                         "rerun the command that wrote it (it redoes it)")
     return load_run(folder)
 
 
@@ -93,8 +98,24 @@ def record_folder(folder: Path, trials: str, out: Path, *, suffix: str = ".mp4",
 
 def record_command(source: Path | tuple[Config, int], trials: str, out: Path, *,
                    suffix: str, options: VideoOptions, quiet: bool = False) -> list[Path]:
-    """Record from a run folder or from (config, seed), and print the videos' paths."""
-    check_writable(out, create=False)  # before the replay, not after it
+    """Record from a run folder or from (config, seed), and print the videos' paths. ``out``
+    is checked and held (``output_folder``) before the replay, not after it."""
+    check_writable(out, create=False)
+    if isinstance(source, Path):  # the folder and the trials checked before taking ``out``
+        data = read_folder(source)
+        check_same_code(data, source)
+        parse_trials(trials, data.trials)
+    else:
+        parse_trials(trials, source[0].experiment.trials)
+    with output_folder(out):
+        paths = _record(source, trials, out, suffix=suffix, options=options, quiet=quiet)
+    for path in paths:
+        print(f"wrote {path}")
+    return paths
+
+
+def _record(source: Path | tuple[Config, int], trials: str, out: Path, *,
+            suffix: str, options: VideoOptions, quiet: bool) -> list[Path]:
     if isinstance(source, Path):
         paths = record_folder(source, trials, out, suffix=suffix, options=options,
                               quiet=quiet)
@@ -110,6 +131,4 @@ def record_command(source: Path | tuple[Config, int], trials: str, out: Path, *,
         recorded.check()
         paths = write_videos(recorded.trajectories, config, seed, run_dir_name(config, seed), out,
                              suffix=suffix, options=options)
-    for path in paths:
-        print(f"wrote {path}")
     return paths

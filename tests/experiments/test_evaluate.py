@@ -16,6 +16,7 @@ import pytest
 from experiments.cli import main
 from experiments.config import load_config
 from experiments.evaluation import evaluate, frozen_learner
+from experiments.manifest import write_manifest
 from renderers import frame_count
 from sim import ACTION_NAMES, N_ACTIONS, N_STATES, STATE_NAMES, Event
 
@@ -114,6 +115,7 @@ def test_evaluate_refuses_bad_options(tmp_path: Path, extra: list[str], message:
     assert main(["evaluate", str(folder), "--out", str(tmp_path / "ev"), *extra]) == 2
     assert message in capsys.readouterr().err
     (folder / "strengths.csv").write_text("state,stay\nnothing,1\n")
+    write_manifest(folder)  # consistent, but no strength table
     assert main(["evaluate", str(folder), "--out", str(tmp_path / "ev")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "not a strength table" in err

@@ -5,6 +5,7 @@ per-run files' numbers."""
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -17,6 +18,7 @@ import pytest
 from experiments.cli import main
 from experiments.commands.paper import run_paper
 from experiments.config import load_config
+from experiments.manifest import write_manifest
 
 ROOT = Path(__file__).resolve().parents[2]
 # Small and quick: short trials (little energy) and few of them.
@@ -292,7 +294,12 @@ def test_report_refuses_mixed_configs_and_twin_runs(tmp_path: Path,
     assert "different configs" in capsys.readouterr().err
     first = sorted(p for p in tmp_path.iterdir() if p.is_dir())[0]
     shutil.rmtree(sorted(p for p in tmp_path.iterdir() if p.is_dir())[1])
-    shutil.copytree(first, tmp_path / (first.name[:-10] + "0123456789"))  # as older code
+    older = tmp_path / (first.name[:-10] + "0123456789")
+    shutil.copytree(first, older)  # as older code made it
+    info = json.loads((older / "run.json").read_text())
+    info["versions"]["code"] = "0123456789ab"
+    (older / "run.json").write_text(json.dumps(info))
+    write_manifest(older)
     assert main(["report", str(tmp_path), "--no-figures"]) == 2
     assert "two runs of task a, ps, seed 0" in capsys.readouterr().err
 

@@ -12,6 +12,7 @@ import pytest
 from experiments.cli import main
 from experiments.commands.record import video_name
 from experiments.config import load_config
+from experiments.manifest import write_manifest
 from experiments.recording import SELECTORS, parse_trials, record_run, resolve_trials
 from experiments.runner import TrialRecord, run
 from renderers import frame_count
@@ -103,6 +104,7 @@ def test_record_refuses_a_folder_of_other_code_and_options_it_gives(
     ours = info["versions"]["code"]
     info["versions"]["code"] = "0123456789ab"
     (folder / "run.json").write_text(json.dumps(info))
+    write_manifest(folder)  # as other code would have written it
     assert main(["record", str(folder), "--trials", "1", "--out", str(tmp_path / "v")]) == 2
     err = capsys.readouterr().err
     assert "code 0123456789ab" in err and f"code {ours}" in err
