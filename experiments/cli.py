@@ -26,6 +26,7 @@ from experiments.cli_options import (
     refuse_written,
     single_run_config,
     split_list,
+    written_value,
 )
 from experiments.cli_tune import add_tune_parser
 from experiments.config import with_method, with_task
@@ -67,11 +68,16 @@ def cmd_paper(args: argparse.Namespace) -> None:
                            "without and with the improvement")
     config = batch_config(args)
     with as_usage_error():
+        rows = _sample_rows(args.sample_rows)
+        fixed = written_value(args, "learning.sample_rows", file=False)
+        if rows and fixed is not None and [SampleRows(fixed[1])] != list(rows):
+            raise ValueError(f"--sample-rows {args.sample_rows} and {fixed[0]} disagree; give "
+                             "one of them")
         learners = split_list(args.learners, _learner, "--learners")
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
                       seed_start=args.seed_start, methods=learner_methods(learners),
-                      sample_rows=_sample_rows(args.sample_rows))
+                      sample_rows=rows)
 
 
 def _sample_rows(text: str | None) -> tuple[SampleRows, ...]:

@@ -11,7 +11,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
-from experiments.config import Config, load_config, parse_assignment, plain, read_toml
+from experiments.config import (
+    Config,
+    config_paths,
+    load_config,
+    parse_assignment,
+    plain,
+    read_toml,
+)
 from experiments.methods import Task
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
@@ -101,11 +108,12 @@ def written_value(args: argparse.Namespace, key: str, *, file: bool = True,
         name, value = parse_assignment(text)
         if name == key:
             return f"--set {text.strip()}", value
-    if file and args.config is not None:
+    if file:
         section, _, name = key.partition(".")
-        table = read_toml(args.config).get(section)
-        if isinstance(table, dict) and name in table:
-            return f"{key} = {table[name]!r} of {args.config}", table[name]
+        for path in reversed(config_paths(args.config)):  # the last file that sets it wins
+            table = read_toml(path).get(section)
+            if isinstance(table, dict) and name in table:
+                return f"{key} = {table[name]!r} of {path}", table[name]
     return None
 
 
@@ -148,8 +156,10 @@ def split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, metavar="FILE.toml",
-                        help="a TOML config file (see `pursuit-bn config --toml`)")
+    parser.add_argument("--config", type=Path, action="append", metavar="FILE.toml",
+                        help="a TOML config file (see `pursuit-bn config --toml`; "
+                             "repeatable: the files merge in order, a later one's keys "
+                             "winning)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         dest="overrides",
                         help="override one key with a TOML value, e.g. --set sim.vr=100 "

@@ -23,9 +23,10 @@ from sim import WorldParams
 from sim.params import param
 from sim.validation import check_bool, check_int
 
-__all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash",
-           "known_keys", "load_config", "parse_assignment", "plain", "read_toml", "to_dict",
-           "toml_value", "with_method", "with_sample_rows", "with_task"]
+__all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ConfigPaths", "ExperimentParams",
+           "config_hash", "config_paths", "known_keys", "load_config", "parse_assignment",
+           "plain", "read_toml", "to_dict", "toml_value", "with_method", "with_sample_rows",
+           "with_task"]
 
 
 #: The most trials of a run: 10^7 short ones take a day on one core; more is surely a typo.
@@ -236,8 +237,21 @@ def read_toml(path: Path) -> dict[str, Any]:
         raise ValueError(f"config file {path} is not valid TOML: {exc}") from None
 
 
+#: One config file, several (merged in order, later ones winning), or none.
+ConfigPaths = Path | Sequence[Path] | None
+
+
+def config_paths(path: ConfigPaths) -> list[Path]:
+    """``load_config``'s ``path`` as a list of files, in order."""
+    if path is None:
+        return []
+    if isinstance(path, str | Path):
+        return [Path(path)]
+    return [Path(p) for p in path]
+
+
 def load_config(
-    path: Path | None = None,
+    path: ConfigPaths = None,
     overrides: Sequence[str] = (),
     *,
     base: Mapping[str, Mapping[str, Any]] | None = None,
@@ -246,19 +260,22 @@ def load_config(
 ) -> Config:
     """Build a validated Config. Later sources win: the packages' defaults, a command's
     ``defaults`` (dotted key -> value), ``base`` (e.g. a run.json's config), the TOML file at
-    ``path``, then each ``KEY=VALUE`` override in order, then the command's explicit
-    ``options`` (dotted key -> (option text, value), e.g. ``{"experiment.trials":
-    ("--trials 100", 100)}``). An option and an override that set one key to different
-    values are refused: neither silently loses."""
+    ``path`` (or each of several, in order), then each ``KEY=VALUE`` override, then the
+    command's explicit ``options`` (dotted key -> (option text, value), e.g.
+    ``{"experiment.trials": ("--trials 100", 100)}``). Two overrides, or an option and an
+    override, that set one key to different values are refused: neither silently loses."""
     raw: dict[str, dict[str, Any]] = {name: {} for name in SECTIONS}
     _merge(raw, _nest(defaults or {}), "defaults")
     if base is not None:
         _merge(raw, base, "base config")
-    if path is not None:
-        _merge(raw, read_toml(path), str(path))
+    for file in config_paths(path):
+        _merge(raw, read_toml(file), str(file))
     assigned: dict[str, Any] = {}
     for text in overrides:
         key, value = parse_assignment(text)
+        if key in assigned and plain(assigned[key]) != plain(value):
+            raise ValueError(f"--set {key}={toml_value(assigned[key])} and --set "
+                             f"{key}={toml_value(value)} disagree; give one of them")
         assigned[key] = value
         _merge(raw, _nest({key: value}), "--set")
     for key, (option, value) in (options or {}).items():

@@ -16,6 +16,7 @@ from experiments.atomic import write_atomic
 from experiments.commands.report import set_rows
 from experiments.config import (
     Config,
+    ConfigPaths,
     load_config,
     parse_assignment,
     to_dict,
@@ -105,11 +106,15 @@ class SweepPoint:
 
 
 def sweep_points(sweeps: Mapping[str, Sequence[Any]], tasks: Sequence[Task | str],
-                 config_path: Path | None = None, overrides: Sequence[str] = (),
+                 config_path: ConfigPaths = None, overrides: Sequence[str] = (),
                  defaults: Mapping[str, Any] | None = None,
                  options: Mapping[str, tuple[str, Any]] | None = None) -> list[SweepPoint]:
     """The validated config of every grid point x task (ValueError on a bad value, before
     anything runs)."""
+    for key in sweeps:
+        if key in (options or {}):
+            raise ValueError(f"--sweep {key} and {(options or {})[key][0]} both set {key}; "
+                             "give one of them")
     points = []
     for params in expand_grid(sweeps):
         for task in tasks:

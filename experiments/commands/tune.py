@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.atomic import write_atomic
-from experiments.config import Config, load_config, parse_assignment, to_dict
+from experiments.config import Config, ConfigPaths, load_config, parse_assignment, to_dict
 from experiments.dask_jobs import worker_count
 from experiments.executors import open_executor
 from experiments.methods import Task
@@ -58,7 +58,7 @@ class TuneSetup:
 
 
 def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
-                 tasks: Sequence[Task] | None, out: Path, *, config_path: Path | None = None,
+                 tasks: Sequence[Task] | None, out: Path, *, config_path: ConfigPaths = None,
                  overrides: Sequence[str] = (), defaults: Mapping[str, Any] | None = None,
                  options: Mapping[str, tuple[str, Any]] | None = None) -> TuneSetup:
     """Check everything and return the setup; ValueError (one line) for anything wrong.

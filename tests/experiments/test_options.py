@@ -159,3 +159,39 @@ def test_a_task_or_method_the_command_cannot_take_is_refused(
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and match in err, err
     assert not out.exists()
+
+
+def test_several_config_files_merge_in_order(tmp_path: Path) -> None:
+    """--config A --config B used to drop A entirely."""
+    from experiments.config import load_config
+
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    a.write_text("[sim]\nvr = 100.0\ne_run = 2.5\n")
+    b.write_text("[sim]\nvr = 120.0\n")
+    assert main(["config", "--config", str(a), "--config", str(b), "--toml",
+                 str(tmp_path / "out.toml")]) == 0
+    merged = load_config(tmp_path / "out.toml")
+    assert (merged.sim.vr, merged.sim.e_run) == (120.0, 2.5)
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["run", "--set", "sim.vr=100", "--set", "sim.vr=120"],
+     "--set sim.vr=100 and --set sim.vr=120 disagree"),
+    (["sweep", "--trials", "20", "--sweep", "experiment.trials=[10,20]", *QUICK],
+     "--sweep experiment.trials and --trials 20 both set experiment.trials"),
+    (["paper", "--sample-rows", "trial", "--set", 'learning.sample_rows="episode_newest"',
+      *QUICK], "--sample-rows trial and --set learning.sample_rows=\"episode_newest\" disagree"),
+])
+def test_two_values_the_user_wrote_for_one_key_are_refused(
+        argv: list[str], message: str, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_same_set_twice_is_no_conflict() -> None:
+    from experiments.config import load_config
+
+    assert load_config(overrides=["sim.vr=100", "sim.vr=100.0"]).sim.vr == 100.0
