@@ -5,6 +5,7 @@ the swept keys as columns, a Markdown table, and plots of the success rate after
 
 from __future__ import annotations
 
+import csv
 import itertools
 import json
 from collections.abc import Mapping, Sequence
@@ -29,7 +30,14 @@ from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
 from experiments.methods import MethodSpec, Task
 from experiments.metrics import after, mean_steps_success, success_rate
 from experiments.resume import prepare_out
-from experiments.rundir import RunData, load_runs
+from experiments.rundir import (
+    RunData,
+    load_head,
+    load_runs,
+    run_dir_name,
+    run_folders,
+    run_problem,
+)
 from experiments.stats import format_estimate, mean_ci
 from experiments.tables import csv_text, markdown_table
 from experiments.workspace import output_folder
@@ -38,8 +46,8 @@ if TYPE_CHECKING:
     from experiments.figures import Metric
 
 __all__ = ["DEFINITION_FILE", "SWEEP_FILE", "TABLE_FILE", "SweepPoint", "claim_folder",
-           "expand_grid", "parse_sweeps", "run_sweep", "sweep_command", "sweep_definition",
-           "sweep_points", "sweep_table"]
+           "expand_grid", "parse_sweeps", "read_definition", "run_sweep", "sweep_command",
+           "sweep_definition", "sweep_points", "sweep_table"]
 
 SWEEP_FILE = "sweep.csv"
 TABLE_FILE = "sweep.md"
@@ -214,12 +222,78 @@ def sweep_definition(points: Sequence[SweepPoint]) -> dict[str, Any]:
     return {"keys": keys, "fixed": fixed}
 
 
+def read_definition(path: Path) -> dict[str, Any]:
+    """A folder's sweep.json; ValueError naming the file when it is not one."""
+    try:
+        held = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path} is not JSON ({exc}); remove it to start the sweep in this "
+                         "folder afresh, or give another --out") from None
+    if not (isinstance(held, dict) and isinstance(held.get("keys"), list)
+            and isinstance(held.get("fixed"), dict)):
+        raise ValueError(f"{path} is not a sweep definition (it holds {json.dumps(held)[:40]}, "
+                         "not {\"keys\": [...], \"fixed\": {...}}); remove it to start the "
+                         "sweep in this folder afresh, or give another --out")
+    return held
+
+
+def _earlier_points(out: Path, definition: Mapping[str, Any],
+                    known: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """The swept values of the complete run folders of this sweep in ``out`` that the jobs
+    did not name (earlier grids, tasks or methods), each value as the jobs spell it when
+    they hold an equal one."""
+    keys = list(definition["keys"])
+    fixed = json.loads(json.dumps(definition["fixed"]))
+    spelled = {(k, _same_value_key(p[k])): p[k] for p in known.values() for k in keys}
+    for p in _table_params(out / SWEEP_FILE, keys).values():  # as the earlier grid spelled them
+        for k in keys:
+            spelled.setdefault((k, _same_value_key(p[k])), p[k])
+    found = {}
+    for folder in run_folders(out):
+        if folder.name in known or run_problem(folder) is not None:
+            continue
+        try:
+            head = load_head(folder)
+        except ValueError:
+            continue  # not a run of this sweep: report names it, the table leaves it out
+        if folder.name != run_dir_name(head.config, head.seed):
+            continue  # older code's run of the same point
+        plain = to_dict(head.config)
+        params = {k: plain[k.split(".")[0]][k.split(".")[1]] for k in keys}
+        for key in (*keys, *NOT_SWEPT):
+            section, name = key.split(".")
+            plain[section].pop(name, None)
+        if json.loads(json.dumps(plain)) == fixed:
+            found[folder.name] = {k: spelled.get((k, _same_value_key(v)), v)
+                                  for k, v in params.items()}
+    return found
+
+
+def _table_params(path: Path, keys: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """The swept values of each run in an earlier sweep.csv (CSV cells read back as JSON
+    values where they are one: ``cell``'s numbers, booleans and lists); {} when unreadable."""
+    def value(text: str) -> Any:
+        try:
+            return json.loads(text)
+        except ValueError:
+            return text
+
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            return {row["run"]: {k: value(row[k]) for k in keys}
+                    for row in csv.DictReader(handle)}
+    except (OSError, KeyError, TypeError, ValueError, csv.Error):
+        return {}
+
+
 def claim_folder(out: Path, definition: Mapping[str, Any]) -> None:
     """Refuse ``out`` when it holds another sweep (its sweep.json differs), so its table is
     never replaced by one of other keys or another fixed config; else record this one."""
     path = out / DEFINITION_FILE
     if path.exists():
-        held = json.loads(path.read_text())
+        held = read_definition(path)
         if held != json.loads(json.dumps(definition)):
             what = ("over " + ", ".join(held["keys"]) if held["keys"] != definition["keys"]
                     else "of the same keys with another fixed config (--set, --config or "
@@ -262,6 +336,9 @@ def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
                  for job_point, outcome in zip([p for p in points for _ in range(seeds)],
                                                outcomes, strict=True)
                  for name in outcome.folders}
+    # The table is every complete point of the folder: an extension with fewer tasks,
+    # methods or values keeps the rows of the earlier ones.
+    params_of.update(_earlier_points(out, sweep_definition(points), params_of))
     runs = load_runs(out, sorted(params_of))
     keys = list(points[0].params)
     header, rows = set_rows(runs, {n: dict(p) for n, p in params_of.items()})

@@ -93,10 +93,17 @@ def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: 
         optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER_POINTS,
                                     n_warmup_steps=first_prunable_set(n_sets))
         if prune else optuna.pruners.NopPruner())
-    study = optuna.create_study(
-        storage=JournalStorage(JournalFileBackend(str(journal))), study_name=STUDY_NAME,
-        direction=direction, sampler=sampler, pruner=pruner,
-        load_if_exists=True)
+    try:
+        study = optuna.create_study(
+            storage=JournalStorage(JournalFileBackend(str(journal))), study_name=STUDY_NAME,
+            direction=direction, sampler=sampler, pruner=pruner,
+            load_if_exists=True)
+    except (ValueError, KeyError, TypeError) as exc:  # a damaged line inside the journal
+        if isinstance(exc, optuna.exceptions.DuplicatedStudyError):
+            raise
+        raise ValueError(f"{journal} is damaged ({type(exc).__name__}: {exc}); it cannot be "
+                         "resumed: move it away to start the study afresh (its points' runs "
+                         "are reused), or give another --out") from None
     plain = json.loads(json.dumps(setup))
     stored = study.user_attrs.get(SETUP_ATTR)
     if stored is None:

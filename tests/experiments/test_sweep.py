@@ -131,3 +131,33 @@ def test_a_sweep_into_another_sweep_s_folder_is_refused_and_changes_nothing(
     assert main([*common, "--sweep", "sim.vr=[100,140,180]"]) == 0
     with open(out / "sweep.csv", newline="") as handle:
         assert {r["sim.vr"] for r in csv.DictReader(handle)} == {"100", "140", "180"}
+
+
+def test_an_extension_with_fewer_tasks_methods_or_values_keeps_the_earlier_rows(
+        tmp_path: Path) -> None:
+    """sweep.csv used to be rewritten with the last grid alone."""
+    out = tmp_path / "sweep"
+    common = ["sweep", "--seeds", "1", "--trials", "10", "--workers", "1", "--quiet", "--out",
+              str(out), "--sweep"]
+    assert main([*common, "sim.vr=[100,140]", "--task", "a,b", "--method", "ps,ps+bn"]) == 0
+    first = (out / "sweep.csv").read_bytes()
+    assert main([*common, "sim.vr=[100]", "--task", "a", "--method", "ps"]) == 0
+    assert (out / "sweep.csv").read_bytes() == first  # every run was there: the same table
+    with open(out / "sweep.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert {(r["task"], r["method"], r["sim.vr"]) for r in rows} == {
+        (t, m, v) for t in "ab" for m in ("ps", "ps+bn") for v in ("100", "140")}
+
+
+@pytest.mark.parametrize("held", ["[]", "{}", '{"keys": 3}', "{\n"])
+def test_a_sweep_json_that_is_no_definition_is_named(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], held: str) -> None:
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "sweep.json").write_text(held)
+    assert main(["sweep", "--task", "a", "--method", "ps", "--seeds", "1", "--trials", "10",
+                 "--workers", "1", "--quiet", "--out", str(out), "--sweep",
+                 "sim.vr=[100]"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{out / 'sweep.json'} is not" in err, err
+    assert "remove it" in err

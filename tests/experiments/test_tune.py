@@ -373,3 +373,17 @@ def test_a_user_objective_may_return_a_numpy_number(
     assert _tune(tmp_path, PLANTED, out, "--objective", "bad_objectives:numpy", "--budget",
                  "1", "--seeds", "1", "--trials", "100", "--no-figures", *NEAR) == 0
     assert [float(r["value"]) for r in _points(out)] == [0.25]
+
+
+def test_a_damaged_journal_line_is_named(tmp_path: Path,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    common = ["--seeds", "1", "--trials", "100", "--no-figures", "--set", "sim.e_ca0=200"]
+    assert _tune(tmp_path, RANGES, out, "--budget", "1", *common) == 0
+    lines = (out / JOURNAL_FILE).read_bytes().splitlines(keepends=True)
+    lines.insert(1, b'{"op_code": 4, "worker_id\n')  # damaged, not the last line
+    (out / JOURNAL_FILE).write_bytes(b"".join(lines))
+    capsys.readouterr()
+    assert _tune(tmp_path, RANGES, out, "--budget", "2", *common) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{out / JOURNAL_FILE} is damaged" in err, err
