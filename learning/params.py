@@ -15,6 +15,9 @@ from sim.validation import check_bool, check_int, check_number
 if TYPE_CHECKING:
     from sim import Event
 
+#: The highest s_max: a roulette over the pairs of every input (25 x 17 of them) sums at most
+#: 425 strengths, which stays far from the float range (1.8e308) at this bound.
+MAX_STRENGTH = 1e300
 #: The strength S_ref at which a value learner's boost matches profit sharing's +r_im in
 #: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
 #: the boost, of the pairs the improvement boosts at improve_at in ps runs).
@@ -54,7 +57,8 @@ class LearningParams:
     """
 
     s_min: float = param(1.0, "lowest strength S_min (paper)", "> 0, <= s0")
-    s_max: float = param(20000.0, "highest strength S_max (paper)", ">= s0")
+    s_max: float = param(20000.0, "highest strength S_max (paper)",
+                         ">= s0, <= 1e300 (a roulette sum over every pair stays finite)")
     s0: float = param(200.0, "initial strength S_0 of every pair (paper)", "s_min..s_max")
     gamma: float = param(0.9, "credit decay gamma along the episode (paper)", "> 0, <= 1")
     c: int = param(5, "episode capacity C, selected pairs (paper)", "integer >= 1")
@@ -114,7 +118,8 @@ class LearningParams:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "s_min", check_number("learning.s_min", self.s_min, low=0.0, low_open=True))
-        set_(self, "s_max", check_number("learning.s_max", self.s_max, low=self.s_min))
+        set_(self, "s_max", check_number("learning.s_max", self.s_max, low=self.s_min,
+                                         high=MAX_STRENGTH))
         set_(self, "s0", check_number("learning.s0", self.s0, low=self.s_min, high=self.s_max))
         set_(self, "gamma", check_number("learning.gamma", self.gamma, low=0.0, high=1.0,
                                          low_open=True))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import bisect
 import copy
+import math
 import random
 from collections import deque
 from collections.abc import Iterable, Sequence
@@ -36,7 +37,13 @@ def credit(
     >>> credit(s, [(0, 0), (0, 1)], 4.0, 0.5, 1.0, 13.0)
     >>> s
     [[12.0, 13.0]]
+    >>> credit(s, [(0, 0)], float("nan"), 0.5, 1.0, 13.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: r = nan: must be a finite number (the summed reward of a step)
     """
+    if not -math.inf < r < math.inf:  # NaN fails both comparisons: never stored
+        raise ValueError(f"r = {r!r}: must be a finite number (the summed reward of a step)")
     weight = r
     for state, action in reversed(episode):
         value = strengths[state][action] + weight
@@ -147,10 +154,15 @@ class ProfitSharing:
         final strengths.csv to evaluate in ``greedy`` or ``sample`` mode."""
         values = np.asarray(table, dtype=float)
         p = self.params
-        if values.shape != (N_STATES, N_ACTIONS) or not (
-                (values >= p.s_min) & (values <= p.s_max)).all():
+        if values.shape != (N_STATES, N_ACTIONS):
             raise ValueError(f"table: must be {N_STATES} x {N_ACTIONS} strengths in "
                              f"{p.s_min:g}..{p.s_max:g}, got shape {values.shape}")
+        outside = ~((values >= p.s_min) & (values <= p.s_max))
+        if outside.any():
+            state, action = (int(i) for i in np.argwhere(outside)[0])
+            raise ValueError(f"table: strengths must be in {p.s_min:g}..{p.s_max:g} "
+                             f"(learning.s_min..s_max); {int(outside.sum())} are not, the first "
+                             f"at state {state}, action {action}: {float(values[state, action])!r}")
         self.strengths = values.tolist()
 
     @property

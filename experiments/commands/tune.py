@@ -145,7 +145,8 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
         budget = min(budget, math.prod(len(v) for v in grid.values()))
     described = (f"Optuna's grid over the {budget} points, each once, in an order "
                  f"shuffled by --seed {seed}" if use_grid else f"Optuna's TPE (--seed {seed})")
-    with output_folder(out, subfolders=[POINTS]):  # one command per folder, tune or not
+    # One command per folder, tune or not; every output place checked before the study.
+    with output_folder(out, subfolders=[POINTS, *([TUNE_FIGURES] if figures else [])]):
         for folder in sorted((out / POINTS).glob("*")):
             clean_stray_temp(folder)  # run folders an interrupted tune left half-written
         study = open_study(out, tune.objective.direction, tune.setup(), sampler=chosen,

@@ -387,3 +387,14 @@ def test_a_damaged_journal_line_is_named(tmp_path: Path,
     assert _tune(tmp_path, RANGES, out, "--budget", "2", *common) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"{out / JOURNAL_FILE} is damaged" in err, err
+
+
+def test_a_file_where_the_figures_go_is_refused_before_the_study(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    out.mkdir()
+    (out / "figures").write_text("the user's")
+    assert _tune(tmp_path, PLANTED, out, "--budget", "1", "--seeds", "1",
+                 "--trials", "100") == 2
+    assert "figures is a file, not a folder" in capsys.readouterr().err
+    assert not (out / JOURNAL_FILE).exists() and not (out / "points").exists()

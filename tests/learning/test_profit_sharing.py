@@ -242,5 +242,5 @@ def test_sample_mode_on_loaded_strengths_draws_as_a_frozen_roulette() -> None:
         u = oracle.random() * sum(weights)
         index = next(i for i in range(len(weights)) if sum(weights[:i + 1]) > u)
         assert learner.select(inputs) == index % N_ACTIONS
-    with pytest.raises(ValueError, match="table: must be 25 x 17 strengths in 1..20000"):
+    with pytest.raises(ValueError, match="table: strengths must be in 1..20000 "):
         learner.set_values([[0.5] * N_ACTIONS] * N_STATES)
