@@ -144,6 +144,18 @@ def _column_states(
     return column_states
 
 
+def _refuse_strings(columns: Mapping[str, Any], declared: Mapping[str, Any]) -> None:
+    """A column or its states given as one string would be iterated as its characters."""
+    for name, values in columns.items():
+        if isinstance(values, str | bytes):
+            raise ValueError(f"column {name!r} = {values!r}: must be a sequence of values, one "
+                             "per row, not a string")
+    for name, values in declared.items():
+        if isinstance(values, str | bytes):
+            raise ValueError(f"states of {name!r} = {values!r}: must be a sequence of values, "
+                             "not a string")
+
+
 def code_columns(
     columns: Mapping[str, Sequence[Hashable]],
     states: Mapping[str, Sequence[Hashable]] | None,
@@ -167,6 +179,7 @@ def code_columns(
         raise ValueError(
             f"states given for unknown columns {unknown!r}; columns are {list(columns)!r}"
         )
+    _refuse_strings(columns, declared)
     lengths = {name: len(values) for name, values in columns.items()}
     if len(set(lengths.values())) > 1:
         raise ValueError(f"columns must all have the same length, got lengths {lengths!r}")

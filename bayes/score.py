@@ -151,6 +151,9 @@ class LocalScorer:
 
 def _check_parents(data: DiscreteData, node: str, parents: Iterable[str]) -> list[int]:
     index = data.index(node)
+    if isinstance(parents, str | bytes):  # "XY" would be the parents "X" and "Y"
+        raise ValueError(f"parents = {parents!r}: must be a sequence of column names, e.g. "
+                         f"[{parents!r}], not a string")
     parent_list = list(parents)
     parent_idx = [data.index(p) for p in parent_list]
     if index in parent_idx:

@@ -23,6 +23,8 @@ from experiments.cli_options import (
     chosen,
     config_from_args,
     given_trials,
+    note_unused,
+    path_arg,
     refuse_written,
     single_run_config,
     split_list,
@@ -62,11 +64,13 @@ def cmd_config(args: argparse.Namespace) -> None:
 def cmd_paper(args: argparse.Namespace) -> None:
     from experiments.commands.paper import learner_methods, paper_command
 
+    why = "paper runs every task with each --learners learner, without and with the improvement"
     with as_usage_error():
         for key in ("experiment.task", "experiment.method"):
-            refuse_written(args, key, "paper runs every task with each --learners learner, "
-                           "without and with the improvement")
+            refuse_written(args, key, why)
     config = batch_config(args)
+    for key in ("experiment.task", "experiment.method"):
+        note_unused(args, key, why)
     with as_usage_error():
         rows = _sample_rows(args.sample_rows)
         fixed = written_value(args, "learning.sample_rows", file=False)
@@ -135,7 +139,18 @@ def cmd_structure(args: argparse.Namespace) -> None:
                          "the row definitions on one learner's trials up to improve_at, "
                          "where no improvement has acted: give one learner, e.g. --method "
                          f"{methods[0].learner}")
+    why = ("structure learns the network at improve_at under every sample-row definition, "
+           "with or without the shadow network")
+    with as_usage_error():
+        for key in ("learning.sample_rows", "experiment.shadow_bn"):
+            refuse_written(args, key, why)
     base = with_method(batch_config(args), methods[0])
+    for key in ("learning.sample_rows", "experiment.shadow_bn"):
+        note_unused(args, key, why)
+    if base.experiment.split < 1:
+        raise UsageError(f"--trials {base.experiment.trials}: structure learns from the trials "
+                         f"up to improve_at = {base.experiment.split}, which makes no sample: "
+                         "give at least 2 trials (improve_at >= 1)")
     configs = [with_task(base, t) for t in chosen(args, "task", Task.parse, [Task.A, Task.C])]
     with as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
@@ -151,7 +166,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
                                    "trials.csv, run.json, strengths.csv, timing.json into "
                                    "OUT/<task>-<method>-s<seed>-<hash>/.")
     p.add_argument("--trials", type=int, help="number of trials (default: config, 2000)")
-    p.add_argument("--out", type=Path, default=Path("results"),
+    p.add_argument("--out", type=path_arg, default=Path("results"),
                    help="folder for the run folder (default: results)")
     p.add_argument("--record", metavar="LIST",
                    help="also write MP4 videos of these trials into OUT/videos, from the "
@@ -163,7 +178,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
                        description="Print every key with its default, allowed range and "
                                    "meaning; with --config or --set, print the config they "
                                    "resolve to, as TOML.")
-    p.add_argument("--toml", type=Path, metavar="FILE",
+    p.add_argument("--toml", type=path_arg, metavar="FILE",
                    help="write the defaults (or the resolved config) as a TOML file "
                         "('-' = stdout)")
     add_config_options(p)
@@ -194,7 +209,7 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
         "report", help="rebuild report.md, sets.csv and the figures from run folders",
         description="Rebuild DIR/report.md, DIR/sets.csv and DIR/figures/ from the complete "
                     "run folders in DIR (as `pursuit-bn paper` writes them).")
-    p.add_argument("dir", type=Path, metavar="DIR", help="a folder of run folders")
+    p.add_argument("dir", type=path_arg, metavar="DIR", help="a folder of run folders")
     p.add_argument("--no-figures", action="store_true", help="tables only")
     p.set_defaults(func=cmd_report)
 

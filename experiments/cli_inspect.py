@@ -14,6 +14,7 @@ from experiments.cli_options import (
     as_usage_error,
     check_seed,
     config_from_args,
+    path_arg,
     single_run_config,
 )
 from experiments.config import Config
@@ -55,10 +56,34 @@ def cmd_bn(args: argparse.Namespace) -> None:
     from experiments.commands.bn import bn_command
 
     config = config_from_args(args)
+    if args.max_states < 0:
+        raise UsageError(f"--max-states {args.max_states}: must be an integer >= 1, or 0 for "
+                         "no limit")
     with as_usage_error():
-        bn_command(args.csv, args.out, config.bayes, target=args.target,
-                   positive=args.positive, missing=args.missing,
-                   max_states=args.max_states or None)
+        try:
+            bn_command(args.csv, args.out, config.bayes, target=args.target,
+                       positive=args.positive, missing=args.missing,
+                       max_states=args.max_states or None)
+        except ValueError as exc:
+            raise ValueError(_cli_spelling(str(exc), args.missing)) from None
+
+
+def _cli_spelling(message: str, missing: str) -> str:
+    """A ``bayes`` message about a CSV as the command line spells it: its options, not the
+    API's keyword arguments.
+
+    >>> _cli_spelling('pass missing="drop" to drop the rows with one', "error")
+    'give --missing drop to drop the rows with one'
+    """
+    message = (message.replace("a missing value (None)", "a missing value (an empty or NA cell)")
+               .replace('pass missing="drop"', "give --missing drop")
+               .replace('missing="state" to keep them as the state None',
+                        "--missing state to keep them as a state of their own"))
+    if missing == "drop" and "has no rows and no declared states" in message:
+        path = message.split(": column ")[0]
+        return (f"{path}: every row has a missing cell, so --missing drop leaves none; give "
+                "--missing state, or fill the cells")
+    return message
 
 
 def _add_bn_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -69,7 +94,7 @@ def _add_bn_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
                     "OUT/<name>.bif (with its CPTs), .json, .png and .summary.json (the MDL "
                     "score, edges and, with --target, the best value of each neighbour of "
                     "the target: eq. 4).")
-    p.add_argument("csv", type=Path, metavar="FILE.csv", help="the table")
+    p.add_argument("csv", type=path_arg, metavar="FILE.csv", help="the table")
     p.add_argument("--target", metavar="COL", help="the column whose value to raise")
     p.add_argument("--positive", metavar="VALUE", help="the target's value to raise")
     p.add_argument("--missing", choices=["error", "drop", "state"], default="error",
@@ -78,7 +103,7 @@ def _add_bn_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     p.add_argument("--max-states", type=int, default=100, metavar="N",
                    help="refuse a column with more distinct values (likely continuous; "
                         "default 100, 0 = no limit)")
-    p.add_argument("--out", type=Path, default=Path("bn"), help="output folder (default: bn)")
+    p.add_argument("--out", type=path_arg, default=Path("bn"), help="output folder (default: bn)")
     add_config_options(p)
     p.set_defaults(func=cmd_bn)
 
@@ -92,13 +117,13 @@ def _add_record_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser])
                                    "made by other code. Without RUN_DIR: the run given by "
                                    "--task, --method, --seed, --config and --set, made in "
                                    "one pass.")
-    p.add_argument("run_dir", type=Path, nargs="?", metavar="RUN_DIR",
+    p.add_argument("run_dir", type=path_arg, nargs="?", metavar="RUN_DIR",
                    help="a run folder (as `pursuit-bn run` writes it)")
     p.add_argument("--trials", required=True, metavar="LIST",
                    help="trial numbers and/or selectors, comma-separated, e.g. 1,1000,2000 or "
                         "last-success (selectors: first-success, last-success, "
                         "first-failure, last-failure, fastest-success)")
-    p.add_argument("--out", type=Path, default=Path("videos"),
+    p.add_argument("--out", type=path_arg, default=Path("videos"),
                    help="folder for the videos (default: videos)")
     p.add_argument("--format", choices=["mp4", "gif"], default="mp4",
                    help="video format (default mp4)")
@@ -122,7 +147,7 @@ def add_inspect_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]
                     "the success rate (Wilson 95%% interval) and the steps (t-intervals) "
                     "over episodes; writes OUT/<run>-<policy>-e<seed>-n<N>.csv and .json, "
                     "and with --record K videos of the first K episodes.")
-    p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a run folder")
+    p.add_argument("run_dir", type=path_arg, metavar="RUN_DIR", help="a run folder")
     p.add_argument("--episodes", type=int, default=100, help="episodes to play (100)")
     p.add_argument("--policy", choices=["greedy", "roulette"], default="greedy",
                    help="greedy: the strongest pair of the inputs (default); roulette: "
@@ -131,7 +156,7 @@ def add_inspect_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]
                    help="MP4 videos of the first K episodes (default 0)")
     p.add_argument("--seed", type=int, default=0,
                    help="the evaluation's seed (its streams also depend on the run's seed)")
-    p.add_argument("--out", type=Path, default=Path("evaluations"),
+    p.add_argument("--out", type=path_arg, default=Path("evaluations"),
                    help="output folder (default: evaluations)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_evaluate)

@@ -6,6 +6,7 @@ beats a default they did not; an option and a --set that disagree are refused.""
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -24,6 +25,7 @@ from experiments.methods import Task
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
            "add_config_options", "add_run_options", "as_usage_error", "batch_config",
            "check_seed", "chosen", "config_from_args", "given_options", "given_trials",
+           "note_unused", "path_arg",
            "refuse_written", "single_run_config", "split_list", "written_value"]
 
 T = TypeVar("T")
@@ -33,6 +35,15 @@ T = TypeVar("T")
 BATCH_TRIALS = {"paper": 2000, "sweep": 600, "structure": 2000}
 #: The most seeds one command may run (each is a job held in memory until it runs).
 MAX_SEEDS = 100_000
+
+
+def path_arg(text: str) -> Path:
+    """An option's path; an empty one is refused (``Path("")`` would silently be the
+    current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is an empty path: give a file or folder "
+                                         "(. for the current folder)")
+    return Path(text)
 
 
 class UsageError(Exception):
@@ -126,6 +137,15 @@ def refuse_written(args: argparse.Namespace, key: str, why: str,
         raise ValueError(f"{written[0]} cannot apply: {why} (leave {key} out)")
 
 
+def note_unused(args: argparse.Namespace, key: str, why: str) -> None:
+    """Say on stderr that the config file's ``key`` is not used (the command sets it; a
+    file's value gives way, as a default does, but never without a word)."""
+    written = written_value(args, key)
+    if written is not None and written[0].startswith(key):
+        print(f"pursuit-bn {args.command}: note: {written[0]} is not used: {why}",
+              file=sys.stderr)
+
+
 def chosen(args: argparse.Namespace, option: str, parse: Callable[[str, str], T],
            default: Sequence[T]) -> list[T]:
     """A comma-separated --task or --method list; when not given, the value the user wrote
@@ -156,7 +176,7 @@ def split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, action="append", metavar="FILE.toml",
+    parser.add_argument("--config", type=path_arg, action="append", metavar="FILE.toml",
                         help="a TOML config file (see `pursuit-bn config --toml`; "
                              "repeatable: the files merge in order, a later one's keys "
                              "winning)")
@@ -197,6 +217,6 @@ def add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int)
                         help="run on an existing Dask cluster, e.g. tcp://host:8786 "
                              "(needs pip install 'pursuit-bn[cluster]')")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
-    parser.add_argument("--out", type=Path, default=Path(command),
+    parser.add_argument("--out", type=path_arg, default=Path(command),
                         help=f"output folder (default: {command})")
     add_config_options(parser)

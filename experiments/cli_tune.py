@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from experiments.cli_options import add_config_options
+from experiments.cli_options import add_config_options, path_arg
 from experiments.methods import Task
 from experiments.tune.objectives import BUILTIN, OBJECTIVE_DOCS
 
@@ -64,7 +64,7 @@ def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                     "or low = ..., high = ... with optional log = true or step = ...; "
                     "paper-pm's weights in an [objective] table. See docs/tune.md.",
         epilog=f"objectives: {_objectives_help()}")
-    p.add_argument("--space", type=Path, required=True, metavar="SPACE.toml",
+    p.add_argument("--space", type=path_arg, required=True, metavar="SPACE.toml",
                    help="the search space (TOML)")
     p.add_argument("--objective", default="success", metavar="NAME",
                    help=f"{', '.join(BUILTIN)} or package.module:function (default success; "
@@ -100,7 +100,7 @@ def add_tune_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
                         "points are in flight")
     p.add_argument("--no-figures", action="store_true", help="no figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--out", type=Path, default=Path("tune"),
+    p.add_argument("--out", type=path_arg, default=Path("tune"),
                    help="the study's folder (default: tune)")
     add_config_options(p)
     p.set_defaults(func=cmd_tune)

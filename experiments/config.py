@@ -16,6 +16,8 @@ from enum import Enum
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from bayes.params import SearchParams
 from experiments.methods import PS, MethodSpec, Task
 from learning import LearningParams, SampleRows
@@ -287,5 +289,17 @@ def load_config(
 
 
 def build_config(raw: Mapping[str, Mapping[str, Any]]) -> Config:
-    """Construct the dataclasses from plain sections (every value is validated there)."""
-    return Config(**{name: SECTIONS[name](**raw.get(name, {})) for name in SECTIONS})
+    """Construct the dataclasses from plain sections (every value is validated there; a
+    numpy number or array is taken as the Python number or list it holds)."""
+    return Config(**{name: SECTIONS[name](**{k: _python(v) for k, v in raw.get(name, {}).items()})
+                     for name in SECTIONS})
+
+
+def _python(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays as Python numbers and lists (np.float32(0.5)
+    is 0.5), so that run.json and the config hash see plain values."""
+    if isinstance(value, np.generic | np.ndarray):
+        return value.tolist()
+    if isinstance(value, list | tuple):
+        return type(value)(_python(v) for v in value)
+    return value

@@ -13,8 +13,7 @@ __all__ = ["describe_keys", "to_toml"]
 def to_toml(config: Config | None = None, *, comments: bool = True) -> str:
     """The config as a TOML document (defaults when ``config`` is None), one key per line,
     each with its meaning and allowed range as a comment. An unset key (None; TOML has no
-    null) is written as a comment."""
-    defaults = config is None
+    null) and ``improve_at`` at its derived trials // 2 are written as comments."""
     values = to_dict(config or Config())
     lines = ["# pursuit-bn configuration; `pursuit-bn config` explains every key."]
     for name, cls in SECTIONS.items():
@@ -25,7 +24,9 @@ def to_toml(config: Config | None = None, *, comments: bool = True) -> str:
             value = values[name][f.name]
             if value is None:
                 lines.append(f"# {f.name} =  (unset)")
-            elif defaults and (name, f.name) == ("experiment", "improve_at"):
+            elif ((name, f.name) == ("experiment", "improve_at")
+                  and value == values["experiment"]["trials"] // 2):
+                # Derived, never a setting: a later --trials moves it along.
                 lines.append(f"# {f.name} = {toml_value(value)}  (unset: trials // 2)")
             else:
                 lines.append(f"{f.name} = {toml_value(value)}")

@@ -4,6 +4,7 @@ executor) into ``videos/`` beside the report, and the report's section that show
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from concurrent.futures import Executor
 from pathlib import Path
@@ -31,8 +32,14 @@ def video_runs(runs: Sequence[RunData]) -> list[RunData]:
 
 def record_report_videos(executor: Executor, out: Path, runs: Sequence[RunData], *,
                          quiet: bool = False) -> list[Path]:
-    """Record the report's videos of ``runs`` (folders in ``out``) into ``out/videos``."""
-    jobs = [(out / run.name, ",".join(REPORT_TRIALS), out / VIDEOS) for run in video_runs(runs)]
+    """Record the report's videos of ``runs`` (folders in ``out``) into ``out/videos``; each
+    task x method without a successful trial is named on stderr (it has no video)."""
+    chosen = video_runs(runs)
+    for task, method in sorted({(r.task, r.method) for r in runs} - {(r.task, r.method)
+                                                                     for r in chosen}):
+        print(f"no video of task {task}, {method}: none of its runs has a successful trial",
+              file=sys.stderr)
+    jobs = [(out / run.name, ",".join(REPORT_TRIALS), out / VIDEOS) for run in chosen]
     done = run_jobs(executor, record_folder, jobs, desc="videos", quiet=quiet, unit="run",
                     writes_to=[out / VIDEOS])
     return [path for paths in done for path in paths]

@@ -4,8 +4,11 @@ the value and what is allowed, so a user knows exactly what to fix."""
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from typing import Any
+
+import numpy as np
 
 __all__ = [
     "check_bool",
@@ -37,7 +40,8 @@ def check_number(
 ) -> float:
     """Return ``value`` as a float after checking it is a finite number in the given range."""
     allowed = _describe(low, high, low_open, high_open)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    # numpy's numbers are numbers too (float32, int64: numbers.Real); its bool is not.
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ValueError(f"{field} = {value!r}: must be a number ({allowed})")
     value = float(value)
     if not math.isfinite(value):
@@ -52,8 +56,9 @@ def check_number(
 def check_int(field: str, value: Any, *, low: int | None = None, high: int | None = None) -> int:
     """Return ``value`` after checking it is an integer (not a bool) in [low, high]."""
     allowed = _describe(low, high, False, False)
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
         raise ValueError(f"{field} = {value!r}: must be an integer ({allowed})")
+    value = int(value)
     if (low is not None and value < low) or (high is not None and value > high):
         raise ValueError(f"{field} = {value}: must be an integer {allowed}")
     return value

@@ -155,3 +155,16 @@ def test_missing_state_is_one_state_for_every_marker() -> None:
     assert declared.codes[:, 0].tolist() == [0, 1]
     with pytest.raises(ValueError, match="holds value None, which is not among its declared"):
         DiscreteData.from_columns({"A": ["x", None]}, {"A": ["x"]}, missing="state")
+
+
+def test_a_string_where_a_sequence_is_meant_is_refused() -> None:
+    """from_columns({"X": "abc"}) and local_score(parents="XY") iterated the characters."""
+    from bayes import DiscreteData, local_score
+
+    with pytest.raises(ValueError, match="column 'X' = 'abc': must be a sequence of values"):
+        DiscreteData.from_columns({"X": "abc"})
+    with pytest.raises(ValueError, match="states of 'X' = 'ab': must be a sequence"):
+        DiscreteData.from_columns({"X": ["a"]}, states={"X": "ab"})
+    data = DiscreteData.from_columns({"X": [0, 1], "Y": [1, 0], "Z": [0, 0]})
+    with pytest.raises(ValueError, match=r"parents = 'XY': must be a sequence of column names"):
+        local_score(data, "Z", parents="XY")

@@ -85,9 +85,12 @@ def test_version(capsys: pytest.CaptureFixture[str]) -> None:
 def test_config_set_prints_the_resolved_config(tmp_path: Path,
                                                capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["config", "--set", "sim.vr=100", "--set", "experiment.trials=300"]) == 0
-    resolved = tomllib.loads(capsys.readouterr().out)
+    text = capsys.readouterr().out
+    resolved = tomllib.loads(text)
     assert resolved["sim"]["vr"] == 100.0 and resolved["sim"]["e_run"] == 3.0
-    assert resolved["experiment"]["improve_at"] == 150  # resolved: trials // 2
+    # Derived (trials // 2): shown, never written as a setting (issue 25, item 13).
+    assert "improve_at" not in resolved["experiment"]
+    assert "\n# improve_at = 150  (unset: trials // 2)\n" in text
     path = tmp_path / "mine.toml"
     assert main(["config", "--set", "learning.gamma=0.8", "--toml", str(path)]) == 0
     assert tomllib.loads(path.read_text())["learning"]["gamma"] == 0.8

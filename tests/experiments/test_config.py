@@ -99,3 +99,18 @@ def test_every_key_is_described() -> None:
     assert rows["sim.ca_start"][0] == "[150.0, 250.0]"
     assert rows["experiment.improve_at"][0] == "trials // 2"
     assert rows["learning.sample_rows"][0] == '"trial"'
+
+
+def test_a_written_config_leaves_the_derived_improve_at_to_the_trials(
+        tmp_path: Path) -> None:
+    """config --toml F --set sim.vr=100 wrote improve_at = 1000, so run --config F
+    --trials 600 was then refused."""
+    from experiments.cli import main
+
+    path = tmp_path / "f.toml"
+    assert main(["config", "--toml", str(path), "--set", "sim.vr=100"]) == 0
+    assert "\n# improve_at = 1000  (unset: trials // 2)\n" in path.read_text()
+    config = load_config(path, options={"experiment.trials": ("--trials 600", 600)})
+    assert (config.sim.vr, config.experiment.split) == (100.0, 300)
+    assert main(["config", "--toml", str(path), "--set", "experiment.improve_at=700"]) == 0
+    assert "\nimprove_at = 700\n" in path.read_text()

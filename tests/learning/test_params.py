@@ -25,5 +25,6 @@ def test_set_values_names_the_first_strength_out_of_range() -> None:
 
     table = np.full((25, 17), 200.0)
     table[3, 5] = 1e9
-    with pytest.raises(ValueError, match=r"1 are not, the first at state 3, action 5: 1000000000.0"):
+    with pytest.raises(ValueError,
+                       match=r"1 are not, the first at state 3, action 5: 1000000000.0"):
         ProfitSharing(LearningParams(), random.Random(0)).set_values(table)
