@@ -6,6 +6,7 @@ removes a file this program did not make."""
 
 from __future__ import annotations
 
+import errno
 import os
 import re
 import secrets
@@ -18,10 +19,12 @@ from pathlib import Path
 from experiments import interrupts
 
 __all__ = ["TEMP_PREFIX", "TEMP_SUFFIX", "atomic_folder", "atomic_path", "is_temporary",
-           "remove_folder", "temp_name", "write_atomic"]
+           "named", "remove_folder", "temp_name", "write_atomic"]
 
 TEMP_PREFIX = ".pursuit-bn-"
 TEMP_SUFFIX = ".tmp"
+#: errno values of a full disk or quota.
+_FULL = {errno.ENOSPC, getattr(errno, "EDQUOT", errno.ENOSPC)}
 # tempfile's random part: 8 characters of [a-z0-9_].
 _TEMPORARY = re.compile(rf"^{re.escape(TEMP_PREFIX)}.+\.[a-z0-9_]{{8}}{re.escape(TEMP_SUFFIX)}$")
 
@@ -64,9 +67,22 @@ def atomic_path(path: Path) -> Iterator[Path]:
         tmp.chmod(0o644)  # mkstemp makes it private to the user
         interrupts.check()  # an interrupt swallowed on the way never lets a file appear
         os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise named(exc, path) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def named(exc: OSError, path: Path) -> OSError:
+    """``exc`` with the file it was about (a full disk fails a write, which names none, or
+    the temporary, which the user never sees) and what to do when the disk is full."""
+    if exc.filename is not None and not any(is_temporary(Path(part))
+                                            for part in Path(exc.filename).parts):
+        return exc
+    hint = "; free some space, or give another --out" if exc.errno in _FULL else ""
+    return type(exc)(exc.errno, f"{exc.strerror or exc} while writing{hint}", str(path))
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -93,6 +109,9 @@ def atomic_folder(path: Path) -> Iterator[Path]:
             if not path.is_dir() or path.is_symlink():  # never trust a link as our folder
                 raise
             shutil.rmtree(tmp)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise named(exc, path) from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

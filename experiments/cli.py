@@ -47,7 +47,7 @@ def cmd_run(args: argparse.Namespace) -> None:
         if args.record is not None:
             from experiments.recording import parse_trials
 
-            parse_trials(args.record, config.experiment.trials)
+            parse_trials(args.record, config.experiment.trials, "--record")
         run_command(config, check_seed(args.seed), args.out, quiet=args.quiet,
                     record=args.record)
 
@@ -290,7 +290,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 1
     except OSError as exc:  # a file that cannot be written or read, after the checks
-        print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
+        shown = f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else exc
+        print(f"pursuit-bn {args.command}: error: {shown}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:
         code = exc.exit_code if isinstance(exc, Interrupted) else 130

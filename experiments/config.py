@@ -204,6 +204,9 @@ def parse_assignment(text: str) -> tuple[str, Any]:
 
 def _merge(raw: dict[str, dict[str, Any]], data: Mapping[str, Any], source: str) -> None:
     for section, table in data.items():
+        if not isinstance(table, Mapping) and section not in SECTIONS:
+            raise _unknown_key(section, f"{source}: {section} = {table!r} is a key outside any "
+                                        "table [section]: ")
         if section not in SECTIONS:
             raise ValueError(f"{source}: unknown section [{section}]; sections are "
                              f"{', '.join(SECTIONS)}")
@@ -229,7 +232,8 @@ def _nest(values: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 def read_toml(path: Path) -> dict[str, Any]:
     """A TOML file's tables; ValueError naming the file when it cannot be read or parsed."""
     try:
-        return tomllib.loads(Path(path).read_bytes().decode("utf-8"))
+        # utf-8-sig: a byte-order mark, which some editors write, is no TOML statement.
+        return tomllib.loads(Path(path).read_bytes().decode("utf-8-sig"))
     except OSError as exc:
         raise ValueError(f"cannot read config file {path}: {exc.strerror}") from None
     except UnicodeDecodeError as exc:

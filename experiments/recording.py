@@ -69,8 +69,9 @@ SELECTORS: dict[str, Selector] = {
 }
 
 
-def parse_trials(text: str, trials: int) -> list[int | str]:
-    """Parse ``1,1000,2000`` or selectors such as ``last-success`` (mixed freely).
+def parse_trials(text: str, trials: int, option: str = "--trials") -> list[int | str]:
+    """Parse ``1,1000,2000`` or selectors such as ``last-success`` (mixed freely); errors
+    name ``option`` (``run --record`` takes the same list as ``record --trials``).
 
     >>> parse_trials("1, 20,last-success", 100)
     [1, 20, 'last-success']
@@ -84,14 +85,15 @@ def parse_trials(text: str, trials: int) -> list[int | str]:
             number = int(part)
         except ValueError:
             raise ValueError(
-                f"--trials {text!r}: {part!r} is neither a trial number nor one of "
+                f"{option} {text!r}: {part!r} is neither a trial number nor one of "
                 f"{', '.join(SELECTORS)}"
             ) from None
         if not 1 <= number <= trials:
-            raise ValueError(f"--trials {text!r}: trial {number} is outside 1..{trials}")
+            raise ValueError(f"{option} {text!r}: trial {number} is outside 1..{trials} "
+                             "(the run's trials)")
         items.append(number)
     if not items:
-        raise ValueError("--trials: name at least one trial")
+        raise ValueError(f"{option}: name at least one trial")
     return items
 
 

@@ -58,6 +58,11 @@ def check_writable(folder: Path, option: str = "--out", subfolders: Sequence[str
     none of ``subfolders`` is a file; ValueError in one line naming the place otherwise.
     Without ``create`` nothing is made: only no file may stand where a folder goes."""
     for parent in (folder, *folder.parents):
+        if parent.is_symlink() and not parent.exists():
+            what = "is" if parent == folder else f"is under {parent}, which is"
+            raise ValueError(f"{option} {folder} {what} a symbolic link to "
+                             f"{os.readlink(parent)}, which does not exist: create that "
+                             f"folder, or give another {option}")
         if parent.exists() and not parent.is_dir():
             what = "is" if parent == folder else f"is under {parent}, which is"
             raise ValueError(f"{option} {folder} {what} a file, not a folder")

@@ -90,3 +90,42 @@ def test_bayes_max_parents_can_be_unset_in_a_file(tmp_path: Path) -> None:
     path.write_text('[bayes]\nmax_parents = "unset"\n')
     assert load_config(path).bayes.max_parents is None
     assert load_config(overrides=['bayes.max_parents=""']).bayes.max_parents is None
+
+
+def test_config_files_with_a_bom_or_a_key_outside_a_table(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf[sim]\nvr = 100\n")  # as some editors save UTF-8
+    assert load_config(bom).sim.vr == 100.0
+    top = tmp_path / "top.toml"
+    top.write_text("vr = 100\n")
+    assert main(["config", "--config", str(top)]) == 2
+    err = _one_line(capsys)
+    assert "vr = 100 is a key outside any table" in err and "did you mean sim.vr?" in err
+    assert "section" not in err.split("[section]")[1], err
+
+
+def test_run_record_names_its_own_option_and_a_dangling_out(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["run", "--record", "999", "--trials", "10", "--out", str(tmp_path / "o")]) == 2
+    assert "--record '999': trial 999 is outside 1..10" in _one_line(capsys)
+    dangling = tmp_path / "link"
+    dangling.symlink_to(tmp_path / "nowhere")
+    assert main(["run", *QUICK[4:], "--out", str(dangling)]) == 2
+    assert f"--out {dangling} is a symbolic link to {tmp_path / 'nowhere'}, which does not " \
+        "exist" in _one_line(capsys)
+
+
+def test_a_full_disk_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture[str]) -> None:
+    import errno
+
+    def full(self: Path, *args: object, **kwargs: object) -> int:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Path, "write_text", full)
+    assert main(["config", "--toml", str(tmp_path / "c.toml")]) == 1
+    err = _one_line(capsys)
+    assert f"{tmp_path / 'c.toml'}: No space left on device while writing; free some " \
+        "space" in err, err
+    assert list(tmp_path.iterdir()) == []
