@@ -50,7 +50,10 @@ def run_pairs_on_dask(client: Any, jobs: Sequence[Job], *, desc: str,
                       quiet: bool = False) -> list[JobOutcome]:
     """As ``experiments.jobs.run_pairs``, on the cluster of ``client``."""
     from distributed import wait
-    from tqdm import tqdm
+
+    from experiments.progress import tqdm_class
+
+    tqdm = tqdm_class()
 
     bar = tqdm(total=sum(job.n_runs for job in jobs), desc=desc, unit="run",
                file=sys.stderr, disable=quiet, dynamic_ncols=True)

@@ -5,11 +5,12 @@ and one at the end, never the thousands of redraws a bar would leave there."""
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import Any, Protocol
 
-__all__ = ["LINE_SECONDS", "Bar", "LineBar", "progress_bar", "trial_bar"]
+__all__ = ["LINE_SECONDS", "Bar", "LineBar", "progress_bar", "tqdm_class", "trial_bar"]
 
 #: Seconds between two progress lines when stderr is not a terminal.
 LINE_SECONDS = 10.0
@@ -64,6 +65,24 @@ class _Off:
         pass
 
 
+def tqdm_class() -> Any:
+    """tqdm, its write lock a thread lock. Our bars live in one process (workers draw none),
+    and tqdm's default lock holds a multiprocessing semaphore: under the forkserver or spawn
+    start method (Python 3.14's default on Linux) a named one, registered with
+    multiprocessing's resource tracker, which after a SIGKILL removes it and warns of a
+    "leaked semaphore"."""
+    from tqdm import tqdm
+
+    global _LOCKED
+    if not _LOCKED:
+        tqdm.set_lock(threading.RLock())
+        _LOCKED = True
+    return tqdm
+
+
+_LOCKED = False
+
+
 def progress_bar(total: int, desc: str, unit: str, *, show: bool = True,
                  leave: bool = True) -> Bar:
     """A progress display over ``total`` units on stderr (see the module's docstring)."""
@@ -71,10 +90,8 @@ def progress_bar(total: int, desc: str, unit: str, *, show: bool = True,
         return _Off()
     if not sys.stderr.isatty():
         return LineBar(total, desc, unit, leave=leave)
-    from tqdm import tqdm
-
-    bar: Bar = tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=leave,
-                    dynamic_ncols=True)
+    bar: Bar = tqdm_class()(total=total, desc=desc, unit=unit, file=sys.stderr, leave=leave,
+                            dynamic_ncols=True)
     return bar
 
 

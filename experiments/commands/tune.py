@@ -134,7 +134,9 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
              figures: bool = True, quiet: bool = False) -> dict[str, Any]:
     """Run (or resume) the study to ``budget`` points (a grid: at most its size) and write
     its outputs; returns the session's figures (runs computed and reused, seconds)."""
-    from tqdm import tqdm
+    from experiments.progress import tqdm_class
+
+    tqdm = tqdm_class()
 
     start = time.perf_counter()
     out = tune.plan.out

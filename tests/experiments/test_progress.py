@@ -45,3 +45,20 @@ def test_progress_into_a_pipe_is_a_few_plain_lines(argv: list[str], tmp_path: Pa
     elapsed = time.monotonic() - started
     assert "\r" not in done.stderr and "\x1b" not in done.stderr, done.stderr[:300]
     assert len(done.stderr.splitlines()) <= 1 + elapsed / progress.LINE_SECONDS, done.stderr
+
+
+def test_a_killed_command_s_bar_leaves_no_semaphore_to_warn_about() -> None:
+    """tqdm's default lock is a multiprocessing semaphore; under forkserver (Python 3.14's
+    default on Linux) a SIGKILL left it to the resource tracker, which warned of a leak."""
+    import subprocess
+    import sys
+
+    code = ("import multiprocessing as mp, os, signal, sys\n"
+            "mp.set_start_method('forkserver')\n"
+            "from experiments.progress import tqdm_class\n"
+            "bar = tqdm_class()(total=3, file=sys.stderr)\n"
+            "os.kill(os.getpid(), signal.SIGKILL)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == -9
+    assert "leaked semaphore" not in done.stderr, done.stderr

@@ -86,3 +86,20 @@ def test_a_folder_whose_name_disagrees_with_its_run_json_is_refused(
     write_manifest(folder)
     assert main(_readers(folder, tmp_path / "o")[0]) == 2
     assert "seed = -3, not an integer >= 0" in capsys.readouterr().err
+
+
+def test_the_partial_videos_of_a_killed_record_or_evaluate_are_removed_by_the_next_one(
+        run_folder: Path, tmp_path: Path) -> None:
+    """A SIGKILL leaves the renderer's .part files; evaluate's -ep names escaped the
+    cleanup, and neither evaluate nor record cleaned its folder."""
+    out = tmp_path / "o"
+    out.mkdir()
+    name = run_folder.name
+    partials = [f".{name}-greedy-e0-n2-ep0001.mp4.k3j_9x0a.part",
+                f".{name}-t0001.mp4.k3j_9x0b.part"]
+    mine = ".notes.mp4.k3j_9x0c.part"  # not ours: kept
+    for part in [*partials, mine]:
+        (out / part).write_bytes(b"half")
+    assert main(["evaluate", str(run_folder), "--episodes", "2", "--quiet", "--out",
+                 str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [mine]
