@@ -7,8 +7,9 @@ and the steps with t-intervals over episodes."""
 from __future__ import annotations
 
 import random
+from array import array
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 
 import numpy as np
@@ -16,6 +17,7 @@ import numpy as np
 from experiments.config import Config
 from experiments.runner import TrialRecord
 from experiments.stats import Estimate, mean_ci, proportion_ci
+from experiments.trial_log import TrialLog
 from learning import Learner, Mode, make_learner
 from sim import Trajectory, make_escape_strategy, run_trial
 
@@ -60,28 +62,41 @@ def evaluation_streams(run_seed: int, seed: int) -> tuple[random.Random, random.
 
 @dataclass(frozen=True)
 class Evaluation:
-    """The episodes of an evaluation (as trial records, numbered from 1), the recorded
-    trajectories, and the estimates over episodes."""
+    """The episodes of an evaluation (as trial records, numbered from 1, streamed to
+    ``log``: memory does not grow with the episodes), the recorded trajectories, and the
+    estimates over episodes (from the steps alone, kept as 4-byte integers)."""
 
     mode: PolicyMode
     seed: int
-    episodes: list[TrialRecord]
+    log: TrialLog
     trajectories: dict[int, Trajectory]
+    steps: array[int] = field(default_factory=lambda: array("i"))
+    steps_of_successes: array[int] = field(default_factory=lambda: array("i"))
+
+    @property
+    def n_episodes(self) -> int:
+        """Episodes played."""
+        return len(self.log)
+
+    @property
+    def episodes(self) -> list[TrialRecord]:
+        """Every episode's record, read back from the log."""
+        return self.log.records()
 
     @property
     def success(self) -> Estimate:
         """Success rate with its Wilson 95% interval."""
-        return proportion_ci(sum(e.success for e in self.episodes), len(self.episodes))
+        return proportion_ci(len(self.steps_of_successes), len(self.steps))
 
     @property
     def steps_success(self) -> Estimate:
         """Mean steps of the successful episodes with a 95% t-interval."""
-        return mean_ci([e.steps for e in self.episodes if e.success])
+        return mean_ci(self.steps_of_successes.tolist())
 
     @property
     def steps_all(self) -> Estimate:
         """Mean steps of all episodes with a 95% t-interval."""
-        return mean_ci([e.steps for e in self.episodes])
+        return mean_ci(self.steps.tolist())
 
 
 def check_counts(episodes: int, record: int) -> None:
@@ -102,14 +117,17 @@ def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]]
     policy_rng, ea_rng = evaluation_streams(run_seed, seed)
     policy = frozen_learner(config, strengths, mode, policy_rng)
     escape = make_escape_strategy(config.experiment.escape, config.sim)
-    records, trajectories = [], {}
+    ev = Evaluation(PolicyMode(mode), seed, TrialLog(), {})
     for episode in range(1, episodes + 1):
         result = run_trial(config.sim, policy, escape, ea_rng, record=episode <= record)
-        records.append(TrialRecord(episode, result.success, result.steps, result.energy_left,
-                                   result.wall_touches, result.positive_rewards,
-                                   result.negative_rewards))
+        ev.log.append(TrialRecord(episode, result.success, result.steps, result.energy_left,
+                                  result.wall_touches, result.positive_rewards,
+                                  result.negative_rewards))
+        ev.steps.append(result.steps)
+        if result.success:
+            ev.steps_of_successes.append(result.steps)
         if result.trajectory is not None:
-            trajectories[episode] = result.trajectory
+            ev.trajectories[episode] = result.trajectory
         if progress is not None:
             progress(1)
-    return Evaluation(PolicyMode(mode), seed, records, trajectories)
+    return ev

@@ -132,12 +132,15 @@ class TrialLog:
                             negative_rewards=int(r["negative_rewards"]))
                 for r in self._rows()]
 
-    def copy_to(self, path: Path) -> None:
-        """Write the rows so far as ``path`` (the bytes of trials.csv)."""
+    def copy_to(self, path: Path, first_column: str = FIELDS[0]) -> None:
+        """Write the rows so far as ``path`` (the bytes of trials.csv), streamed; the first
+        column named ``first_column`` (an evaluation's rows are episodes)."""
         self._file.flush()
         self._file.seek(0)
         try:
             with open(path, "w", encoding="utf-8", newline="") as target:
+                header = self._file.readline()
+                target.write(first_column + header[len(FIELDS[0]):])
                 shutil.copyfileobj(self._file, target)
         finally:
             self._file.seek(0, 2)

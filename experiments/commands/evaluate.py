@@ -8,12 +8,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from experiments.atomic import write_atomic
+from experiments.atomic import atomic_path, write_atomic
 from experiments.commands.record import read_folder
 from experiments.evaluation import Evaluation, PolicyMode, check_counts, evaluate
 from experiments.progress import trial_bar
 from experiments.provenance import versions
-from experiments.rundir import RunData, trials_csv
+from experiments.rundir import RunData
 from experiments.stats import Estimate
 from experiments.strengths import load_strengths
 from experiments.workspace import output_folder
@@ -34,7 +34,7 @@ def evaluation_json(ev: Evaluation, run_name: str, made_by: str) -> dict[str, An
         "run_code": made_by,
         "policy": ev.mode.value,
         "seed": ev.seed,
-        "episodes": len(ev.episodes),
+        "episodes": ev.n_episodes,
         "success_rate": {**_estimate(ev.success), "interval": "Wilson 95%"},
         "mean_steps_success": {**_estimate(ev.steps_success), "interval": "t 95%"},
         "mean_steps_all": {**_estimate(ev.steps_all), "interval": "t 95%"},
@@ -52,7 +52,7 @@ def _interval(e: Estimate, digits: int) -> str:
 
 def format_evaluation(ev: Evaluation, run_name: str) -> str:
     """Three lines for the terminal."""
-    return (f"{ev.mode.value} policy of {run_name}, {len(ev.episodes)} episodes (seed "
+    return (f"{ev.mode.value} policy of {run_name}, {ev.n_episodes} episodes (seed "
             f"{ev.seed}):\n  success rate {_interval(ev.success, 3)} (Wilson 95%)\n"
             f"  steps of successes {_interval(ev.steps_success, 1)}, of all episodes "
             f"{_interval(ev.steps_all, 1)} (t 95%)")
@@ -84,7 +84,8 @@ def _evaluate(data: RunData, strengths: Any, folder: Path, episodes: int, out: P
         close()
     stem = f"{folder.name}-{mode.value}-e{seed}-n{episodes}"
     written = [out / f"{stem}.csv", out / f"{stem}.json"]
-    write_atomic(written[0], trials_csv(ev.episodes).replace("trial,", "episode,", 1))
+    with atomic_path(written[0]) as tmp:  # streamed from the log, never held in memory
+        ev.log.copy_to(tmp, first_column="episode")
     summary = evaluation_json(ev, folder.name, data.versions.get("code", "unknown"))
     write_atomic(written[1], json.dumps(summary, indent=2) + "\n")
     exp = data.config.experiment
