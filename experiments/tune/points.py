@@ -10,6 +10,7 @@ before any starts set j + 1); other points in flight keep the workers busy meanw
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import json
 from collections.abc import Callable, Mapping, Sequence
@@ -118,12 +119,30 @@ class StepResult:
     ran: int = 0  # trials this job ran
 
 
+_FROZEN: list[bool] = []
+
+
+def _collect_finished() -> None:
+    """Free the finished runs' garbage before a new run. Their worlds' pymunk bodies and
+    shapes are reference cycles holding native memory the collector cannot weigh, so over a
+    study of hundreds of points they waited for rare full collections (RSS +42 MB from 10 to
+    240 points; benchmarks/memory.py --command tune). The first time, what survives (the
+    modules, the study) is frozen, so that each later collection looks at new objects only
+    and costs little."""
+    gc.collect()
+    if not _FROZEN:
+        gc.freeze()
+        _FROZEN.append(True)
+
+
 def advance_job(config: Config, seed: int, runner: Runner | None, upto: int,
                 out: Path) -> StepResult:
     """Bring a run to trial ``upto`` (a fresh one when ``runner`` is None); at its last
     trial write its run folder into ``out``. A top-level function, so a process pool or a
     Dask worker can take it."""
-    runner = runner if runner is not None else Runner(config, seed)
+    if runner is None:
+        _collect_finished()
+        runner = Runner(config, seed)
     ran = upto - runner.done
     runner.advance(upto)
     if upto < config.experiment.trials:
