@@ -115,3 +115,23 @@ def test_a_ps_bn_run_folder_keeps_its_network_as_bif_and_json(tmp_path: Path) ->
     assert main(["run", "--task", "c", "--method", "ps", "--trials", "4", "--out",
                  str(tmp_path / "ps"), "--quiet"]) == 0
     assert not list((tmp_path / "ps").glob("*/network.*"))
+
+
+def test_bn_writes_all_four_files_or_none(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """A failure at the last file (the PNG) used to leave the BIF and both JSON files."""
+    import errno
+
+    import experiments.figures
+
+    table = _planted(tmp_path / "t.csv", rows=60)
+
+    def full(*args: object, **kwargs: object) -> Path:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(experiments.figures, "draw_network", full)
+    out = tmp_path / "bn"
+    assert main(["bn", str(table), "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert "No space left on device" in err and str(out / "t") in err, err
+    assert [p.name for p in out.iterdir()] == []
