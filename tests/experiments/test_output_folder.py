@@ -200,3 +200,24 @@ def test_a_study_journal_that_is_a_link_is_refused(tmp_path: Path,
     err = capsys.readouterr().err.strip()
     assert "study.journal is a symbolic link" in err and len(err.splitlines()) == 1, err
     assert target.read_text() == "the user's"
+
+
+def test_the_atomic_writers_replace_a_link_never_write_through_it(tmp_path: Path) -> None:
+    from experiments.atomic import atomic_folder, write_atomic
+
+    target = tmp_path / "precious.txt"
+    target.write_text("the user's")
+    link = tmp_path / "out" / "report.md"
+    link.parent.mkdir()
+    link.symlink_to(target)
+    write_atomic(link, "ours\n")
+    assert not link.is_symlink() and link.read_text() == "ours\n"
+    assert target.read_text() == "the user's"
+    folder_target = tmp_path / "theirs"
+    folder_target.mkdir()
+    run_link = tmp_path / "out" / "a-ps-s0-0123456789"
+    run_link.symlink_to(folder_target)
+    with pytest.raises(OSError), atomic_folder(run_link) as tmp:  # never taken as ours
+        (tmp / "run.json").write_text("{}\n")
+    assert list(folder_target.iterdir()) == []
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [run_link.name, "report.md"]
