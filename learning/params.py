@@ -15,8 +15,9 @@ from sim.validation import check_bool, check_int, check_number
 if TYPE_CHECKING:
     from sim import Event
 
-#: The highest s_max: a roulette over the pairs of every input (25 x 17 of them) sums at most
-#: 425 strengths, which stays far from the float range (1.8e308) at this bound.
+#: The highest s_max (and the largest reward, boost and q0): a roulette over the pairs of every
+#: input (25 x 17 of them) sums at most 425 strengths, and a value learner's update adds a
+#: reward to a value, both far from the float range (1.8e308) at this bound.
 MAX_STRENGTH = 1e300
 #: The strength S_ref at which a value learner's boost matches profit sharing's +r_im in
 #: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
@@ -62,9 +63,12 @@ class LearningParams:
     s0: float = param(200.0, "initial strength S_0 of every pair (paper)", "s_min..s_max")
     gamma: float = param(0.9, "credit decay gamma along the episode (paper)", "> 0, <= 1")
     c: int = param(5, "episode capacity C, selected pairs (paper)", "integer >= 1")
-    positive_reward: float = param(5.0, "reward for detect and capture (paper)", "> 0")
-    negative_reward: float = param(-5.0, "reward for wall touch and lose sight (paper)", "< 0")
-    r_im: float = param(100.0, "strength added to each boosted pair r_im (paper)", ">= 0")
+    positive_reward: float = param(5.0, "reward for detect and capture (paper)",
+                                   "> 0, <= 1e300")
+    negative_reward: float = param(-5.0, "reward for wall touch and lose sight (paper)",
+                                   "< 0, >= -1e300")
+    r_im: float = param(100.0, "strength added to each boosted pair r_im (paper)",
+                         ">= 0, <= 1e300")
     boost_p0: bool = param(
         False,
         "boost a node even when its best p(R = positive | X = x) is 0 (reconstruction: round 1 "
@@ -91,7 +95,7 @@ class LearningParams:
         "(calibrated; not profit sharing's credit decay gamma)", "0..1",
     )
     q0: float = param(0.0, "q, sarsa: initial value of every pair (not searched)",
-                      "any finite number")
+                      "-1e300..1e300")
     temperature: float = param(
         0.03, "q, sarsa: softmax temperature tau of the first trial (calibrated)", "> 0"
     )
@@ -126,11 +130,12 @@ class LearningParams:
         check_int("learning.c", self.c, low=1)
         set_(self, "positive_reward", check_number("learning.positive_reward",
                                                    self.positive_reward, low=0.0,
-                                                   low_open=True))
+                                                   low_open=True, high=MAX_STRENGTH))
         set_(self, "negative_reward", check_number("learning.negative_reward",
                                                    self.negative_reward, high=0.0,
-                                                   high_open=True))
-        set_(self, "r_im", check_number("learning.r_im", self.r_im, low=0.0))
+                                                   high_open=True, low=-MAX_STRENGTH))
+        set_(self, "r_im", check_number("learning.r_im", self.r_im, low=0.0,
+                                                 high=MAX_STRENGTH))
         check_bool("learning.boost_p0", self.boost_p0)
         set_(self, "reward_decay", check_number("learning.reward_decay", self.reward_decay,
                                                 low=0.0, high=1.0, low_open=True))
@@ -138,7 +143,8 @@ class LearningParams:
                                          low_open=True))
         set_(self, "discount", check_number("learning.discount", self.discount, low=0.0,
                                             high=1.0))
-        set_(self, "q0", check_number("learning.q0", self.q0))
+        set_(self, "q0", check_number("learning.q0", self.q0, low=-MAX_STRENGTH,
+                                             high=MAX_STRENGTH))
         set_(self, "temperature", check_number("learning.temperature", self.temperature,
                                                low=0.0, low_open=True))
         set_(self, "temperature_decay", check_number("learning.temperature_decay",

@@ -28,3 +28,10 @@ def test_set_values_names_the_first_strength_out_of_range() -> None:
     with pytest.raises(ValueError,
                        match=r"1 are not, the first at state 3, action 5: 1000000000.0"):
         ProfitSharing(LearningParams(), random.Random(0)).set_values(table)
+
+
+@pytest.mark.parametrize("field", ["positive_reward", "negative_reward", "r_im", "q0"])
+def test_rewards_boosts_and_initial_values_are_bounded_too(field: str) -> None:
+    value = -1e308 if field == "negative_reward" else 1e308
+    with pytest.raises(ValueError, match=f"learning.{field} = "):
+        LearningParams(**{field: value})
