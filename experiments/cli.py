@@ -5,6 +5,7 @@ one-line message naming what to fix, exit code 2, and nothing written."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,15 +23,18 @@ from experiments.cli_options import (
     chosen,
     config_from_args,
     given_trials,
+    note_unused,
+    path_arg,
     refuse_written,
     single_run_config,
     split_list,
+    written_value,
 )
 from experiments.cli_tune import add_tune_parser
 from experiments.config import with_method, with_task
 from experiments.methods import PAPER_METHODS, MethodSpec, Task
 from experiments.provenance import code_fingerprint, package_version
-from learning import SampleRows
+from learning import TRACEBACK_ENV, SampleRows, UserCodeError
 
 __all__ = ["build_parser", "main"]
 
@@ -43,7 +47,7 @@ def cmd_run(args: argparse.Namespace) -> None:
         if args.record is not None:
             from experiments.recording import parse_trials
 
-            parse_trials(args.record, config.experiment.trials)
+            parse_trials(args.record, config.experiment.trials, "--record")
         run_command(config, check_seed(args.seed), args.out, quiet=args.quiet,
                     record=args.record)
 
@@ -60,17 +64,24 @@ def cmd_config(args: argparse.Namespace) -> None:
 def cmd_paper(args: argparse.Namespace) -> None:
     from experiments.commands.paper import learner_methods, paper_command
 
+    why = "paper runs every task with each --learners learner, without and with the improvement"
     with as_usage_error():
         for key in ("experiment.task", "experiment.method"):
-            refuse_written(args, key, "paper runs every task with each --learners learner, "
-                           "without and with the improvement")
+            refuse_written(args, key, why)
     config = batch_config(args)
+    for key in ("experiment.task", "experiment.method"):
+        note_unused(args, key, why)
     with as_usage_error():
+        rows = _sample_rows(args.sample_rows)
+        fixed = written_value(args, "learning.sample_rows", file=False)
+        if rows and fixed is not None and [SampleRows(fixed[1])] != list(rows):
+            raise ValueError(f"--sample-rows {args.sample_rows} and {fixed[0]} disagree; give "
+                             "one of them")
         learners = split_list(args.learners, _learner, "--learners")
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
                       seed_start=args.seed_start, methods=learner_methods(learners),
-                      sample_rows=_sample_rows(args.sample_rows))
+                      sample_rows=rows)
 
 
 def _sample_rows(text: str | None) -> tuple[SampleRows, ...]:
@@ -128,7 +139,18 @@ def cmd_structure(args: argparse.Namespace) -> None:
                          "the row definitions on one learner's trials up to improve_at, "
                          "where no improvement has acted: give one learner, e.g. --method "
                          f"{methods[0].learner}")
+    why = ("structure learns the network at improve_at under every sample-row definition, "
+           "with or without the shadow network")
+    with as_usage_error():
+        for key in ("learning.sample_rows", "experiment.shadow_bn"):
+            refuse_written(args, key, why)
     base = with_method(batch_config(args), methods[0])
+    for key in ("learning.sample_rows", "experiment.shadow_bn"):
+        note_unused(args, key, why)
+    if base.experiment.split < 1:
+        raise UsageError(f"--trials {base.experiment.trials}: structure learns from the trials "
+                         f"up to improve_at = {base.experiment.split}, which makes no sample: "
+                         "give at least 2 trials (improve_at >= 1)")
     configs = [with_task(base, t) for t in chosen(args, "task", Task.parse, [Task.A, Task.C])]
     with as_usage_error():
         structure_command(configs, args.seeds, args.out, workers=args.workers,
@@ -144,7 +166,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
                                    "trials.csv, run.json, strengths.csv, timing.json into "
                                    "OUT/<task>-<method>-s<seed>-<hash>/.")
     p.add_argument("--trials", type=int, help="number of trials (default: config, 2000)")
-    p.add_argument("--out", type=Path, default=Path("results"),
+    p.add_argument("--out", type=path_arg, default=Path("results"),
                    help="folder for the run folder (default: results)")
     p.add_argument("--record", metavar="LIST",
                    help="also write MP4 videos of these trials into OUT/videos, from the "
@@ -156,7 +178,7 @@ def _add_run_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
                        description="Print every key with its default, allowed range and "
                                    "meaning; with --config or --set, print the config they "
                                    "resolve to, as TOML.")
-    p.add_argument("--toml", type=Path, metavar="FILE",
+    p.add_argument("--toml", type=path_arg, metavar="FILE",
                    help="write the defaults (or the resolved config) as a TOML file "
                         "('-' = stdout)")
     add_config_options(p)
@@ -187,7 +209,7 @@ def _add_batch_parsers(sub: argparse._SubParsersAction[argparse.ArgumentParser])
         "report", help="rebuild report.md, sets.csv and the figures from run folders",
         description="Rebuild DIR/report.md, DIR/sets.csv and DIR/figures/ from the complete "
                     "run folders in DIR (as `pursuit-bn paper` writes them).")
-    p.add_argument("dir", type=Path, metavar="DIR", help="a folder of run folders")
+    p.add_argument("dir", type=path_arg, metavar="DIR", help="a folder of run folders")
     p.add_argument("--no-figures", action="store_true", help="tables only")
     p.set_defaults(func=cmd_report)
 
@@ -236,6 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Profit sharing supported by an MDL Bayesian network (Kitakoshi et al.) "
                     "in a pymunk pursuit world.",
     )
+    parser.add_argument("--traceback", action="store_true",
+                        help=f"when your own code (a learner, an objective) fails, also print "
+                             f"its traceback (or set {TRACEBACK_ENV}=1)")
     parser.add_argument("--version", action="version",
                         version=f"pursuit-bn {package_version()} (code {code_fingerprint()})")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -259,8 +284,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except OSError as exc:  # a file that cannot be written or read, after the checks
+    except UserCodeError as exc:  # the user's learner or objective: their bug, one line
+        if args.traceback or os.environ.get(TRACEBACK_ENV, "") not in ("", "0"):
+            print(exc.detail, end="", file=sys.stderr)
         print(f"pursuit-bn {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a file that cannot be written or read, after the checks
+        shown = f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else exc
+        print(f"pursuit-bn {args.command}: error: {shown}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:
         code = exc.exit_code if isinstance(exc, Interrupted) else 130

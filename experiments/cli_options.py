@@ -6,17 +6,26 @@ beats a default they did not; an option and a --set that disagree are refused.""
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
-from experiments.config import Config, load_config, parse_assignment, plain, read_toml
+from experiments.config import (
+    Config,
+    config_paths,
+    load_config,
+    parse_assignment,
+    plain,
+    read_toml,
+)
 from experiments.methods import Task
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
            "add_config_options", "add_run_options", "as_usage_error", "batch_config",
            "check_seed", "chosen", "config_from_args", "given_options", "given_trials",
+           "note_unused", "path_arg",
            "refuse_written", "single_run_config", "split_list", "written_value"]
 
 T = TypeVar("T")
@@ -26,6 +35,15 @@ T = TypeVar("T")
 BATCH_TRIALS = {"paper": 2000, "sweep": 600, "structure": 2000}
 #: The most seeds one command may run (each is a job held in memory until it runs).
 MAX_SEEDS = 100_000
+
+
+def path_arg(text: str) -> Path:
+    """An option's path; an empty one is refused (``Path("")`` would silently be the
+    current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is an empty path: give a file or folder "
+                                         "(. for the current folder)")
+    return Path(text)
 
 
 class UsageError(Exception):
@@ -101,11 +119,12 @@ def written_value(args: argparse.Namespace, key: str, *, file: bool = True,
         name, value = parse_assignment(text)
         if name == key:
             return f"--set {text.strip()}", value
-    if file and args.config is not None:
+    if file:
         section, _, name = key.partition(".")
-        table = read_toml(args.config).get(section)
-        if isinstance(table, dict) and name in table:
-            return f"{key} = {table[name]!r} of {args.config}", table[name]
+        for path in reversed(config_paths(args.config)):  # the last file that sets it wins
+            table = read_toml(path).get(section)
+            if isinstance(table, dict) and name in table:
+                return f"{key} = {table[name]!r} of {path}", table[name]
     return None
 
 
@@ -116,6 +135,15 @@ def refuse_written(args: argparse.Namespace, key: str, why: str,
     written = written_value(args, key, file=False)
     if written is not None and (allowed is None or plain(written[1]) != allowed):
         raise ValueError(f"{written[0]} cannot apply: {why} (leave {key} out)")
+
+
+def note_unused(args: argparse.Namespace, key: str, why: str) -> None:
+    """Say on stderr that the config file's ``key`` is not used (the command sets it; a
+    file's value gives way, as a default does, but never without a word)."""
+    written = written_value(args, key)
+    if written is not None and written[0].startswith(key):
+        print(f"pursuit-bn {args.command}: note: {written[0]} is not used: {why}",
+              file=sys.stderr)
 
 
 def chosen(args: argparse.Namespace, option: str, parse: Callable[[str, str], T],
@@ -148,8 +176,10 @@ def split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T
 
 
 def add_config_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, metavar="FILE.toml",
-                        help="a TOML config file (see `pursuit-bn config --toml`)")
+    parser.add_argument("--config", type=path_arg, action="append", metavar="FILE.toml",
+                        help="a TOML config file (see `pursuit-bn config --toml`; "
+                             "repeatable: the files merge in order, a later one's keys "
+                             "winning)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         dest="overrides",
                         help="override one key with a TOML value, e.g. --set sim.vr=100 "
@@ -187,6 +217,6 @@ def add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int)
                         help="run on an existing Dask cluster, e.g. tcp://host:8786 "
                              "(needs pip install 'pursuit-bn[cluster]')")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
-    parser.add_argument("--out", type=Path, default=Path(command),
+    parser.add_argument("--out", type=path_arg, default=Path(command),
                         help=f"output folder (default: {command})")
     add_config_options(parser)

@@ -29,9 +29,11 @@ class FolderInUse(ValueError):
 
 
 #: A video the renderer was writing (``renderers.video``: ``.<name>.<random>.part``), named
-#: as this program names videos (``<run folder>-t<trial>.mp4``).
+#: as this program names videos (``<run folder>-t<trial>.mp4``, and evaluate's
+#: ``<run folder>-<policy>-e<seed>-n<episodes>-ep<episode>.mp4``).
 _PARTIAL_VIDEO = re.compile(
-    r"^\.[abc]-\S+-s\d+-[0-9a-f]{10}-t\d{4}\.(mp4|gif)\.[a-z0-9_]{8}\.part$")
+    r"^\.[abc]-\S+-s\d+-[0-9a-f]{10}-(t\d{4}|(greedy|roulette)-e\d+-n\d+-ep\d{4})"
+    r"\.(mp4|gif)\.[a-z0-9_]{8}\.part$")
 
 
 def clean_stray_temp(folder: Path) -> list[Path]:
@@ -56,6 +58,11 @@ def check_writable(folder: Path, option: str = "--out", subfolders: Sequence[str
     none of ``subfolders`` is a file; ValueError in one line naming the place otherwise.
     Without ``create`` nothing is made: only no file may stand where a folder goes."""
     for parent in (folder, *folder.parents):
+        if parent.is_symlink() and not parent.exists():
+            what = "is" if parent == folder else f"is under {parent}, which is"
+            raise ValueError(f"{option} {folder} {what} a symbolic link to "
+                             f"{os.readlink(parent)}, which does not exist: create that "
+                             f"folder, or give another {option}")
         if parent.exists() and not parent.is_dir():
             what = "is" if parent == folder else f"is under {parent}, which is"
             raise ValueError(f"{option} {folder} {what} a file, not a folder")

@@ -8,14 +8,15 @@ import json
 from pathlib import Path
 from typing import Any
 
-from experiments.atomic import write_atomic
+from experiments.atomic import atomic_path, write_atomic
 from experiments.commands.record import read_folder
-from experiments.evaluation import Evaluation, PolicyMode, evaluate
+from experiments.evaluation import Evaluation, PolicyMode, check_counts, evaluate
 from experiments.progress import trial_bar
 from experiments.provenance import versions
-from experiments.rundir import trials_csv
+from experiments.rundir import RunData
 from experiments.stats import Estimate
 from experiments.strengths import load_strengths
+from experiments.workspace import output_folder
 from renderers import VideoLabel, VideoOptions, render_trial
 from sim import state_names
 
@@ -33,7 +34,7 @@ def evaluation_json(ev: Evaluation, run_name: str, made_by: str) -> dict[str, An
         "run_code": made_by,
         "policy": ev.mode.value,
         "seed": ev.seed,
-        "episodes": len(ev.episodes),
+        "episodes": ev.n_episodes,
         "success_rate": {**_estimate(ev.success), "interval": "Wilson 95%"},
         "mean_steps_success": {**_estimate(ev.steps_success), "interval": "t 95%"},
         "mean_steps_all": {**_estimate(ev.steps_all), "interval": "t 95%"},
@@ -51,7 +52,7 @@ def _interval(e: Estimate, digits: int) -> str:
 
 def format_evaluation(ev: Evaluation, run_name: str) -> str:
     """Three lines for the terminal."""
-    return (f"{ev.mode.value} policy of {run_name}, {len(ev.episodes)} episodes (seed "
+    return (f"{ev.mode.value} policy of {run_name}, {ev.n_episodes} episodes (seed "
             f"{ev.seed}):\n  success rate {_interval(ev.success, 3)} (Wilson 95%)\n"
             f"  steps of successes {_interval(ev.steps_success, 1)}, of all episodes "
             f"{_interval(ev.steps_all, 1)} (t 95%)")
@@ -62,9 +63,19 @@ def evaluate_command(folder: Path, episodes: int, out: Path, *,
                      record: int = 0, quiet: bool = False) -> list[Path]:
     """Evaluate the run in ``folder``; write ``<run>-<mode>-e<seed>-n<episodes>.csv`` (one
     row per episode) and ``.json`` (the estimates) and the videos into ``out``."""
+    check_counts(episodes, record)
     data = read_folder(folder)
     strengths = load_strengths(folder / "strengths.csv", state_names(data.config.sim))
     mode = PolicyMode(mode)
+    with output_folder(out):  # checked and held before the episodes, not after them
+        written = _evaluate(data, strengths, folder, episodes, out, mode, seed, record, quiet)
+    for path in written:
+        print(f"wrote {path}")
+    return written
+
+
+def _evaluate(data: RunData, strengths: Any, folder: Path, episodes: int, out: Path,
+              mode: PolicyMode, seed: int, record: int, quiet: bool) -> list[Path]:
     update, close = trial_bar(episodes, f"{folder.name} {mode.value}", not quiet)
     try:
         ev = evaluate(data.config, data.seed, strengths, episodes, mode=mode, seed=seed,
@@ -73,7 +84,8 @@ def evaluate_command(folder: Path, episodes: int, out: Path, *,
         close()
     stem = f"{folder.name}-{mode.value}-e{seed}-n{episodes}"
     written = [out / f"{stem}.csv", out / f"{stem}.json"]
-    write_atomic(written[0], trials_csv(ev.episodes).replace("trial,", "episode,", 1))
+    with atomic_path(written[0]) as tmp:  # streamed from the log, never held in memory
+        ev.log.copy_to(tmp, first_column="episode")
     summary = evaluation_json(ev, folder.name, data.versions.get("code", "unknown"))
     write_atomic(written[1], json.dumps(summary, indent=2) + "\n")
     exp = data.config.experiment
@@ -83,7 +95,5 @@ def evaluate_command(folder: Path, episodes: int, out: Path, *,
         written.append(render_trial(trajectory, data.config.sim,
                                     out / f"{stem}-ep{episode:04d}.mp4", label, VideoOptions()))
     print(format_evaluation(ev, folder.name))
-    for path in written:
-        print(f"wrote {path}")
     return written
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.atomic import write_atomic
-from experiments.config import Config, load_config, parse_assignment, to_dict
+from experiments.config import Config, ConfigPaths, load_config, parse_assignment, to_dict
 from experiments.dask_jobs import worker_count
 from experiments.executors import open_executor
 from experiments.methods import Task
@@ -58,7 +58,7 @@ class TuneSetup:
 
 
 def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
-                 tasks: Sequence[Task] | None, out: Path, *, config_path: Path | None = None,
+                 tasks: Sequence[Task] | None, out: Path, *, config_path: ConfigPaths = None,
                  overrides: Sequence[str] = (), defaults: Mapping[str, Any] | None = None,
                  options: Mapping[str, tuple[str, Any]] | None = None) -> TuneSetup:
     """Check everything and return the setup; ValueError (one line) for anything wrong.
@@ -134,7 +134,9 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
              figures: bool = True, quiet: bool = False) -> dict[str, Any]:
     """Run (or resume) the study to ``budget`` points (a grid: at most its size) and write
     its outputs; returns the session's figures (runs computed and reused, seconds)."""
-    from tqdm import tqdm
+    from experiments.progress import tqdm_class
+
+    tqdm = tqdm_class()
 
     start = time.perf_counter()
     out = tune.plan.out
@@ -145,7 +147,8 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
         budget = min(budget, math.prod(len(v) for v in grid.values()))
     described = (f"Optuna's grid over the {budget} points, each once, in an order "
                  f"shuffled by --seed {seed}" if use_grid else f"Optuna's TPE (--seed {seed})")
-    with output_folder(out, subfolders=[POINTS]):  # one command per folder, tune or not
+    # One command per folder, tune or not; every output place checked before the study.
+    with output_folder(out, subfolders=[POINTS, *([TUNE_FIGURES] if figures else [])]):
         for folder in sorted((out / POINTS).glob("*")):
             clean_stray_temp(folder)  # run folders an interrupted tune left half-written
         study = open_study(out, tune.objective.direction, tune.setup(), sampler=chosen,

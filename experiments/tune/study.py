@@ -84,15 +84,26 @@ def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: 
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     journal = out / JOURNAL_FILE
+    if journal.is_symlink() or (journal.exists() and not journal.is_file()):
+        what = "a symbolic link" if journal.is_symlink() else "not a file"
+        raise ValueError(f"{journal} is {what}, not this program's study journal: remove it, "
+                         "or give another --out")
     _repair(journal)
     pruner: optuna.pruners.BasePruner = (
         optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER_POINTS,
                                     n_warmup_steps=first_prunable_set(n_sets))
         if prune else optuna.pruners.NopPruner())
-    study = optuna.create_study(
-        storage=JournalStorage(JournalFileBackend(str(journal))), study_name=STUDY_NAME,
-        direction=direction, sampler=sampler, pruner=pruner,
-        load_if_exists=True)
+    try:
+        study = optuna.create_study(
+            storage=JournalStorage(JournalFileBackend(str(journal))), study_name=STUDY_NAME,
+            direction=direction, sampler=sampler, pruner=pruner,
+            load_if_exists=True)
+    except (ValueError, KeyError, TypeError) as exc:  # a damaged line inside the journal
+        if isinstance(exc, optuna.exceptions.DuplicatedStudyError):
+            raise
+        raise ValueError(f"{journal} is damaged ({type(exc).__name__}: {exc}); it cannot be "
+                         "resumed: move it away to start the study afresh (its points' runs "
+                         "are reused), or give another --out") from None
     plain = json.loads(json.dumps(setup))
     stored = study.user_attrs.get(SETUP_ATTR)
     if stored is None:
@@ -121,9 +132,11 @@ def recover_running(study: Any, keys: Iterable[str]) -> list[int]:
 
 
 def counts_toward_budget(trial: Any) -> bool:
-    """Complete and pruned points count, and points whose config was refused (they were
-    evaluated: the answer is no); failures of a killed run do not."""
+    """Complete and pruned points count, and points whose config was refused or whose user
+    objective failed (they were evaluated: the answer is no); failures of a killed run do
+    not."""
     from optuna.trial import TrialState
 
     return bool(trial.state in (TrialState.COMPLETE, TrialState.PRUNED)
-                or (trial.state == TrialState.FAIL and "invalid" in trial.user_attrs))
+                or (trial.state == TrialState.FAIL
+                    and ("invalid" in trial.user_attrs or "objective_error" in trial.user_attrs)))

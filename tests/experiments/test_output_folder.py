@@ -159,3 +159,65 @@ def test_paper_refuses_a_folder_with_runs_of_another_config_before_running(
     assert len(err.splitlines()) == 1 and "2 different configs" in err, err
     assert "experiment.trials" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("kind", ["symlink", "hardlink", "folder", "dangling"])
+def test_a_lock_path_that_is_no_file_of_ours_is_refused_and_never_written(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], kind: str) -> None:
+    """The lock used to be opened through a link: the user's file was truncated."""
+    out = tmp_path / "out"
+    out.mkdir()
+    target = tmp_path / "precious.txt"
+    target.write_text("the user's")
+    lock = out / ".pursuit-bn.lock"
+    if kind == "symlink":
+        lock.symlink_to(target)
+    elif kind == "hardlink":
+        os.link(target, lock)
+    elif kind == "folder":
+        lock.mkdir()
+    else:
+        lock.symlink_to(tmp_path / "nowhere")
+    assert main(["run", "--task", "a", "--method", "ps", *TINY, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(lock) in err and "remove it" in err, err
+    assert target.read_text() == "the user's"
+    assert not (tmp_path / "nowhere").exists()
+    assert not list(out.glob("a-*"))
+
+
+def test_a_study_journal_that_is_a_link_is_refused(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "study"
+    out.mkdir()
+    target = tmp_path / "precious.txt"
+    target.write_text("the user's")
+    (out / "study.journal").symlink_to(target)
+    space = tmp_path / "space.toml"
+    space.write_text("[sim.vr]\nchoices = [100.0]\n")
+    assert main(["tune", "--space", str(space), "--workers", "1", "--quiet", "--budget", "1",
+                 *TINY, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "study.journal is a symbolic link" in err and len(err.splitlines()) == 1, err
+    assert target.read_text() == "the user's"
+
+
+def test_the_atomic_writers_replace_a_link_never_write_through_it(tmp_path: Path) -> None:
+    from experiments.atomic import atomic_folder, write_atomic
+
+    target = tmp_path / "precious.txt"
+    target.write_text("the user's")
+    link = tmp_path / "out" / "report.md"
+    link.parent.mkdir()
+    link.symlink_to(target)
+    write_atomic(link, "ours\n")
+    assert not link.is_symlink() and link.read_text() == "ours\n"
+    assert target.read_text() == "the user's"
+    folder_target = tmp_path / "theirs"
+    folder_target.mkdir()
+    run_link = tmp_path / "out" / "a-ps-s0-0123456789"
+    run_link.symlink_to(folder_target)
+    with pytest.raises(OSError), atomic_folder(run_link) as tmp:  # never taken as ours
+        (tmp / "run.json").write_text("{}\n")
+    assert list(folder_target.iterdir()) == []
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [run_link.name, "report.md"]
