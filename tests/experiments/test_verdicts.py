@@ -94,3 +94,23 @@ def test_seeds_needed_at_small_sds() -> None:
 def test_power_far_out_is_one_not_nan() -> None:
     # A noncentrality of about 34, where scipy's noncentral t gives nan: power is 1.
     assert power_helps(67, 0.0119, 0.05, 0.05 / 6) == pytest.approx(1.0)
+
+
+def test_the_registered_differences_recompute_the_published_family_table() -> None:
+    """docs/prereg/differences.csv (the registered run's per-seed differences) gives, row
+    for row, the family table docs/results.md publishes; and it is read back as written."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("family_table",
+                                                  root / "docs" / "prereg" / "family_table.py")
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    members = script.read_members(script.CSV)
+    assert [len(m.differences) for m in members] == [67] * 6
+    assert script.members_csv(members) == script.CSV.read_text()
+    rows = [line for line in script.family_table(members) if line.startswith("| (")]
+    published = (root / "docs" / "results.md").read_text().splitlines()
+    assert len(rows) == 6 and all(row in published for row in rows)
