@@ -19,7 +19,9 @@ from experiments.envs_common import (
     EnvConfig,
     InputObservations,
     LiveFrames,
+    check_actions_started,
     check_options,
+    check_reset_options,
     ea_stream,
     resolve_config,
     reward_table,
@@ -27,6 +29,7 @@ from experiments.envs_common import (
     step_info,
 )
 from renderers import VideoOptions
+from renderers.window import Window
 from sim import N_ACTIONS, N_STATES, Event, TrialStepper, make_escape_strategy
 from sim.kernel import NO_LIMIT
 
@@ -51,9 +54,12 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         is not applied); the EA is ``experiment.task``'s.
     task : str or None
         ``"a"`` (static EA), ``"b"`` (fleeing) or ``"c"`` (random), over the config's.
-    render_mode : None or "rgb_array"
+    render_mode : None, "rgb_array" or "human"
         ``"rgb_array"``: ``render()`` returns the latest state as an H x W x 3 ``uint8`` array
         drawn by ``renderers`` (500 x 560 by default: the arena and a text strip).
+        ``"human"``: the same frames in a pygame window, drawn at every ``reset`` and
+        ``step`` (at most ``render_fps`` a second; ``render()`` returns None); without a
+        display the constructor raises ``renderers.window.NoDisplayError``.
     observe_energy : bool
         False (default): the observation is the 25 inputs, ``MultiBinary(25)``. True: a
         ``Dict`` with ``"inputs"`` (the same) and ``"energy"`` (``Box(0, sim.e_ca0, (1,))``,
@@ -76,7 +82,9 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
     CA-wall contacts, rewarded or not), ``world_steps``, ``steps`` (world steps so far),
     ``energy``, ``ca_position``, ``ea_position``, ``ca_action``/``ea_action`` (played),
     ``visible`` (the EA within Vr), ``ca_must_select``/``ea_must_select`` (the paper's rule
-    asks for a selection at the next step). ``reset(seed=s)`` fixes the whole episode,
+    asks for a selection at the next step), and on an episode's last step only
+    ``is_success`` (the CA captured the EA; Stable-Baselines3's ``rollout/success_rate``).
+    ``reset(seed=s)`` fixes the whole episode,
     the EA's random choices included (drawn from ``self.np_random``).
 
     Examples
@@ -91,7 +99,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
     """
 
     # Gymnasium declares metadata an instance variable: mypy refuses a ClassVar here.
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}  # noqa: RUF012
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 30}  # noqa: RUF012
 
     def __init__(
         self,
@@ -121,6 +129,9 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         self._trial = TrialStepper(params, make_escape_strategy(self.task.escape, params),
                                    segments=self.hold_actions and render_mode is None)
         self._frames = LiveFrames(params, render_options) if render_mode is not None else None
+        self._window = (Window("pursuit-bn", self.metadata["render_fps"])
+                        if render_mode == "human" else None)
+        self._started = False
         self.action_space = spaces.Discrete(N_ACTIONS)
         inputs = spaces.MultiBinary(N_STATES)
         self.observation_space: spaces.Space[Any] = (
@@ -138,11 +149,14 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Observation, dict[str, Any]]:
         """Start a new trial; ``seed`` reseeds ``self.np_random`` (and so the EA); no
-        options are used."""
+        options are taken (None or ``{}``; a key is refused)."""
+        check_reset_options(options)
         super().reset(seed=seed)
         self._trial.reset(ea_rng=ea_stream(self.np_random))
+        self._started = True
         if self._frames is not None:
             self._frames.start(self._trial)
+            self._show()
         return self._observation(), step_info(self._trial, (), 0, 0)
 
     def step(
@@ -150,6 +164,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
     ) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """Play ``action`` (0..16, ``sim.ACTION_NAMES``) for one world step, or with
         ``hold_actions`` until the paper's rule asks for a new selection."""
+        check_actions_started(self._started)
         trial, rewards, frames = self._trial, self._rewards, self._frames
         action = operator.index(action)
         steps, touches = trial.steps, trial.wall_touches
@@ -176,17 +191,34 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
             reward += rewards[event]
         captured = trial.captured
         truncated = not captured and (trial.done or (limit is not None and trial.steps >= limit))
-        return (self._observation(), reward, captured, truncated,
-                step_info(trial, events, trial.wall_touches - touches, trial.steps - steps))
+        info = step_info(trial, events, trial.wall_touches - touches, trial.steps - steps)
+        if captured or truncated:
+            info["is_success"] = captured
+        if frames is not None:
+            self._show()
+        return self._observation(), reward, captured, truncated, info
+
+    def _show(self) -> None:
+        if self._window is not None and self._frames is not None:
+            self._window.show(self._frames.frame())
 
     def render(self) -> np.ndarray | None:
         """The latest state as an H x W x 3 ``uint8`` array (``render_mode="rgb_array"``);
-        None without a render mode."""
+        None with ``"human"`` (the window is drawn at every step) or without a render
+        mode."""
         if self._frames is None:
             gymnasium.logger.warn("render() called without a render mode: create the "
                                   "environment with render_mode='rgb_array'")
             return None
+        if self._window is not None:
+            self._show()
+            return None
         return self._frames.frame()
+
+    def close(self) -> None:
+        """Close the window of ``render_mode="human"`` (if one is open)."""
+        if self._window is not None:
+            self._window.close()
 
 
 if ENV_ID not in gymnasium.registry:

@@ -23,11 +23,15 @@ __all__ = [
     "EnvConfig",
     "InputObservations",
     "LiveFrames",
+    "check_actions_started",
     "check_options",
+    "check_reset_options",
     "ea_stream",
     "resolve_config",
     "reward_table",
     "state_names",
+    "state_space",
+    "state_vector",
     "step_info",
 ]
 
@@ -40,13 +44,42 @@ EVENT_NAMES: tuple[str, ...] = tuple(e.name.lower() for e in Event)
 
 
 def check_options(render_mode: str | None, max_steps: int | None,
-                  render_modes: Sequence[str]) -> None:
+                  render_modes: Sequence[str], name: str = "max_steps") -> None:
     """The options both environments take: a render mode of ``render_modes`` (or None) and a
-    step limit (None or an integer >= 1); ValueError naming the option."""
+    step limit (None or an integer >= 1, called ``name``); ValueError naming the option."""
     if render_mode is not None and render_mode not in render_modes:
-        raise ValueError(f"render_mode = {render_mode!r}: must be None or 'rgb_array'")
-    if max_steps is not None and (not isinstance(max_steps, int) or max_steps < 1):
-        raise ValueError(f"max_steps = {max_steps!r}: must be None or an integer >= 1")
+        allowed = ", ".join(repr(m) for m in render_modes)
+        raise ValueError(f"render_mode = {render_mode!r}: must be None or one of {allowed}")
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
+                                  or max_steps < 1):
+        raise ValueError(f"{name} = {max_steps!r}: must be None or an integer >= 1")
+
+
+def check_reset_options(options: object, keys_allowed: bool = False) -> None:
+    """``reset``'s ``options``: None or a mapping, and without ``keys_allowed`` an empty one
+    (the environments take no options; a key would be silently ignored otherwise).
+    ValueError naming what was passed.
+
+    >>> check_reset_options({})
+    >>> check_reset_options({"start": 1})
+    Traceback (most recent call last):
+    ...
+    ValueError: reset(options={'start': 1}): takes no reset options (unknown key 'start')
+    """
+    if options is None:
+        return
+    if not isinstance(options, Mapping):
+        raise ValueError(f"reset(options={options!r}): must be None or a dict")
+    if options and not keys_allowed:
+        keys = ", ".join(repr(k) for k in options)
+        raise ValueError(f"reset(options={dict(options)!r}): takes no reset options "
+                         f"(unknown key {keys})")
+
+
+def check_actions_started(started: bool) -> None:
+    """``step`` before the first ``reset``: RuntimeError saying to call ``reset()`` first."""
+    if not started:
+        raise RuntimeError("step() before reset(): call reset() first")
 
 
 def resolve_config(config: EnvConfig, task: str | None = None) -> Config:
@@ -94,6 +127,50 @@ def ea_stream(np_random: np.random.Generator) -> random.Random:
     ``reset(seed=s)`` fixes it). Tests rebuild it this way to replay an episode with
     ``run_trial``."""
     return random.Random(int(np_random.integers(0, 2**63)))
+
+
+#: What ``state()`` holds, element by element (docs/env.md).
+STATE_FIELDS: tuple[str, ...] = (
+    "ca_x", "ca_y", "ca_vx", "ca_vy", "ea_x", "ea_y", "ea_vx", "ea_vy", "energy", "steps")
+
+
+def _ea_velocities(trial: TrialStepper) -> tuple[tuple[float, float], ...] | None:
+    """The EA's velocity per action as the kernel moves it (None: it never moves)."""
+    escape = trial.escape
+    if escape is None:
+        return trial.rules.ca_velocity
+    return escape.velocity_table if escape.uses_inputs else None
+
+
+def state_vector(trial: TrialStepper) -> np.ndarray:
+    """The world's state (``STATE_FIELDS``): both bodies' centres and velocities (the
+    velocity of the action each played in the last world step, what its body moves at),
+    the CA's energy and the world steps so far, as ``float64``."""
+    ca_vx, ca_vy = trial.rules.ca_velocity[trial.ca_action]
+    table = _ea_velocities(trial)
+    ea_vx, ea_vy = (0.0, 0.0) if table is None else table[trial.ea_action]
+    return np.array([trial.cx, trial.cy, ca_vx, ca_vy, trial.ex, trial.ey, ea_vx, ea_vy,
+                     trial.energy, float(trial.steps)], dtype=np.float64)
+
+
+def state_space(trial: TrialStepper) -> Any:
+    """The ``Box`` of ``state_vector``: positions within the arena, velocities within the
+    fastest action's, energy from 0 to ``sim.e_ca0``, steps up to the most the energy pays
+    for (every step costs at least the cheapest action)."""
+    from gymnasium import spaces  # the environments' extra; this module does not need it
+
+    params = trial.params
+    size = params.arena_size
+    ca_speed = max(abs(v) for pair in trial.rules.ca_velocity for v in pair)
+    table = _ea_velocities(trial)
+    ea_speed = 0.0 if table is None else max(abs(v) for pair in table for v in pair)
+    ea_speed = max(ea_speed, 1e-9)  # a static EA: a box that is not flat
+    most_steps = float(np.ceil(params.e_ca0 / min(params.e_run, params.e_walk, params.e_tired)))
+    low = np.array([0, 0, -ca_speed, -ca_speed, 0, 0, -ea_speed, -ea_speed, 0, 0],
+                   dtype=np.float64)
+    high = np.array([size, size, ca_speed, ca_speed, size, size, ea_speed, ea_speed,
+                     params.e_ca0, most_steps], dtype=np.float64)
+    return spaces.Box(low, high, dtype=np.float64)
 
 
 class InputObservations:

@@ -16,17 +16,22 @@ from experiments.envs_common import (
     EnvConfig,
     InputObservations,
     LiveFrames,
+    check_actions_started,
     check_options,
+    check_reset_options,
     ea_stream,
     resolve_config,
     reward_table,
     state_names,
+    state_space,
+    state_vector,
     step_info,
 )
 from renderers import VideoOptions
+from renderers.window import Window
 from sim import ESCAPE_STRATEGIES, N_ACTIONS, N_STATES, Event, TrialStepper, make_escape_strategy
 
-__all__ = ["EA_CHOICES", "PursuitParallelEnv", "parallel_env"]
+__all__ = ["EA_CHOICES", "PursuitParallelEnv", "env", "parallel_env"]
 
 #: What ``ea=`` takes: a fixed strategy (``sim.ESCAPE_STRATEGIES``) or ``"agent"``.
 EA_CHOICES: tuple[str, ...] = (*ESCAPE_STRATEGIES, "agent")
@@ -37,8 +42,11 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
 
     Parameters
     ----------
-    config, task, render_mode, max_steps, render_options
+    config, task, render_mode, render_options
         As ``experiments.envs.PursuitEnv``'s.
+    max_cycles : int or None
+        Truncate the episode after this many world steps (PettingZoo's name; None: the
+        energy ends it). ``max_steps`` is the same option by ``PursuitEnv``'s name.
     ea : str or None
         ``"agent"``: the EA is a second agent, ``"ea"``, that acts by ``step``'s actions (at
         the world's walk and run speeds). ``"static"``, ``"flee"`` or ``"random"``: the EA is
@@ -51,9 +59,12 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
     its reward events, as in ``PursuitEnv``; the EA's is the negation of the CA's capture,
     detect and lose-sight rewards (wall touches are the CA's own; the EA has no energy). Both
     are terminated on capture and truncated when the CA's energy is exhausted (or at
-    ``max_steps`` world steps); then ``agents`` is empty. Each agent's info is
-    ``PursuitEnv``'s info. ``reset(seed=s)`` fixes the episode, a strategy's random choices
-    included.
+    ``max_cycles`` world steps); then ``agents`` is empty. Each agent's info is
+    ``PursuitEnv``'s info; on the last step ``is_success`` is the CA's capture for the CA
+    and its escape (no capture) for the EA. ``state()`` is the world's state for a
+    centralised critic, ``state_space`` its ``Box`` (both bodies' centres and velocities,
+    the CA's energy and the world steps). ``reset(seed=s)`` fixes the episode, a
+    strategy's random choices included.
 
     Examples
     --------
@@ -67,7 +78,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
     """
 
     metadata: ClassVar[dict[str, Any]] = {
-        "render_modes": ["rgb_array"], "render_fps": 30, "name": "pursuit_bn_v0"}
+        "render_modes": ["rgb_array", "human"], "render_fps": 30, "name": "pursuit_bn_v0"}
 
     def __init__(
         self,
@@ -76,17 +87,22 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         task: str | None = None,
         ea: str | None = None,
         render_mode: str | None = None,
-        max_steps: int | None = None,
+        max_cycles: int | None = None,
         render_options: VideoOptions | None = None,
+        max_steps: int | None = None,
     ) -> None:
-        check_options(render_mode, max_steps, self.metadata["render_modes"])
+        if max_steps is not None and max_cycles is not None and max_steps != max_cycles:
+            raise ValueError(f"max_cycles = {max_cycles!r}, max_steps = {max_steps!r}: two "
+                             "names of one option; give one")
+        max_cycles = max_cycles if max_cycles is not None else max_steps
+        check_options(render_mode, max_cycles, self.metadata["render_modes"], "max_cycles")
         self.config = resolve_config(config, task)
         self.params = params = self.config.sim
         self.ea = ea if ea is not None else self.config.experiment.task.escape
         if self.ea not in EA_CHOICES:
             raise ValueError(f"ea = {ea!r}: must be one of {', '.join(EA_CHOICES)}")
         self.render_mode = render_mode
-        self.max_steps = max_steps
+        self.max_cycles = max_cycles
         self.state_names = state_names(params)
         self.possible_agents = ["ca", "ea"] if self.ea == "agent" else ["ca"]
         self.agents: list[str] = []
@@ -102,6 +118,22 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self._ea_rewards = tuple(0.0 if e is Event.WALL_TOUCH else -rewards[e] for e in Event)
         self._inputs = InputObservations()
         self._frames = LiveFrames(params, render_options) if render_mode is not None else None
+        self._window = (Window("pursuit-bn", self.metadata["render_fps"])
+                        if render_mode == "human" else None)
+        self._started = False
+        #: The ``Box`` of ``state()``.
+        self.state_space = state_space(self._trial)
+
+    @property
+    def max_steps(self) -> int | None:
+        """``max_cycles`` by ``PursuitEnv``'s name."""
+        return self.max_cycles
+
+    def state(self) -> np.ndarray:
+        """The world's state, ``float64``: the CA's centre x, y and velocity vx, vy, the
+        EA's (the same four), the CA's energy and the world steps so far (a body's velocity
+        is that of the action it played in the last world step)."""
+        return state_vector(self._trial)
 
     def observation_space(self, agent: str) -> spaces.MultiBinary:
         """``MultiBinary(25)``: the agent's inputs (the same object at every call)."""
@@ -132,13 +164,17 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         """Start a new trial; ``seed`` reseeds ``np_random`` (and so a strategy's EA); no
-        options are used."""
+        options are used: None or a dict, whose keys are ignored (PettingZoo's
+        ``parallel_api_test`` resets with ``options={"options": 1}`` and expects it taken)."""
+        check_reset_options(options, keys_allowed=True)
         if seed is not None or self.np_random is None:
             self.np_random, _ = seeding.np_random(seed)
         self._trial.reset(ea_rng=ea_stream(self.np_random))
         self.agents = list(self.possible_agents)
+        self._started = True
         if self._frames is not None:
             self._frames.start(self._trial)
+            self._show()
         return self._observe(), self._infos((), 0, 0)
 
     def step(self, actions: dict[str, int]) -> tuple[
@@ -146,11 +182,10 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         dict[str, dict[str, Any]]
     ]:
         """Play one world step with every agent's action (0..16)."""
+        check_actions_started(self._started)
         if not self.agents:
             raise RuntimeError("the episode has ended: call reset() first")
-        missing = [a for a in self.agents if a not in actions]
-        if missing:
-            raise ValueError(f"actions = {actions!r}: no action for {', '.join(missing)}")
+        self._check_actions(actions)
         trial = self._trial
         ea_action = operator.index(actions["ea"]) if self.ea == "agent" else None
         touches = trial.wall_touches
@@ -161,28 +196,64 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
             rewards["ea"] = sum([self._ea_rewards[e] for e in events], 0.0)
         if self._frames is not None:
             self._frames.add(trial, events, touches)
+            self._show()
         captured = trial.captured
-        limit = self.max_steps
+        limit = self.max_cycles
         truncated = not captured and (trial.done or (limit is not None and trial.steps >= limit))
         agents = self.agents
+        infos = self._infos(events, touches, 1)
+        if captured or truncated:
+            for agent, info in infos.items():
+                info["is_success"] = captured if agent == "ca" else not captured
         result = (self._observe(), rewards, dict.fromkeys(agents, captured),
-                  dict.fromkeys(agents, truncated), self._infos(events, touches, 1))
+                  dict.fromkeys(agents, truncated), infos)
         if captured or truncated:
             self.agents = []
         return result
 
+    def _check_actions(self, actions: dict[str, int]) -> None:
+        """Exactly one action per live agent (ValueError naming what is missing or extra)."""
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"actions = {actions!r}: no action for {', '.join(missing)}")
+        extra = [a for a in actions if a not in self.agents]
+        if extra == ["ea"] and self.ea != "agent":
+            raise ValueError(f"actions = {actions!r}: the EA is the {self.ea!r} strategy "
+                             "here, not an agent (ea='agent' makes it one)")
+        if extra:
+            raise ValueError(f"actions = {actions!r}: {', '.join(map(repr, extra))} not "
+                             f"among this episode's agents ({', '.join(self.agents)})")
+
+    def _show(self) -> None:
+        if self._window is not None and self._frames is not None:
+            self._window.show(self._frames.frame())
+
     def render(self) -> np.ndarray | None:
-        """The latest state as an H x W x 3 ``uint8`` array (``render_mode="rgb_array"``)."""
+        """The latest state as an H x W x 3 ``uint8`` array (``render_mode="rgb_array"``);
+        None with ``"human"`` (the window is drawn at every step) or without a render mode."""
         if self._frames is None:
             logger.warn("render() called without a render mode: create the env with "
                         "render_mode='rgb_array'")
             return None
+        if self._window is not None:
+            self._show()
+            return None
         return self._frames.frame()
 
     def close(self) -> None:
-        """Nothing to release (no window is ever opened)."""
+        """Close the window of ``render_mode="human"`` (if one is open)."""
+        if self._window is not None:
+            self._window.close()
 
 
 def parallel_env(**kwargs: Any) -> PursuitParallelEnv:
     """``PursuitParallelEnv(**kwargs)``, by PettingZoo's naming convention."""
     return PursuitParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any) -> Any:
+    """The AEC form, ``pettingzoo.utils.parallel_to_aec(parallel_env(**kwargs))``, by
+    PettingZoo's naming convention (``pettingzoo.test.max_cycles_test`` uses both)."""
+    from pettingzoo.utils import parallel_to_aec
+
+    return parallel_to_aec(parallel_env(**kwargs))

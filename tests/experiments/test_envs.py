@@ -324,8 +324,8 @@ def test_energy_observation_and_bad_arguments() -> None:
         env.step(17)
     with pytest.raises(TypeError):
         env.step(1.5)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="render_mode"):
-        PursuitEnv(render_mode="human")
+    with pytest.raises(ValueError, match="render_mode = 'ansi'"):
+        PursuitEnv(render_mode="ansi")
     with pytest.raises(ValueError, match="max_steps"):
         PursuitEnv(max_steps=0)
     with pytest.warns(UserWarning, match="render_mode"):
