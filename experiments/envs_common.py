@@ -20,6 +20,7 @@ from sim.sensing import state_names as layout_state_names
 
 __all__ = [
     "EVENT_NAMES",
+    "STATE_FIELDS",
     "EnvConfig",
     "InputObservations",
     "LiveFrames",
@@ -29,8 +30,8 @@ __all__ = [
     "ea_stream",
     "resolve_config",
     "reward_table",
+    "state_bounds",
     "state_names",
-    "state_space",
     "state_vector",
     "step_info",
 ]
@@ -153,12 +154,10 @@ def state_vector(trial: TrialStepper) -> np.ndarray:
                      trial.energy, float(trial.steps)], dtype=np.float64)
 
 
-def state_space(trial: TrialStepper) -> Any:
-    """The ``Box`` of ``state_vector``: positions within the arena, velocities within the
-    fastest action's, energy from 0 to ``sim.e_ca0``, steps up to the most the energy pays
-    for (every step costs at least the cheapest action)."""
-    from gymnasium import spaces  # the environments' extra; this module does not need it
-
+def state_bounds(trial: TrialStepper) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds of ``state_vector`` (low, high): positions within the arena, velocities
+    within the fastest action's, energy from 0 to ``sim.e_ca0``, steps up to the most the
+    energy pays for (every step costs at least the cheapest action)."""
     params = trial.params
     size = params.arena_size
     ca_speed = max(abs(v) for pair in trial.rules.ca_velocity for v in pair)
@@ -170,7 +169,7 @@ def state_space(trial: TrialStepper) -> Any:
                    dtype=np.float64)
     high = np.array([size, size, ca_speed, ca_speed, size, size, ea_speed, ea_speed,
                      params.e_ca0, most_steps], dtype=np.float64)
-    return spaces.Box(low, high, dtype=np.float64)
+    return low, high
 
 
 class InputObservations:

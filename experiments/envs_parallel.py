@@ -22,8 +22,8 @@ from experiments.envs_common import (
     ea_stream,
     resolve_config,
     reward_table,
+    state_bounds,
     state_names,
-    state_space,
     state_vector,
     step_info,
 )
@@ -122,7 +122,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
                         if render_mode == "human" else None)
         self._started = False
         #: The ``Box`` of ``state()``.
-        self.state_space = state_space(self._trial)
+        self.state_space = spaces.Box(*state_bounds(self._trial), dtype=np.float64)
 
     @property
     def max_steps(self) -> int | None:

@@ -20,8 +20,13 @@ PACKAGES = ("sim", "learning", "bayes", "renderers", "experiments")
 EXTRA_MODULES = {"experiments/envs.py": "gym", "experiments/envs_parallel.py": "gym"}
 GYM_MODULES = {"gymnasium", "pettingzoo"}
 LOCK = "requirements-lock.txt"
-#: How the lock is made (its header says so too): pip's resolver, every extra, hashes.
-LOCK_COMMAND = "pip-compile --all-extras --generate-hashes"
+#: How the lock is made (its header says so too): pip's resolver, every extra but
+#: ``UNLOCKED_EXTRAS``, hashes.
+LOCK_COMMAND = ("pip-compile --extra=bench --extra=bn --extra=cluster --extra=gym --extra=test "
+                "--generate-hashes")
+#: Extras the lock leaves out: ``sb3`` needs torch, whose default PyPI build is CUDA's (GB);
+#: its versions are not behind the published numbers (pyproject.toml says how to install it).
+UNLOCKED_EXTRAS = {"sb3"}
 
 
 def _name(requirement: str) -> str:
@@ -131,8 +136,13 @@ def test_the_lock_pins_every_declared_dependency_within_its_range_with_hashes() 
     from packaging.requirements import Requirement
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    extras = project["optional-dependencies"]
+    assert set(extras) >= UNLOCKED_EXTRAS
     wanted = [Requirement(r) for r in project["dependencies"]] + [
-        Requirement(r) for reqs in project["optional-dependencies"].values() for r in reqs]
+        Requirement(r) for name, reqs in extras.items() if name not in UNLOCKED_EXTRAS
+        for r in reqs]
+    locked_extras = set(re.findall(r"--extra=(\w+)", (ROOT / LOCK).read_text()))
+    assert locked_extras == set(extras) - UNLOCKED_EXTRAS, f"regenerate {LOCK}: {LOCK_COMMAND}"
     pins = _locked()
     problems = [f"{r} (locked: {pins.get(_name(r.name), ('none',))[0]})" for r in wanted
                 if _name(r.name) not in pins or pins[_name(r.name)][0] not in r.specifier]
