@@ -59,11 +59,16 @@ def cmd_bn(args: argparse.Namespace) -> None:
     if args.max_states < 0:
         raise UsageError(f"--max-states {args.max_states}: must be an integer >= 1, or 0 for "
                          "no limit")
+    if (args.csv is None) == (args.from_run is None):
+        raise UsageError("give FILE.csv or --from-run RUN_DIR (one of them)")
+    if args.from_run is not None and (args.config is not None or args.overrides):
+        raise UsageError("--from-run RUN_DIR takes the run's own bayes.* settings: drop "
+                         "--config and --set")
     with as_usage_error():
         try:
             bn_command(args.csv, args.out, config.bayes, target=args.target,
                        positive=args.positive, missing=args.missing,
-                       max_states=args.max_states or None)
+                       max_states=args.max_states or None, from_run=args.from_run)
         except ValueError as exc:
             raise ValueError(_cli_spelling(str(exc), args.missing)) from None
 
@@ -94,7 +99,11 @@ def _add_bn_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
                     "OUT/<name>.bif (with its CPTs), .json, .png and .summary.json (the MDL "
                     "score, edges and, with --target, the best value of each neighbour of "
                     "the target: eq. 4).")
-    p.add_argument("csv", type=path_arg, metavar="FILE.csv", help="the table")
+    p.add_argument("csv", type=path_arg, nargs="?", metavar="FILE.csv", help="the table")
+    p.add_argument("--from-run", type=path_arg, metavar="RUN_DIR",
+                   help="instead of FILE.csv: a ps+bn run folder's samples.csv, learned as "
+                        "the run learned it (its declared states, bayes.* settings and "
+                        "search seed; target R = positive): the run's network.bif again")
     p.add_argument("--target", metavar="COL", help="the column whose value to raise")
     p.add_argument("--positive", metavar="VALUE", help="the target's value to raise")
     p.add_argument("--missing", choices=["error", "drop", "state"], default="error",

@@ -26,7 +26,7 @@ from bayes import (
 from experiments.atomic import atomic_path
 from experiments.workspace import output_folder
 
-__all__ = ["CsvNetwork", "bn_command", "learn_csv"]
+__all__ = ["CsvNetwork", "RunSamples", "bn_command", "learn_csv", "run_samples"]
 
 
 @dataclass(frozen=True)
@@ -40,26 +40,60 @@ class CsvNetwork:
     best: list[BestValue]
 
 
+@dataclass(frozen=True)
+class RunSamples:
+    """What a run's search used beside its ``samples.csv``: every node's declared states
+    (the run declares all 18 of every input, present in the rows or not), its ``bayes.*``
+    settings and its search's seed (from the run's SeedSequence: it decides ties between
+    equal-scoring moves)."""
+
+    csv: Path
+    states: dict[str, tuple[str, ...]]
+    search: SearchParams
+    seed: int
+
+
+def run_samples(run_dir: Path) -> RunSamples:
+    """The samples of the ps+bn run in ``run_dir`` with what its search used (run.json's
+    config and seed); ValueError naming what is missing."""
+    from experiments.rundir import load_head
+    from experiments.runner import seed_streams
+    from learning import SampleMemory
+    from sim.sensing import state_names
+
+    csv = run_dir / "samples.csv"
+    if not csv.is_file():
+        raise ValueError(f"--from-run {run_dir}: no samples.csv (a ps+bn run folder, or one "
+                         "with experiment.shadow_bn, has one)")
+    head = load_head(run_dir)
+    declared = SampleMemory.states(state_names(head.config.sim))
+    states = {str(name): tuple(str(v) for v in values) for name, values in declared.items()}
+    return RunSamples(csv, states, head.config.bayes, seed_streams(head.seed)[2])
+
+
 def learn_csv(path: Path, search: SearchParams, *, target: str | None = None,
               positive: str | None = None, missing: Missing = "error",
-              max_states: int | None = 100) -> CsvNetwork:
-    """Read ``path`` (``DiscreteData.from_csv``), learn its network, and with ``target``
-    the value of each neighbour that most raises p(target = positive). ValueError with one
-    line for a bad CSV, an unknown target or a value the target never takes."""
+              max_states: int | None = 100,
+              states: dict[str, tuple[str, ...]] | None = None, seed: int = 0) -> CsvNetwork:
+    """Read ``path`` (``DiscreteData.from_csv``, with the declared ``states`` of the columns
+    that have them), learn its network (the search seeded with ``seed``), and with
+    ``target`` the value of each neighbour that most raises p(target = positive).
+    ValueError with one line for a bad CSV, an unknown target or a value the target never
+    takes."""
     if (target is None) != (positive is None):
         raise ValueError("--target and --positive go together")
-    data = DiscreteData.from_csv(path, missing=missing, max_states=max_states)
+    data = DiscreteData.from_csv(path, states, missing=missing, max_states=max_states)
     if target is not None:
         if target not in data.names:
             raise ValueError(f"--target {target!r}: {path} has no such column (columns: "
                              f"{', '.join(data.names)})")
-        states = data.states[data.names.index(target)]
-        if positive not in states:
+        values = data.states[data.names.index(target)]
+        if positive not in values:
             raise ValueError(f"--positive {positive!r}: column {target!r} takes "
-                             f"{', '.join(map(str, states))}")
+                             f"{', '.join(map(str, values))}")
     dag = learn_structure(data, max_parents=search.max_parents or None,
                           tabu_length=search.tabu_length, max_iter=search.max_iter,
-                          seed=0)
+                          seed=seed)
     best = [] if target is None else best_values(dag, data, target, positive)
     return CsvNetwork(data, dag, mdl_score(data, dag), best)
 
@@ -81,13 +115,34 @@ def _summary(net: CsvNetwork, path: Path, target: str | None,
     }
 
 
-def bn_command(path: Path, out: Path, search: SearchParams | None = None, *,
+def bn_command(path: Path | None, out: Path, search: SearchParams | None = None, *,
                target: str | None = None, positive: str | None = None,
-               missing: Missing = "error", max_states: int | None = 100) -> list[Path]:
-    """Learn the network of the CSV at ``path``; write ``<stem>.bif``, ``.json``, ``.png``
-    and ``<stem>.summary.json`` into ``out``; print the score, edges and best values."""
+               missing: Missing = "error", max_states: int | None = 100,
+               from_run: Path | None = None) -> list[Path]:
+    """Learn the network of the CSV at ``path``, or of the run in ``from_run`` as the run
+    learned it (its samples.csv, declared states, ``bayes.*`` settings and search seed;
+    target R = positive unless given); write ``<stem>.bif``, ``.json``, ``.png`` and
+    ``<stem>.summary.json`` into ``out``; print the score, edges and best values, and the
+    states it inferred for each column without declared ones."""
+    states: dict[str, tuple[str, ...]] | None = None
+    seed = 0
+    if from_run is not None:
+        run = run_samples(from_run)
+        path, states, search, seed = run.csv, run.states, run.search, run.seed
+        if target is None:
+            target, positive = "R", "positive"
+    if path is None:
+        raise ValueError("bn_command: give a CSV's path or from_run")
     net = learn_csv(path, search or SearchParams(), target=target, positive=positive,
-                    missing=missing, max_states=max_states)
+                    missing=missing, max_states=max_states, states=states, seed=seed)
+    inferred = [(n, s) for n, s in zip(net.data.names, net.data.states, strict=True)
+                if states is None or n not in states]
+    if inferred:
+        print(f"{path}: no declared states for {len(inferred)} column(s); inferred from the "
+              "values present (a state absent from the rows is not in the network; "
+              "--from-run RUN_DIR declares a run's):")
+        for name, found in inferred:
+            print(f"  {name}: {len(found)} states ({', '.join(map(str, found))})")
 
     summary = _summary(net, path, target, positive)
     with output_folder(out):

@@ -135,3 +135,49 @@ def test_bn_writes_all_four_files_or_none(tmp_path: Path, monkeypatch: pytest.Mo
     err = capsys.readouterr().err.strip()
     assert "No space left on device" in err and str(out / "t") in err, err
     assert [p.name for p in out.iterdir()] == []
+
+
+def test_bn_from_run_gives_the_runs_own_network(tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """The run declares all 18 states of every input and seeds its search from its
+    SeedSequence; `bn --from-run` reads both (with the bayes.* settings) from run.json, so it
+    writes the run's network.bif byte for byte. The plain CSV's states are only those
+    present, and the CLI names them."""
+    from bayes import DiscreteData, mdl_score
+    from experiments.commands.bn import run_samples
+
+    assert main(["run", "--task", "b", "--method", "ps+bn", "--trials", "60", "--seed", "3",
+                 "--set", "sim.e_ca0=300", "--set", "bayes.tabu_length=3", "--out",
+                 str(tmp_path / "runs"), "--quiet"]) == 0
+    (folder,) = (tmp_path / "runs").iterdir()
+    info = json.loads((folder / "run.json").read_text())
+    capsys.readouterr()
+    assert main(["bn", "--from-run", str(folder), "--out", str(tmp_path / "again")]) == 0
+    printed = capsys.readouterr().out
+    assert "no declared states" not in printed
+    again = tmp_path / "again" / "samples"
+    assert again.with_suffix(".bif").read_text() == (folder / "network.bif").read_text()
+    summary = json.loads(again.with_suffix(".summary.json").read_text())
+    assert summary["edges"] == info["bn"]["edges"]
+    run = run_samples(folder)
+    data = DiscreteData.from_csv(run.csv, run.states)
+    import networkx as nx
+
+    dag = nx.DiGraph(info["bn"]["edges"])
+    dag.add_nodes_from(data.names)
+    assert summary["mdl"] == mdl_score(data, dag)
+    assert run.search.tabu_length == 3
+    # The plain CSV: the states present only, named column by column.
+    assert main(["bn", str(folder / "samples.csv"), "--out", str(tmp_path / "plain")]) == 0
+    printed = capsys.readouterr().out
+    assert "no declared states for 26 column(s)" in printed
+    plain = DiscreteData.from_csv(folder / "samples.csv")
+    sizes = [len(s) for s in plain.states]
+    assert min(sizes[:-1]) < 18  # some input lacks some action in the rows
+    name = plain.names[sizes.index(min(sizes))]
+    assert f"  {name}: {min(sizes)} states (" in printed
+    assert (tmp_path / "plain" / "samples.bif").read_text() != (folder / "network.bif").read_text()
+    assert main(["bn", "--out", str(tmp_path / "x")]) == 2
+    assert main(["bn", str(folder / "samples.csv"), "--from-run", str(folder)]) == 2
+    assert main(["bn", "--from-run", str(folder), "--set", "bayes.tabu_length=4"]) == 2
+    assert main(["bn", "--from-run", str(tmp_path)]) == 2
