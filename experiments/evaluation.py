@@ -11,6 +11,7 @@ from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import Any
 
 import numpy as np
 
@@ -72,6 +73,21 @@ class Evaluation:
     trajectories: dict[int, Trajectory]
     steps: array[int] = field(default_factory=lambda: array("i"))
     steps_of_successes: array[int] = field(default_factory=lambda: array("i"))
+    #: Each distinct episode's record (success, steps, energy left, wall touches, reward
+    #: counts): a deterministic world, EA and policy replay one trajectory every episode.
+    outcomes: set[tuple[Any, ...]] = field(default_factory=set)
+
+    @property
+    def n_distinct(self) -> int:
+        """Distinct episodes played, told apart by their records (two episodes with equal
+        records are counted as one trajectory played twice)."""
+        return len(self.outcomes)
+
+    @property
+    def one_trajectory(self) -> bool:
+        """Every episode played the same trajectory (more than one episode, one record):
+        the episodes are not independent, and the success is that of one trajectory."""
+        return self.n_episodes > 1 and self.n_distinct == 1
 
     @property
     def n_episodes(self) -> int:
@@ -85,7 +101,11 @@ class Evaluation:
 
     @property
     def success(self) -> Estimate:
-        """Success rate with its Wilson 95% interval."""
+        """Success rate with its Wilson 95% interval over what is independent: the
+        episodes, or, when every one replayed the same trajectory (``one_trajectory``),
+        that one trajectory (n = 1)."""
+        if self.one_trajectory:
+            return proportion_ci(1 if self.steps_of_successes else 0, 1)
         return proportion_ci(len(self.steps_of_successes), len(self.steps))
 
     @property
@@ -120,9 +140,13 @@ def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]]
     ev = Evaluation(PolicyMode(mode), seed, TrialLog(), {})
     for episode in range(1, episodes + 1):
         result = run_trial(config.sim, policy, escape, ea_rng, record=episode <= record)
-        ev.log.append(TrialRecord(episode, result.success, result.steps, result.energy_left,
-                                  result.wall_touches, result.positive_rewards,
-                                  result.negative_rewards))
+        record_ = TrialRecord(episode, result.success, result.steps, result.energy_left,
+                              result.wall_touches, result.positive_rewards,
+                              result.negative_rewards)
+        ev.log.append(record_)
+        ev.outcomes.add((record_.success, record_.steps, record_.energy_left,
+                         record_.wall_touches, record_.positive_rewards,
+                         record_.negative_rewards))
         ev.steps.append(result.steps)
         if result.success:
             ev.steps_of_successes.append(result.steps)

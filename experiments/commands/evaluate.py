@@ -35,7 +35,9 @@ def evaluation_json(ev: Evaluation, run_name: str, made_by: str) -> dict[str, An
         "policy": ev.mode.value,
         "seed": ev.seed,
         "episodes": ev.n_episodes,
-        "success_rate": {**_estimate(ev.success), "interval": "Wilson 95%"},
+        "distinct_episodes": ev.n_distinct,
+        "success_rate": {**_estimate(ev.success), "interval": "Wilson 95%",
+                         "over": "one trajectory" if ev.one_trajectory else "episodes"},
         "mean_steps_success": {**_estimate(ev.steps_success), "interval": "t 95%"},
         "mean_steps_all": {**_estimate(ev.steps_all), "interval": "t 95%"},
         "versions": versions(),
@@ -51,11 +53,18 @@ def _interval(e: Estimate, digits: int) -> str:
 
 
 def format_evaluation(ev: Evaluation, run_name: str) -> str:
-    """Three lines for the terminal."""
-    return (f"{ev.mode.value} policy of {run_name}, {ev.n_episodes} episodes (seed "
-            f"{ev.seed}):\n  success rate {_interval(ev.success, 3)} (Wilson 95%)\n"
+    """Three lines for the terminal, and a fourth when every episode replayed one
+    trajectory."""
+    text = (f"{ev.mode.value} policy of {run_name}, {ev.n_episodes} episodes, "
+            f"{ev.n_distinct} distinct (seed {ev.seed}):\n"
+            f"  success rate {_interval(ev.success, 3)} (Wilson 95%)\n"
             f"  steps of successes {_interval(ev.steps_success, 1)}, of all episodes "
             f"{_interval(ev.steps_all, 1)} (t 95%)")
+    if ev.one_trajectory:
+        text += ("\n  every episode played the same trajectory (a deterministic world, EA "
+                 "and policy): the success is that of one trajectory, its interval over "
+                 "n=1; for a rate, --policy roulette draws the actions")
+    return text
 
 
 def evaluate_command(folder: Path, episodes: int, out: Path, *,

@@ -14,6 +14,7 @@ import imageio.v2 as imageio
 import pytest
 
 from experiments.cli import main
+from experiments.commands.evaluate import format_evaluation
 from experiments.config import load_config
 from experiments.evaluation import evaluate, frozen_learner
 from experiments.manifest import write_manifest
@@ -69,11 +70,19 @@ def test_a_planted_table_that_runs_east_catches_the_static_ea_every_time() -> No
     assert {e.steps for e in ev.episodes} == {96}
     assert ev.success.mean == 1.0 and ev.success.low is not None and ev.success.low < 1.0
     assert (ev.steps_all.low, ev.steps_all.high) == (96.0, 96.0)
+    # One trajectory five times: the interval is that of one (n=1), and the text says so.
+    assert (ev.n_distinct, ev.one_trajectory, ev.success.n) == (1, True, 1)
+    assert ev.success.low == pytest.approx(0.2065, abs=1e-4)  # Wilson 95%, 1 of 1
+    text = format_evaluation(ev, "run")
+    assert "5 episodes, 1 distinct" in text and "the success is that of one trajectory" in text
     for state in ("nothing", "other_far_E", "other_near_E"):
         table[STATE_NAMES.index(state)][run_e] = 10.0
     assert evaluate(config, 0, table, 5).episodes == ev.episodes  # greedy: still the same
     roulette = evaluate(config, 0, table, 5, mode="roulette")
     assert len({e.steps for e in roulette.episodes}) > 1  # now other actions are drawn
+    assert roulette.n_distinct > 1 and not roulette.one_trajectory
+    assert roulette.success.n == 5
+    assert "one trajectory" not in format_evaluation(roulette, "run")
 
 
 def test_evaluate_writes_its_files_from_a_run_folder(tmp_path: Path,
@@ -94,6 +103,8 @@ def test_evaluate_writes_its_files_from_a_run_folder(tmp_path: Path,
     summary = json.loads(Path(f"{stem}.json").read_text())
     assert summary["success_rate"]["mean"] == sum(r["success"] == "1" for r in rows) / 12
     assert summary["run"] == folder.name and summary["policy"] == "roulette"
+    assert summary["distinct_episodes"] == len({tuple(r[k] for k in r if k != "episode")
+                                                for r in rows})
     with imageio.get_reader(f"{stem}-ep0001.mp4") as reader:
         assert reader.count_frames() == frame_count(int(rows[0]["steps"]), 1)
     assert (folder / "strengths.csv").read_bytes() == strengths
