@@ -9,6 +9,7 @@ with ``pytest -m sb3`` after installing it (.ci/run)."""
 from __future__ import annotations
 
 import csv
+import json
 import math
 import warnings
 from pathlib import Path
@@ -94,3 +95,43 @@ def test_ppo_runs_logs_success_has_finite_losses_and_repeats(run: Any, tmp_path:
     _check(first)
     assert first == second
     assert _weights(model_1) == _weights(model_2)
+
+
+def _baselines() -> Any:
+    import importlib.util
+
+    path = Path(__file__).parents[2] / "benchmarks" / "sb3_baselines.py"
+    spec = importlib.util.spec_from_file_location("sb3_baselines", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_sb3_baselines_runs_resumes_per_run_and_repeats(tmp_path: Path,
+                                                        capsys: pytest.CaptureFixture[str]
+                                                        ) -> None:
+    """benchmarks/sb3_baselines.py at a tiny budget (6 episodes of a 300-energy world): each
+    run's file, the table, a rerun that skips every finished run, and a run made again
+    (its file removed) that gives the same numbers."""
+    bench = _baselines()
+    argv = ["--methods", "ppo,dqn,ps", "--tasks", "a", "--seeds", "1", "--episodes", "6",
+            "--set", "sim.e_ca0=300", "--out", str(tmp_path)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        assert bench.main(argv) == 0
+        first = {p.name: json.loads(p.read_text()) for p in (tmp_path / "runs").iterdir()}
+        assert sorted(first) == ["dqn-a-s0.json", "ppo-a-s0.json", "ps-a-s0.json"]
+        for row in first.values():
+            assert row["episodes"] == 6 and row["world_steps"] > 6
+            assert 0.0 <= row["success_first_half"] <= 1.0
+        table = (tmp_path / "table.md").read_text()
+        assert table.count("\n") == 5 and "| ppo | a | 1 |" in table
+        capsys.readouterr()
+        assert bench.main(argv) == 0
+        assert capsys.readouterr().out.count("done already") == 3
+        (tmp_path / "runs" / "ppo-a-s0.json").unlink()
+        assert bench.main(argv) == 0
+    again = json.loads((tmp_path / "runs" / "ppo-a-s0.json").read_text())
+    assert {k: v for k, v in again.items() if k != "seconds"} == {
+        k: v for k, v in first["ppo-a-s0.json"].items() if k != "seconds"}
