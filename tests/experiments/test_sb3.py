@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -104,8 +105,10 @@ def _baselines() -> Any:
     spec = importlib.util.spec_from_file_location("sb3_baselines", path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
+    # Registered first: its dataclass resolves its annotations through sys.modules.
+    sys.modules.setdefault("sb3_baselines", module)
     spec.loader.exec_module(module)
-    return module
+    return sys.modules["sb3_baselines"]
 
 
 def test_sb3_baselines_runs_resumes_per_run_and_repeats(tmp_path: Path,
