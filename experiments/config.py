@@ -130,10 +130,14 @@ def plain(value: Any) -> Any:
 
 
 def to_dict(config: Config) -> dict[str, dict[str, Any]]:
-    """The resolved config as plain sections of JSON values (None where a key is unset)."""
+    """The resolved config as plain sections of JSON values (None where a key is unset). A
+    key whose field says ``omit_default`` (``sim.params.param``) is left out while it has its
+    default: the run folders at the defaults keep their run.json and hash."""
     return {
         name: {f.name: plain(getattr(getattr(config, name), f.name))
-               for f in dataclasses.fields(cls)}
+               for f in dataclasses.fields(cls)
+               if not (f.metadata.get("omit_default")
+                       and getattr(getattr(config, name), f.name) == f.default)}
         for name, cls in SECTIONS.items()
     }
 

@@ -11,7 +11,7 @@ from bisect import bisect_right
 from itertools import accumulate
 from typing import ClassVar
 
-from sim.actions import N_ACTIONS, STAY, Gait, move_action, velocity_table
+from sim.actions import DIRECTIONS, N_ACTIONS, STAY, Gait, move_action, velocity_table
 from sim.params import WorldParams
 from sim.sensing import layout_of
 
@@ -22,7 +22,9 @@ __all__ = [
     "RandomMoves",
     "Static",
     "all17_weights",
+    "away_direction",
     "make_escape_strategy",
+    "roulette_strengths",
 ]
 
 
@@ -81,6 +83,46 @@ def all17_weights(away: int) -> tuple[float, ...]:
     return (1.0, *moves, *moves)
 
 
+def away_direction(sector: int, sectors: int) -> int:
+    """The move direction (0..7 = N, NE, ..., NW) nearest straight away from the CA when the
+    EA sees it in ``sector`` of a layout's ``sectors``: with 8 sectors the opposite one; with
+    16 (``other16``) a bearing halfway between two move directions goes to the one clockwise
+    of it, as a bearing on a sector boundary belongs to the sector clockwise of it.
+
+    >>> [away_direction(s, 8) for s in (0, 2)], [away_direction(s, 16) for s in (0, 1, 2, 15)]
+    ([4, 6], [4, 5, 5, 4])
+    """
+    a = (sector + sectors // 2) % sectors
+    return (16 * a + sectors) // (2 * sectors) % 8
+
+
+def roulette_strengths(params: WorldParams) -> tuple[tuple[float, ...], ...]:
+    """``roulette``'s fixed strength table (issue 26, reading 2): per input of the configured
+    layout, the strength of each of the 17 actions. An other-agent input's pairs are
+    ``all17_weights`` of the move direction straight away from the CA (``away_direction``);
+    a wall input's (its name ends in the wall's side or ray direction) are ``all17_weights``
+    of the direction straight away from that wall (a diagonal ray's: the opposite diagonal);
+    near and far alike; ``nothing``'s only pair is stay, strength 1. Each input's pairs sum to
+    17 (nothing's to 1), so every sensed thing weighs the same in the roulette.
+
+    >>> row = roulette_strengths(WorldParams())[16]  # wall_near_N: away = S
+    >>> [round(w, 3) for w in row[:9]]
+    [1.0, 0.0, 0.293, 1.0, 1.707, 2.0, 1.707, 1.0, 0.293]
+    """
+    layout = layout_of(params)
+    sectors = layout.other_sectors()
+    rows: list[tuple[float, ...]] = []
+    for i, name in enumerate(layout.state_names):
+        side = name.rpartition("_")[2]
+        if sectors[i] >= 0:
+            rows.append(all17_weights(away_direction(sectors[i], layout.sectors)))
+        elif name.startswith("wall") and side in DIRECTIONS:
+            rows.append(all17_weights((DIRECTIONS.index(side) + 4) % 8))
+        else:
+            rows.append((1.0,) + (0.0,) * (N_ACTIONS - 1))
+    return tuple(rows)
+
+
 class Flee(EscapeStrategy):
     """Task (b): when the CA is within Vr (the EA has an other-agent input), flee; otherwise
     stay. ``sim.flee_mode`` says how:
@@ -88,21 +130,28 @@ class Flee(EscapeStrategy):
     - ``away3``: walk straight away from the CA or in one of the two neighbouring directions,
       by roulette with ``flee_weights``, at ``flee_speed``;
     - ``all17``: any of the 17 actions by roulette with ``all17_weights`` (stay and moves
-      towards the CA included), walking at ``flee_speed`` and running at twice it.
+      towards the CA included), walking at ``flee_speed`` and running at twice it;
+    - ``roulette``: the paper's roulette over the (input, action) pairs of all its current
+      inputs, walls included, by the fixed ``roulette_strengths``, walking at ``flee_speed``
+      and running at twice it.
 
-    "Straight away" is the direction opposite the sector the EA sees the CA in (the
-    configured layout's sectors, which are the 8 move directions)."""
+    "Straight away" is the move direction nearest the opposite of the CA's bearing
+    (``away_direction``: with 8 sectors, the opposite sector)."""
 
     def __init__(self, params: WorldParams) -> None:
         super().__init__(params)
         layout = layout_of(params)
-        if layout.sectors != 8:
-            raise ValueError(f"sim.sensor_layout = {params.sensor_layout!r} has "
-                             f"{layout.sectors} direction sectors: the fleeing EA needs the "
-                             "8 move directions")
+        if layout.sectors == 0:
+            raise ValueError(f"sim.sensor_layout = {params.sensor_layout!r} senses no "
+                             "direction: the fleeing EA needs the CA's bearing")
         #: Per input: the direction straight away from the CA it signals, or -1.
-        self._away = tuple(-1 if s < 0 else (s + 4) % 8 for s in layout.other_sectors())
-        self._all17 = params.flee_mode == "all17"
+        self._away = tuple(-1 if s < 0 else away_direction(s, layout.sectors)
+                           for s in layout.other_sectors())
+        self._all17 = params.flee_mode in ("all17", "roulette")
+        self._roulette = params.flee_mode == "roulette"
+        self._strengths = roulette_strengths(params) if self._roulette else ()
+        #: roulette: per input tuple, the cumulative strengths of the 17 actions.
+        self._sums: dict[tuple[int, ...], tuple[float, ...]] = {}
         straight, left, right = params.flee_weights
         self._cumulative = (straight, straight + left, straight + left + right)
         #: all17: per away direction, the cumulative weights of the 17 actions.
@@ -113,6 +162,9 @@ class Flee(EscapeStrategy):
         for state in inputs:
             away = away_of[state]
             if away >= 0:  # the CA is seen: flee
+                if self._roulette:
+                    table = self._sums.get(inputs) or self._sum(inputs)
+                    return bisect_right(table, rng.random() * table[-1], 0, N_ACTIONS - 1)
                 if self._all17:
                     table = self._tables[away]
                     # hi: a product rounded up to the total still picks an action.
@@ -125,6 +177,14 @@ class Flee(EscapeStrategy):
                 return move_action(Gait.WALK, away + 1)
         return STAY
 
+    def _sum(self, inputs: tuple[int, ...]) -> tuple[float, ...]:
+        """roulette: the cumulative strengths of the 17 actions over every pair whose state
+        is one of ``inputs`` (cached)."""
+        rows = [self._strengths[i] for i in inputs]
+        table = tuple(accumulate(sum(row[a] for row in rows) for a in range(N_ACTIONS)))
+        self._sums[inputs] = table
+        return table
+
     def velocities(self) -> tuple[tuple[float, float], ...]:
         speed = self.params.flee_speed
         if self._all17:
@@ -133,16 +193,25 @@ class Flee(EscapeStrategy):
 
 
 class RandomMoves(EscapeStrategy):
-    """Task (c): one of the 17 actions uniformly, whenever it selects: by
+    """Task (c): one of its actions uniformly, whenever it selects: by
     ``sim.random_redraw``, when its inputs change or its hold limit is reached (``on_change``,
-    the paper's rule for every agent) or at every step (``every_step``)."""
+    the paper's rule for every agent) or at every step (``every_step``). Its actions
+    (``sim.random_actions``): all 17, or stay and the 8 walks (``walk9``; actions 0..8); its
+    speeds (``sim.random_speed``): the CA's, or the flee EA's (flee_speed, running at twice
+    it)."""
 
     def __init__(self, params: WorldParams) -> None:
         super().__init__(params)
         self.selects_every_step = params.random_redraw == "every_step"
+        self._n = 9 if params.random_actions == "walk9" else N_ACTIONS
 
     def select(self, inputs: tuple[int, ...], rng: random.Random) -> int:
-        return rng.randrange(N_ACTIONS)
+        return rng.randrange(self._n)
+
+    def velocities(self) -> tuple[tuple[float, float], ...]:
+        if self.params.random_speed == "flee":
+            return velocity_table(self.params.flee_speed, 2 * self.params.flee_speed)
+        return super().velocities()
 
 
 #: The strategies by name; add yours here (or pass an instance to the trial loop).

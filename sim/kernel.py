@@ -78,7 +78,12 @@ class TrialRules:
     capture_events: tuple[Event, ...]
     see_events: tuple[Event, ...]
     lose_events: tuple[Event, ...]
-    touch_event: bool
+    touch_event: bool  # a wall-touch event when a CA-wall contact begins
+    #: ``sim.detect_trigger = "enter"``: a detect event every time the EA comes within Vr
+    #: (else only the first time in the trial).
+    detect_every: bool = True
+    #: ``sim.wall_touch_trigger = "per_step"``: a wall-touch event at every step in contact.
+    touch_each: bool = False
     #: Worlds of finished trials, to be reset and reused (``World.reset``): a new World
     #: costs ~150 µs, a reset one ~40. A stack, so threads never share a world.
     idle_worlds: list[World] = field(default_factory=list, compare=False, repr=False)
@@ -109,7 +114,9 @@ def prepare(params: WorldParams, layout: SensorLayout | None = None) -> TrialRul
         capture_events=(Event.CAPTURE,) if params.reward_capture else (),
         see_events=(Event.DETECT,) if params.reward_detect else (),
         lose_events=(Event.LOSE_SIGHT,) if params.reward_lose_sight else (),
-        touch_event=params.reward_wall_touch,
+        touch_event=params.reward_wall_touch and params.wall_touch_trigger == "begin",
+        detect_every=params.detect_trigger == "enter",
+        touch_each=params.reward_wall_touch and params.wall_touch_trigger == "per_step",
     )
 
 
@@ -135,15 +142,17 @@ class TrialKernel:
 
     The attributes say where the trial stands whenever ``play`` has handed control back (and
     when it has ended): ``steps``, ``energy``, the centres ``cx, cy, ex, ey``, the input masks
-    ``ca_inputs``/``ea_inputs``, ``visible``, the actions of the last step, ``wall_touches``
-    and ``history`` (the reward events as (step, event)) so far, ``captured``, ``done``, and
+    ``ca_inputs``/``ea_inputs``, ``visible``, ``first_seen`` (the step at which the CA first
+    had the EA within Vr, 0 if at the start, -1 not yet), the actions of the last step,
+    ``wall_touches`` and ``history`` (the reward events as (step, event)) so far, ``captured``, ``done``, and
     ``ca_must_select``/``ea_must_select`` (the paper's rule asks that agent to select at the
     next step: its inputs changed, its hold limit is reached, or it is the first step).
     """
 
     __slots__ = (
         "ca_action", "ca_inputs", "ca_must_select", "captured", "cx", "cy", "done", "ea_action",
-        "ea_inputs", "ea_must_select", "ea_rng", "energy", "escape", "ex", "ey", "history",
+        "ea_inputs", "ea_must_select", "ea_rng", "energy", "escape", "ex", "ey", "first_seen",
+        "history",
         "rules", "steps", "visible", "wall_touches", "world",
     )
 
@@ -159,6 +168,7 @@ class TrialKernel:
         self.ex, self.ey = params.ea_start
         self.ca_inputs, self.ea_inputs, self.visible = rules.sensor.sense(
             self.cx, self.cy, self.ex, self.ey)
+        self.first_seen = 0 if self.visible else -1
         self.ca_action = self.ea_action = STAY  # both bodies start at rest
         self.wall_touches = 0
         self.history: list[tuple[int, Event]] = []
@@ -208,6 +218,8 @@ class TrialKernel:
         ca_velocity = rules.ca_velocity
         capture_events, see_events = rules.capture_events, rules.see_events
         lose_events, touch_event = rules.lose_events, rules.touch_event
+        detect_every, touch_each = rules.detect_every, rules.touch_each
+        first_seen = self.first_seen
         plan = rules.planner.plan
         integral_energy = rules.integral_energy
         raw = world.raw()
@@ -249,6 +261,7 @@ class TrialKernel:
                 self.steps, self.energy, self.wall_touches = step, energy, wall_touches
                 self.cx, self.cy, self.ex, self.ey = cx, cy, ex, ey
                 self.ca_inputs, self.ea_inputs, self.visible = ca_mask, ea_mask, visible
+                self.first_seen = first_seen
                 self.ca_action, self.ea_action = ca_action, ea_action
                 self.ca_must_select = ca_must
                 self.ea_must_select = ea_mask != prev_ea_mask or ea_held == ea_hold
@@ -370,16 +383,22 @@ class TrialKernel:
             captured = log.captured
             touches = log.wall_touches
             events: tuple[Event, ...] = ()
-            if captured or touches or now_visible != visible:
+            if captured or touches or now_visible != visible or (touch_each and log.ca_contacts):
                 if captured:
                     events += capture_events
                 if now_visible and not visible:
-                    events += see_events
+                    if first_seen < 0:
+                        first_seen = step
+                        events += see_events
+                    elif detect_every:
+                        events += see_events
                 if touches:
                     wall_touches += touches
                     if touch_event:
                         events += (Event.WALL_TOUCH,) * touches
                     log.wall_touches = 0
+                if touch_each and log.ca_contacts > 0:
+                    events += (Event.WALL_TOUCH,)
                 if visible and not now_visible:
                     events += lose_events
                 visible = now_visible
@@ -392,6 +411,7 @@ class TrialKernel:
                 self.steps, self.energy, self.wall_touches = step, energy, wall_touches
                 self.cx, self.cy, self.ex, self.ey = cx, cy, ex, ey
                 self.ca_inputs, self.ea_inputs, self.visible = ca_mask, ea_mask, visible
+                self.first_seen = first_seen
                 self.ca_action, self.ea_action = ca_action, ea_action
                 self.ca_must_select = self.ea_must_select = False
                 self.captured = captured

@@ -17,18 +17,37 @@ from sim.validation import (
     check_weights,
 )
 
-__all__ = ["FLEE_MODES", "RANDOM_REDRAWS", "WorldParams", "param"]
+__all__ = [
+    "DETECT_TRIGGERS",
+    "FLEE_MODES",
+    "RANDOM_ACTIONS",
+    "RANDOM_REDRAWS",
+    "RANDOM_SPEEDS",
+    "WALL_TOUCH_TRIGGERS",
+    "WorldParams",
+    "param",
+]
 
 #: The fleeing EA's readings (``sim.flee_mode``; docs/reconstruction.md, "Readings").
-FLEE_MODES: tuple[str, ...] = ("away3", "all17")
+FLEE_MODES: tuple[str, ...] = ("away3", "all17", "roulette")
 #: The random EA's readings (``sim.random_redraw``).
 RANDOM_REDRAWS: tuple[str, ...] = ("on_change", "every_step")
+#: The random EA's speeds (``sim.random_speed``) and action mixes (``sim.random_actions``).
+RANDOM_SPEEDS: tuple[str, ...] = ("ca", "flee")
+RANDOM_ACTIONS: tuple[str, ...] = ("all17", "walk9")
+#: What triggers the detect reward (``sim.detect_trigger``) and the wall-touch reward
+#: (``sim.wall_touch_trigger``).
+DETECT_TRIGGERS: tuple[str, ...] = ("enter", "first")
+WALL_TOUCH_TRIGGERS: tuple[str, ...] = ("begin", "per_step")
 
 
-def param(default: Any, doc: str, allowed: str) -> Any:
+def param(default: Any, doc: str, allowed: str, *, omit_default: bool = False) -> Any:
     """A dataclass field carrying its one-line meaning and allowed range (shown by
-    ``pursuit-bn config``)."""
-    return field(default=default, metadata={"doc": doc, "allowed": allowed})
+    ``pursuit-bn config``). ``omit_default``: a key added after the golden digests were
+    recorded (issue 26's readings) is left out of a run's resolved config (run.json, the
+    folder's hash) while it has its default, so runs at the defaults keep their bytes."""
+    return field(default=default,
+                 metadata={"doc": doc, "allowed": allowed, "omit_default": omit_default})
 
 
 @dataclass(frozen=True)
@@ -54,8 +73,9 @@ class WorldParams:
         "in 8 sectors x near/far, the 4 walls x near/far, nothing; walls8 = the other agent in "
         "8 sectors, a wall within Vr along each of the 8 move directions x near/far, nothing; "
         "other_split_walls8 = the other agent in 8 sectors x near/far, a wall within Vr along "
-        "each of the 8 directions, nothing (docs/reconstruction.md, Readings)",
-        "split, walls8, other_split_walls8",
+        "each of the 8 directions, nothing; other16 = the other agent in 16 sectors (no "
+        "near/far), the 4 walls x near/far, nothing (docs/reconstruction.md, Readings)",
+        "split, walls8, other_split_walls8, other16",
     )
     ca_start: tuple[float, float] = param(
         (150.0, 250.0), "CA start position, every trial (reconstruction)", "inside the arena"
@@ -81,6 +101,22 @@ class WorldParams:
     reward_wall_touch: bool = param(
         True, "negative reward when a CA-wall contact begins (reconstruction)", "true/false"
     )
+    detect_trigger: str = param(
+        "enter",
+        "what triggers the detect reward (reconstruction of 'positive reward when it detects "
+        "... a target'): enter = every time the EA comes within Vr; first = only the first "
+        "time in a trial",
+        "enter, first",
+        omit_default=True,
+    )
+    wall_touch_trigger: str = param(
+        "begin",
+        "what triggers the wall-touch reward (reconstruction of 'negative reward when it "
+        "touches a wall'): begin = once when a CA-wall contact begins; per_step = at every "
+        "step the CA is in contact with a wall (once a step)",
+        "begin, per_step",
+        omit_default=True,
+    )
     reward_lose_sight: bool = param(
         True, "negative reward when the EA leaves Vr (reconstruction)", "true/false"
     )
@@ -91,8 +127,10 @@ class WorldParams:
         "CA'): away3 = straight away or one of its two neighbouring directions by "
         "flee_weights, walking at flee_speed; all17 = any of the 17 actions, each move weighted "
         "1 + cos(its angle to straight away), stay weighted 1, walking at flee_speed and "
-        "running at 2 * flee_speed",
-        "away3, all17",
+        "running at 2 * flee_speed; roulette = the paper's roulette over the EA's own fixed "
+        "strength table of (input, action) pairs, every current input included (walls too), "
+        "walking at flee_speed and running at 2 * flee_speed (sim.escape.roulette_strengths)",
+        "away3, all17, roulette",
     )
     flee_weights: tuple[float, float, float] = param(
         (2.0, 1.0, 1.0),
@@ -113,6 +151,22 @@ class WorldParams:
         "uniform action when its inputs change or at the hold limit (the paper's rule for every "
         "agent); every_step = a new uniform action every step",
         "on_change, every_step",
+    )
+    random_speed: str = param(
+        "ca",
+        "random EA (task c): its speeds (reconstruction of 'every agent has high speed, low "
+        "speed and staying'): ca = the CA's, walk_speed and run_speed; flee = the flee EA's, "
+        "walking at flee_speed and running at 2 * flee_speed",
+        "ca, flee (flee: 2 * flee_speed < radius)",
+        omit_default=True,
+    )
+    random_actions: str = param(
+        "all17",
+        "random EA (task c): the actions it draws from, uniformly: all17 = all 17 (stay, walk "
+        "and run in 8 directions); walk9 = stay or walk in 8 directions (never runs, as the "
+        "away3 flee EA)",
+        "all17, walk9",
+        omit_default=True,
     )
 
     def __post_init__(self) -> None:
@@ -179,13 +233,19 @@ class WorldParams:
 
         check_choice("sim.sensor_layout", self.sensor_layout, tuple(SENSOR_LAYOUTS))
         check_choice("sim.flee_mode", self.flee_mode, FLEE_MODES)
-        if self.flee_mode == "all17" and not 2 * self.flee_speed < self.radius:
-            raise ValueError(
-                f"sim.flee_speed = {self.flee_speed:g}: with sim.flee_mode = \"all17\" the EA "
-                f"runs at 2 * flee_speed = {2 * self.flee_speed:g}, which must be < radius "
-                f"= {self.radius:g}"
-            )
         check_choice("sim.random_redraw", self.random_redraw, RANDOM_REDRAWS)
+        check_choice("sim.random_speed", self.random_speed, RANDOM_SPEEDS)
+        check_choice("sim.random_actions", self.random_actions, RANDOM_ACTIONS)
+        check_choice("sim.detect_trigger", self.detect_trigger, DETECT_TRIGGERS)
+        check_choice("sim.wall_touch_trigger", self.wall_touch_trigger, WALL_TOUCH_TRIGGERS)
+        for key, value, running in (("flee_mode", self.flee_mode, ("all17", "roulette")),
+                                    ("random_speed", self.random_speed, ("flee",))):
+            if value in running and not 2 * self.flee_speed < self.radius:
+                raise ValueError(
+                    f"sim.flee_speed = {self.flee_speed:g}: with sim.{key} = \"{value}\" the "
+                    f"EA runs at 2 * flee_speed = {2 * self.flee_speed:g}, which must be < "
+                    f"radius = {self.radius:g}"
+                )
 
     @property
     def near(self) -> float:

@@ -22,6 +22,7 @@ from sim.actions import DIRECTIONS
 from sim.params import WorldParams
 
 __all__ = [
+    "BEARINGS16",
     "DEFAULT_LAYOUT",
     "NOTHING",
     "N_STATES",
@@ -34,6 +35,7 @@ __all__ = [
     "inputs_of",
     "layout_of",
     "make_sensor_layout",
+    "other16",
     "other_split_walls8",
     "other_state",
     "ray_thresholds",
@@ -310,12 +312,50 @@ def other_split_walls8(params: WorldParams) -> SensorLayout:
     )
 
 
+#: The 16 bearings of ``other16``, clockwise from north (N, NNE, NE, ENE, ...).
+BEARINGS16: tuple[str, ...] = ("N", "NNE", "NE", "ENE", "E", "ESE", "SE", "SSE",
+                               "S", "SSW", "SW", "WSW", "W", "WNW", "NW", "NNW")
+
+
+def other16(params: WorldParams) -> SensorLayout:
+    """``other16`` (issue 26, reading 1): the other agent within Vr in one of 16 sectors of
+    22.5° (sector 0 centred on north, no near/far): 16 inputs; each of the 4 walls within Vr
+    of the centre, near or far (as ``split``): 8; nothing: 1. Finer aim in the chase with
+    ``split``'s wall inputs (the fleeing EA maps a bearing to its 8 move directions:
+    ``sim.escape.away_direction``)."""
+    near, vr = params.near, params.vr
+
+    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
+        mask = 0
+        for wall, band in enumerate(bands):
+            if band < 2:
+                mask |= 1 << wall_state(wall, band == 0)
+        return mask
+
+    return SensorLayout(
+        name="other16",
+        state_names=(
+            *(f"other_{b}" for b in BEARINGS16),
+            *(f"wall_near_{w}" for w in WALLS),
+            *(f"wall_far_{w}" for w in WALLS),
+            "nothing",
+        ),
+        wall_distances=(near, vr),
+        other_distances=(vr,),
+        sectors=16,
+        wall_inputs=wall_inputs,
+        other_inputs=lambda ring, sector: 1 << sector,
+        nothing=NOTHING,
+    )
+
+
 #: The sensor layouts by name (``sim.sensor_layout``); add yours here (every one has 25
 #: inputs; docs/segments.md says what a layout declares).
 SENSOR_LAYOUTS: dict[str, Callable[[WorldParams], SensorLayout]] = {
     "split": split,
     "walls8": walls8,
     "other_split_walls8": other_split_walls8,
+    "other16": other16,
 }
 DEFAULT_LAYOUT = "split"
 

@@ -188,7 +188,8 @@ class TrialStepper(TrialKernel):
     def result(self) -> TrialResult:
         """The trial so far, as ``run_trial`` reports it (without a trajectory)."""
         return TrialResult(success=self.captured, steps=self.steps, energy_left=self.energy,
-                           wall_touches=self.wall_touches, events=tuple(self.history))
+                           wall_touches=self.wall_touches, events=tuple(self.history),
+                           first_seen=self.first_seen)
 
     # ---- pickling and copying: rebuilt, then replayed ----
 

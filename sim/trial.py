@@ -106,7 +106,9 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class TrialResult:
-    """How a trial ended. ``events`` are the reward events as (step, event), in order."""
+    """How a trial ended. ``events`` are the reward events as (step, event), in order;
+    ``first_seen`` the step at which the CA first had the EA within Vr (0: at the start; -1:
+    never), whatever the rewards (the phase breakdown's detection)."""
 
     success: bool
     steps: int
@@ -114,6 +116,7 @@ class TrialResult:
     wall_touches: int
     events: tuple[tuple[int, Event], ...]
     trajectory: Trajectory | None = None
+    first_seen: int = -1
 
     @property
     def positive_rewards(self) -> int:
@@ -174,6 +177,7 @@ def run_trial(
         rules.idle_worlds.append(kernel.world)
     return TrialResult(success=kernel.captured, steps=kernel.steps, energy_left=kernel.energy,
                        wall_touches=kernel.wall_touches, events=tuple(kernel.history),
+                       first_seen=kernel.first_seen,
                        trajectory=trajectory)
 
 

@@ -104,6 +104,7 @@ class PlainTrial:
         cx, cy = self.params.ca_start
         ex, ey = self.params.ea_start
         self.ca_inputs, self.ea_inputs, self.visible = self._rules.sensor.sense(cx, cy, ex, ey)
+        self.first_seen = 0 if self.visible else -1
 
     # ---- what the caller may look at ----
 
@@ -149,6 +150,7 @@ class PlainTrial:
             energy_left=self.energy,
             wall_touches=self.wall_touches,
             events=tuple(self.events),
+            first_seen=self.first_seen,
         )
 
     @staticmethod
@@ -237,12 +239,17 @@ class PlainTrial:
         if captured:
             events.extend(rules.capture_events)
         if visible and not self.visible:
-            events.extend(rules.see_events)
+            if self.first_seen < 0 or rules.detect_every:
+                events.extend(rules.see_events)
+            if self.first_seen < 0:
+                self.first_seen = self.steps
         touches = log.wall_touches
         log.wall_touches = 0
         self.wall_touches += touches
         if rules.touch_event:
             events.extend([Event.WALL_TOUCH] * touches)
+        if rules.touch_each and log.ca_contacts > 0:
+            events.append(Event.WALL_TOUCH)
         if self.visible and not visible:
             events.extend(rules.lose_events)
         self.ca_inputs, self.ea_inputs, self.visible = ca_inputs, ea_inputs, visible

@@ -36,18 +36,20 @@ from sim.sensing import SQRT_HALF, ray_thresholds
 P = WorldParams()  # arena 500, Vr 140, near 70
 S = SQRT_HALF
 FAR = (250.0, 250.0)  # the other agent here is out of sight from the scenes' corners
+#: The layouts with the 8 move directions as sectors (other16's tests: test_sim_fidelity3.py).
+EIGHT = [name for name in SENSOR_LAYOUTS if name != "other16"]
 
 # ---- the registry and the names ----
 
 
 def test_the_registered_layouts_are_the_plans() -> None:
-    assert list(SENSOR_LAYOUTS) == ["split", "walls8", "other_split_walls8"]
+    assert list(SENSOR_LAYOUTS) == ["split", "walls8", "other_split_walls8", "other16"]
     for name in SENSOR_LAYOUTS:
         layout = layout_of(WorldParams(sensor_layout=name))
         assert layout.name == name
         assert len(layout.state_names) == len(set(layout.state_names)) == N_STATES
         assert layout.state_names[layout.nothing] == "nothing" and layout.nothing == 24
-        assert layout.sectors == 8 and layout.reach == P.vr
+        assert layout.sectors == (16 if name == "other16" else 8) and layout.reach == P.vr
 
 
 def test_state_names_come_from_the_configured_layout() -> None:
@@ -147,9 +149,9 @@ def test_every_input_is_reachable() -> None:
         for x in grid:
             for y in grid:
                 seen.update(inputs_of(sensor.sense(x, y, 495.0, 495.0)[0]))
-        for sector in range(8):
+        for sector in range(16):
             for distance in (30.0, 100.0):
-                b = math.radians(45 * sector)
+                b = math.radians(22.5 * sector)
                 seen.update(inputs_of(sensor.sense(250, 250, 250 + distance * math.sin(b),
                                                    250 + distance * math.cos(b))[0]))
         assert seen == set(range(N_STATES)), name
@@ -216,7 +218,7 @@ def test_all17_weights() -> None:
         assert w[move_action(Gait.WALK, away + 2)] == 1.0  # at right angles: 1 + cos 90° = 1
 
 
-@pytest.mark.parametrize("layout", list(SENSOR_LAYOUTS))
+@pytest.mark.parametrize("layout", EIGHT)
 @pytest.mark.parametrize("sector", [0, 3, 6])
 def test_all17_picks_by_its_weights(layout: str, sector: int) -> None:
     params = WorldParams(sensor_layout=layout, flee_mode="all17")
@@ -235,7 +237,7 @@ def test_all17_picks_by_its_weights(layout: str, sector: int) -> None:
 
 def test_flee_reads_the_ca_through_the_configured_layout() -> None:
     rng = random.Random(0)
-    for layout in SENSOR_LAYOUTS:
+    for layout in EIGHT:
         params = WorldParams(sensor_layout=layout, flee_weights=(1.0, 0.0, 0.0))
         names_ = layout_of(params).state_names
         flee = Flee(params)

@@ -100,7 +100,8 @@ def play(params: WorldParams, task: str, seed: int, *, layout: SensorLayout | No
     assert list(kernel.play(policy.select, policy.reward, segments=segments, check=check)) == [None]
     assert kernel.done
     result = TrialResult(success=kernel.captured, steps=kernel.steps, energy_left=kernel.energy,
-                         wall_touches=kernel.wall_touches, events=tuple(kernel.history))
+                         wall_touches=kernel.wall_touches, events=tuple(kernel.history),
+                         first_seen=kernel.first_seen)
     return Outcome(result, policy, ea, rng, world)
 
 
