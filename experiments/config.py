@@ -27,8 +27,8 @@ from sim.validation import check_bool, check_int
 
 __all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ConfigPaths", "ExperimentParams",
            "config_hash", "config_paths", "known_keys", "load_config", "parse_assignment",
-           "plain", "read_toml", "to_dict", "toml_value", "with_method", "with_sample_rows",
-           "with_task"]
+           "plain", "read_toml", "to_dict", "to_record", "toml_value", "with_method",
+           "with_sample_rows", "with_task"]
 
 
 #: The most trials of a run: 10^7 short ones take a day on one core; more is surely a typo.
@@ -130,9 +130,19 @@ def plain(value: Any) -> Any:
 
 
 def to_dict(config: Config) -> dict[str, dict[str, Any]]:
-    """The resolved config as plain sections of JSON values (None where a key is unset). A
-    key whose field says ``omit_default`` (``sim.params.param``) is left out while it has its
-    default: the run folders at the defaults keep their run.json and hash."""
+    """The resolved config as plain sections of JSON values (None where a key is unset)."""
+    return {
+        name: {f.name: plain(getattr(getattr(config, name), f.name))
+               for f in dataclasses.fields(cls)}
+        for name, cls in SECTIONS.items()
+    }
+
+
+def to_record(config: Config) -> dict[str, dict[str, Any]]:
+    """``to_dict`` as a run folder records it (run.json, the folder's hash): a key whose field
+    says ``omit_default`` (``sim.params.param``: issue 26's readings) is left out while it has
+    its default, so the runs at the defaults keep their run.json and hash (the golden
+    digests); ``build_config`` fills it back in."""
     return {
         name: {f.name: plain(getattr(getattr(config, name), f.name))
                for f in dataclasses.fields(cls)
@@ -144,7 +154,7 @@ def to_dict(config: Config) -> dict[str, dict[str, Any]]:
 
 def config_hash(config: Config, version: str) -> str:
     """A short hash of the resolved config and ``version`` (names run folders)."""
-    blob = json.dumps({"config": to_dict(config), "version": version}, sort_keys=True)
+    blob = json.dumps({"config": to_record(config), "version": version}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:10]
 
 

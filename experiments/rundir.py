@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from experiments.atomic import atomic_folder, remove_folder
-from experiments.config import Config, build_config, config_hash, to_dict
+from experiments.config import Config, build_config, config_hash, to_record
 from experiments.manifest import MANIFEST_FILE, manifest_problem, write_manifest
 from experiments.methods import MethodSpec, Task
 from experiments.provenance import code_fingerprint, result_version, versions
@@ -67,7 +67,7 @@ def is_run_folder(path: Path) -> bool:
 def run_json(result: RunResult) -> dict[str, Any]:
     """run.json: the resolved config, seed, versions, the split, per-set summary, the BN."""
     data: dict[str, Any] = {
-        "config": to_dict(result.config),
+        "config": to_record(result.config),
         "seed": result.seed,
         "versions": versions(),
         "improve_at": result.config.experiment.split,

@@ -144,9 +144,10 @@ class TrialKernel:
     when it has ended): ``steps``, ``energy``, the centres ``cx, cy, ex, ey``, the input masks
     ``ca_inputs``/``ea_inputs``, ``visible``, ``first_seen`` (the step at which the CA first
     had the EA within Vr, 0 if at the start, -1 not yet), the actions of the last step,
-    ``wall_touches`` and ``history`` (the reward events as (step, event)) so far, ``captured``, ``done``, and
-    ``ca_must_select``/``ea_must_select`` (the paper's rule asks that agent to select at the
-    next step: its inputs changed, its hold limit is reached, or it is the first step).
+    ``wall_touches`` and ``history`` (the reward events as (step, event)) so far,
+    ``captured``, ``done``, and ``ca_must_select``/``ea_must_select`` (the paper's rule asks
+    that agent to select at the next step: its inputs changed, its hold limit is reached, or
+    it is the first step).
     """
 
     __slots__ = (
