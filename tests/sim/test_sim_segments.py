@@ -393,8 +393,12 @@ READINGS: list[tuple[str, dict[str, Any]]] = [
     ("static", {}),
     ("flee", {"flee_mode": "away3"}),
     ("flee", {"flee_mode": "all17"}),
+    ("flee", {"flee_mode": "roulette"}),
     ("random", {"random_redraw": "on_change"}),
     ("random", {"random_redraw": "every_step"}),
+    ("random", {"random_speed": "flee", "random_actions": "walk9"}),
+    ("random", {"detect_trigger": "first", "wall_touch_trigger": "per_step"}),
+    ("flee", {"run_speed": 3.0, "wall_touch_trigger": "per_step"}),
 ]
 
 
@@ -420,8 +424,8 @@ def test_every_layout_and_reading_same_trial_both_loops(
 
 @pytest.mark.parametrize("layout", sorted(SENSOR_LAYOUTS))
 @pytest.mark.parametrize("ea_start", [(350.0, 250.0), (480.0, 250.0), (450.0, 450.0)])
-@pytest.mark.parametrize(("task", "reading"), READINGS[1:],
-                         ids=[f"{t}-{next(iter(r.values()))}" for t, r in READINGS[1:]])
+@pytest.mark.parametrize(("task", "reading"), READINGS[1:5],
+                         ids=[f"{t}-{next(iter(r.values()))}" for t, r in READINGS[1:5]])
 def test_calibration_readings_same_trial_both_loops(
     layout: str, ea_start: tuple[float, float], task: str, reading: dict[str, Any]
 ) -> None:
@@ -491,9 +495,12 @@ def configs(draw: st.DrawFn) -> WorldParams:
     e_run, e_walk, e_tired = draw(cost), draw(cost), draw(cost)
     if integral:
         e_run, e_walk, e_tired = (float(max(1, round(c))) for c in (e_run, e_walk, e_tired))
-    flee_mode = draw(st.sampled_from(["away3", "all17"]))
-    # all17 runs at twice the flee speed, which must stay below the radius.
-    flee_speed = draw(speed.filter(lambda v: v < radius / 2) if flee_mode == "all17" else speed)
+    flee_mode = draw(st.sampled_from(["away3", "all17", "roulette"]))
+    random_speed = draw(st.sampled_from(["ca", "flee"]))
+    # all17, roulette and the random EA at the flee speeds run at twice the flee speed,
+    # which must stay below the radius.
+    runs = flee_mode != "away3" or random_speed == "flee"
+    flee_speed = draw(speed.filter(lambda v: v < radius / 2) if runs else speed)
     return WorldParams(
         vr=vr,
         near_fraction=draw(st.one_of(st.floats(0.05, 1.0), st.sampled_from([0.5, 1.0]))),
@@ -503,6 +510,10 @@ def configs(draw: st.DrawFn) -> WorldParams:
         flee_speed=flee_speed,
         flee_mode=flee_mode,
         random_redraw=draw(st.sampled_from(["on_change", "every_step"])),
+        random_speed=random_speed,
+        random_actions=draw(st.sampled_from(["all17", "walk9"])),
+        detect_trigger=draw(st.sampled_from(["enter", "first"])),
+        wall_touch_trigger=draw(st.sampled_from(["begin", "per_step"])),
         ca_start=ca,
         ea_start=ea,
         e_ca0=e_ca0,
