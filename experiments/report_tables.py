@@ -30,8 +30,8 @@ from experiments.stats import (
 )
 from experiments.tables import markdown_table
 
-__all__ = ["config_table", "edges_table", "learners_table", "paired_table", "steps_table",
-           "success_table"]
+__all__ = ["config_table", "edges_table", "learners_table", "paired_table", "phase_means",
+           "phases_table", "steps_table", "success_table"]
 
 
 def _by_seed(runs: Sequence[RunData], task: Task, method: MethodSpec) -> dict[int, RunData]:
@@ -73,6 +73,45 @@ def steps_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
     for method in methods:
         header += [f"{method.label}, ours", f"{method.label.split(' ')[0]}, paper"]
     return markdown_table(header, rows)
+
+
+def phase_means(run: RunData, half: int) -> tuple[float, float] | None:
+    """A run's mean steps of its successful trials in a half (0: up to improve_at, 1: after)
+    before the first detection (the step the CA first had the EA within Vr) and from it to
+    the capture; None without phases.csv or without a success in the half."""
+    if run.first_seen is None:
+        return None
+    pairs = [(t, r.steps) for r, t in zip(run.records, run.first_seen, strict=True)
+             if r.success and (r.trial <= run.split) == (half == 0)]
+    if not pairs:
+        return None
+    return (sum(t for t, _ in pairs) / len(pairs), sum(s - t for t, s in pairs) / len(pairs))
+
+
+def phases_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:
+    """Per task, half and method: the successful trials' mean steps before the first
+    detection and from it to the capture (mean over seeds of each seed's mean), their total
+    and the paper's total (issue 26 item 5)."""
+    first = runs[0]
+    rows = []
+    for task in tasks:
+        for half, label in enumerate(_halves(first.trials, first.split)):
+            for method in sorted({r.method for r in runs}):
+                found = [m for r in _by_seed(runs, task, method).values()
+                         if (m := phase_means(r, half)) is not None]
+                if not found:
+                    continue
+                pre, chase = ([m[i] for m in found] for i in (0, 1))
+                paper = paper_steps(task, method, half)
+                rows.append([f"({task})", label, method.label, format_estimate(mean_ci(pre)),
+                             format_estimate(mean_ci(chase)),
+                             f"{(sum(pre) + sum(chase)) / len(found):.1f}",
+                             "—" if paper is None else f"{paper:.2f}", str(len(found))])
+    if not rows:
+        return ["No run folder has phases.csv (written by older code)."]
+    return markdown_table(["task", "sets", "method", "before the first detection",
+                           "detection to capture", "total, ours", "total, paper", "seeds"],
+                          rows)
 
 
 def edges_table(runs: Sequence[RunData], tasks: Sequence[Task]) -> list[str]:

@@ -28,12 +28,16 @@ from experiments.trial_log import TrialRecord, trials_csv
 from learning import REWARD_NODE, SampleRows
 from sim import state_names
 
-__all__ = ["NETWORK_FILES", "RUN_FILE", "BnSummary", "RunData", "RunHead", "check_folders",
-           "is_complete", "is_run_folder", "load_head", "load_run", "load_runs", "run_dir_name",
-           "run_folders", "run_problem", "trials_csv", "write_run"]
+__all__ = ["NETWORK_FILES", "PHASES_FILE", "RUN_FILE", "BnSummary", "RunData", "RunHead",
+           "check_folders", "is_complete", "is_run_folder", "load_head", "load_phases",
+           "load_run", "load_runs", "phases_csv", "run_dir_name", "run_folders", "run_problem",
+           "trials_csv", "write_run"]
 
 RUN_FILE = "run.json"
 TRIALS_FILE = "trials.csv"
+#: Per trial, the step at which the CA first had the EA within Vr (-1: never; issue 26 item 5,
+#: the phase breakdown): a file of its own, so trials.csv keeps its bytes.
+PHASES_FILE = "phases.csv"
 TIMING_FILE = "timing.json"
 
 
@@ -106,6 +110,8 @@ def write_run(result: RunResult, out: Path) -> Path:
         remove_folder(final)  # broken: made again
     with atomic_folder(final) as tmp:
         result.log.copy_to(tmp / TRIALS_FILE)
+        if result.first_seen:
+            (tmp / PHASES_FILE).write_text(phases_csv(result.first_seen))
         if result.improvement is not None:
             write_samples_csv(result.improvement.samples, tmp / "samples.csv")
         for name, text in files.items():
@@ -182,6 +188,8 @@ class RunData(RunHead):
     bn: BnSummary | None
     versions: dict[str, str] = field(default_factory=dict)
     shadow_bn: BnSummary | None = None
+    #: phases.csv's first detection per trial (None: a folder written before it existed).
+    first_seen: list[int] | None = None
 
     @property
     def edges(self) -> list[tuple[str, str]]:
@@ -273,7 +281,36 @@ def load_run(folder: Path) -> RunData:
         raise ValueError(f"{folder / RUN_FILE}: its bn or versions block cannot be read "
                          f"({exc})") from None
     return RunData(folder.name, head.config, head.seed, load_trials(folder), bn, made_by,
-                   shadow_bn=shadow)
+                   shadow_bn=shadow, first_seen=load_phases(folder))
+
+
+def phases_csv(first_seen: Sequence[int]) -> str:
+    """phases.csv's text: ``trial,first_seen``, one row per trial.
+
+    >>> print(phases_csv([12, -1]), end="")
+    trial,first_seen
+    1,12
+    2,-1
+    """
+    return "trial,first_seen\n" + "".join(f"{i},{t}\n" for i, t in enumerate(first_seen, 1))
+
+
+def load_phases(folder: Path) -> list[int] | None:
+    """phases.csv's first detection per trial, or None when the folder has none (older
+    code); ValueError naming the file when it cannot be read."""
+    path = folder / PHASES_FILE
+    if not path.is_file():
+        return None
+    try:
+        with open(path, newline="") as handle:
+            rows = list(csv.DictReader(handle))
+        if [int(r["trial"]) for r in rows] != list(range(1, len(rows) + 1)):
+            raise ValueError("trials not numbered 1, 2, ...")
+        return [int(r["first_seen"]) for r in rows]
+    except OSError as exc:
+        raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError, csv.Error) as exc:
+        raise ValueError(f"{path} is not a phases table ({exc})") from None
 
 
 def check_folders(out: Path, folders: Sequence[Path]) -> None:

@@ -79,6 +79,9 @@ class RunResult:
     improvement: Improvement | None
     timing: dict[str, float]
     trajectories: dict[int, Trajectory] = field(default_factory=dict)
+    #: Per trial in order, the step the CA first had the EA within Vr (-1: never): the
+    #: phase breakdown (``experiments.rundir.PHASES_FILE``).
+    first_seen: list[int] = field(default_factory=list)
 
     @property
     def records(self) -> list[TrialRecord]:
@@ -141,6 +144,7 @@ class Runner:
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
         self.log = TrialLog()
         self.trajectories: dict[int, Trajectory] = {}
+        self.first_seen: list[int] = []  # per trial: the phase breakdown's detection
         self.improvement: Improvement | None = None
         self.trial_seconds = 0.0
 
@@ -168,6 +172,7 @@ class Runner:
             "ea_rng": self.ea_rng.getstate(),
             "log": copy.deepcopy(self.log),  # its rows, compressed (TrialLog.__getstate__)
             "trajectories": dict(self.trajectories),  # recorded once, never changed
+            "first_seen": list(self.first_seen),
             "improvement": self.improvement,
             "trial_seconds": self.trial_seconds,
         }
@@ -178,6 +183,7 @@ class Runner:
         self.ea_rng.setstate(state["ea_rng"])
         self.log = copy.deepcopy(state["log"])
         self.trajectories = dict(state["trajectories"])
+        self.first_seen = list(state.get("first_seen", ()))
         self.improvement = state["improvement"]
         self.trial_seconds = state["trial_seconds"]
 
@@ -213,6 +219,7 @@ class Runner:
                 positive_rewards=result.positive_rewards,
                 negative_rewards=result.negative_rewards,
             ))
+            self.first_seen.append(result.first_seen)
             if result.trajectory is not None:
                 self.trajectories[trial] = result.trajectory
             if progress is not None:
@@ -285,6 +292,7 @@ class Runner:
                 "search_seconds": self.improvement.search_seconds if self.improvement else 0.0,
             },
             trajectories=dict(self.trajectories),
+            first_seen=list(self.first_seen),
         )
 
 

@@ -22,6 +22,7 @@ from experiments.report_tables import (
     edges_table,
     learners_table,
     paired_table,
+    phases_table,
     steps_table,
     success_table,
 )
@@ -103,6 +104,11 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
                   *steps_table(runs, [Task.C])]
     lines += ["", "Per seed: the mean steps over all successful trials of that half; then "
                   "the mean over seeds.",
+              "", "## Phases: where the steps of the successful trials go", "",
+              "Per seed, over the successful trials of each half: the mean steps before the "
+              "CA first has the EA within Vr (its first detection) and from there to the "
+              "capture (phases.csv); then the mean over seeds, with the paper's total "
+              "(Tables 2-3) beside ours.", "", *phases_table(runs, tasks),
               "", "## Table 4: edges at R (stochastic relations with the reward)", "",
               *edges_table(runs, tasks)]
     lines += ["", "## Paired comparison: with − without the improvement, success rate after "
@@ -130,8 +136,8 @@ def render_report(runs: Sequence[RunData], figures: Sequence[str] = (),
               "All runs share this config (apart from task and method); keys marked "
               "reconstruction are choices the paper leaves open (docs/reconstruction.md).", "",
               *config_table(runs[0]), "",
-              "Per-run files: one folder per run (trials.csv, run.json, strengths*.csv, "
-              f"timing.json); every run × set in {SETS_FILE}."]
+              "Per-run files: one folder per run (trials.csv, phases.csv, run.json, "
+              f"strengths*.csv, timing.json); every run × set in {SETS_FILE}."]
     return "\n".join(lines) + "\n"
 
 
