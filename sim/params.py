@@ -61,7 +61,12 @@ class WorldParams:
     arena_size: float = param(500.0, "side of the square arena (paper)", "> 2 * radius")
     radius: float = param(5.0, "radius of the CA and EA bodies (paper)", "> 0, < arena_size / 2")
     walk_speed: float = param(1.0, "low speed, units per step (paper: 1)", "> 0, < radius")
-    run_speed: float = param(2.0, "high speed, units per step (reconstruction)", "> 0, < radius")
+    run_speed: float = param(
+        2.0,
+        "high speed, units per step (reconstruction: the paper gives none; 3 is a candidate, "
+        "E_run = 3 * E_walk)",
+        "> 0, < radius",
+    )
     vr: float = param(140.0, "sensor range Vr (paper)", "> 0")
     near_fraction: float = param(
         0.5, "'near' means within near_fraction * Vr (reconstruction)", "> 0, <= 1"
@@ -140,10 +145,10 @@ class WorldParams:
     )
     flee_speed: float = param(
         0.25,
-        "flee EA: walking speed while fleeing, units per step; all17 runs at twice it "
-        "(reconstruction, calibrated: "
-        "docs/reconstruction.md; the literal reading is the walk speed 1)",
-        "> 0, < radius (all17: 2 * flee_speed < radius)",
+        "flee EA: walking speed while fleeing, units per step; all17 and roulette run at "
+        "twice it, and so does the random EA at random_speed = flee (reconstruction, "
+        "calibrated: docs/reconstruction.md; the literal reading is the walk speed 1)",
+        "> 0, < radius (all17, roulette, random_speed flee: 2 * flee_speed < radius)",
     )
     random_redraw: str = param(
         "on_change",
