@@ -203,10 +203,16 @@ class RandomMoves(EscapeStrategy):
     def __init__(self, params: WorldParams) -> None:
         super().__init__(params)
         self.selects_every_step = params.random_redraw == "every_step"
-        self._n = 9 if params.random_actions == "walk9" else N_ACTIONS
+        if params.random_actions == "walk9":
+            # An instance attribute, so the default's select stays the constant-range one
+            # (it runs at every selection of task (c): STYLE habit 4).
+            self.select = self._select_walk9  # type: ignore[method-assign]
 
     def select(self, inputs: tuple[int, ...], rng: random.Random) -> int:
-        return rng.randrange(self._n)
+        return rng.randrange(N_ACTIONS)
+
+    def _select_walk9(self, inputs: tuple[int, ...], rng: random.Random) -> int:
+        return rng.randrange(9)  # stay and the 8 walks (actions 0..8)
 
     def velocities(self) -> tuple[tuple[float, float], ...]:
         if self.params.random_speed == "flee":
