@@ -62,7 +62,7 @@ def test_stepper_plays_run_trials_trial(task: str, seed: int, ea_by_caller: bool
 
 @pytest.mark.parametrize(("task", "reading"), READINGS[1:],
                          ids=[f"{t}-{next(iter(r.values()))}" for t, r in READINGS[1:]])
-@pytest.mark.parametrize("layout", ["split", "walls8", "other_split_walls8"])
+@pytest.mark.parametrize("layout", ["split", "walls8", "other_split_walls8", "other16"])
 @pytest.mark.parametrize("ea_by_caller", [False, True])
 def test_stepper_plays_every_reading(task: str, reading: dict[str, str], layout: str,
                                      ea_by_caller: bool) -> None:
