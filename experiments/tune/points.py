@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.config import Config, to_dict
+from experiments.config import Config, to_record
 from experiments.methods import Task
 from experiments.metrics import SET_SIZE
 from experiments.provenance import result_version
@@ -33,7 +33,7 @@ POINTS = "points"
 def point_id(config: Config) -> str:
     """A short hash of a point's resolved config without its task, and of the code version
     (so a point's folder never mixes runs of two versions)."""
-    plain = to_dict(config)
+    plain = to_record(config)  # issue 26's keys at their defaults left out, as in run.json
     del plain["experiment"]["task"]
     blob = json.dumps({"config": plain, "version": result_version()}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:10]
