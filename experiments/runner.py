@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import random
 import time
+from array import array
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -144,7 +145,8 @@ class Runner:
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
         self.log = TrialLog()
         self.trajectories: dict[int, Trajectory] = {}
-        self.first_seen: list[int] = []  # per trial: the phase breakdown's detection
+        # Per trial: the phase breakdown's detection (4 bytes a trial: test_memory's bound).
+        self.first_seen = array("i")
         self.improvement: Improvement | None = None
         self.trial_seconds = 0.0
 
@@ -172,7 +174,7 @@ class Runner:
             "ea_rng": self.ea_rng.getstate(),
             "log": copy.deepcopy(self.log),  # its rows, compressed (TrialLog.__getstate__)
             "trajectories": dict(self.trajectories),  # recorded once, never changed
-            "first_seen": list(self.first_seen),
+            "first_seen": array("i", self.first_seen),
             "improvement": self.improvement,
             "trial_seconds": self.trial_seconds,
         }
@@ -183,7 +185,7 @@ class Runner:
         self.ea_rng.setstate(state["ea_rng"])
         self.log = copy.deepcopy(state["log"])
         self.trajectories = dict(state["trajectories"])
-        self.first_seen = list(state.get("first_seen", ()))
+        self.first_seen = array("i", state.get("first_seen", ()))
         self.improvement = state["improvement"]
         self.trial_seconds = state["trial_seconds"]
 
