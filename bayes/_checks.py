@@ -3,8 +3,8 @@ value and what is allowed, in the form of the project's ``sim.validation``
 (``{field} = {value!r}: must be ...``).
 
 `bayes` keeps these few checks of its own instead of using ``sim.validation`` and
-``sim.params.param`` because it must import nothing of the project (DESIGN §1: it works on any
-discrete table, for any user); the messages and the field metadata have the same form.
+``sim.params.param`` because it must import nothing of the project (docs/design.md §1: it works on
+any discrete table, for any user); the messages and the field metadata have the same form.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ __all__ = ["SearchParams"]
 
 @dataclass(frozen=True)
 class SearchParams:
-    """How ``learn_structure`` searches (DESIGN §4); the ``bayes`` section of a config.
+    """How ``learn_structure`` searches (docs/design.md §4); the ``bayes`` section of a config.
 
     Every field is checked when built, by the same rules as ``learn_structure``'s arguments.
     ``max_parents = 0``, the spelling of "no limit" in older config files, is still accepted

@@ -1,2 +1,2 @@
 """Runs, sweeps, reports and the ``pursuit-bn`` command: composes sim, learning, bayes and
-renderers (DESIGN §5)."""
+renderers (docs/design.md §5)."""

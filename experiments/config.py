@@ -1,5 +1,5 @@
 """A run's configuration: the packages' parameter dataclasses composed into sections
-(``sim``, ``learning``, ``bayes``, ``experiment``; DESIGN §5b), built from TOML files,
+(``sim``, ``learning``, ``bayes``, ``experiment``; docs/design.md §5b), built from TOML files,
 ``--set KEY=VALUE`` overrides and typed values, and written back as TOML or JSON. Values stay
 typed end to end: overrides are applied to the parsed tables, never written as TOML text."""
 

@@ -2,7 +2,7 @@
 threads, and each paired continuation submitted with its prefix's future as argument
 (``client.submit(continue, prefix_future, ...)``), so Dask runs it where the prefix is and
 the forked state never travels through the client; the client only ever receives the small
-outcomes. The same files as on any executor (DESIGN §5)."""
+outcomes. The same files as on any executor (docs/design.md §5)."""
 
 from __future__ import annotations
 

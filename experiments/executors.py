@@ -1,4 +1,4 @@
-"""Where runs execute (DESIGN §5): in this process (``workers == 1``, debuggable), in local
+"""Where runs execute (docs/design.md §5): in this process (``workers == 1``, debuggable), in local
 worker processes (default), or on an existing Dask cluster. All three take the same
 top-level, picklable job functions, so results never depend on the executor."""
 

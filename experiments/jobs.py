@@ -2,7 +2,7 @@
 improvement, one or more sample-row definitions). When several runs of one learner are to
 run, their shared prefix (trials 1..improve_at) runs once (stage 1) and each run continues
 from it in a job of its own (stage 2, in parallel), which gives the same files as separate
-runs (DESIGN §5). Jobs skip runs already complete on disk (resume)."""
+runs (docs/design.md §5). Jobs skip runs already complete on disk (resume)."""
 
 from __future__ import annotations
 

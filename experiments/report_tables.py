@@ -1,4 +1,4 @@
-"""The report's tables from run folders (DESIGN §5): Tables 2-4 as mean ± 95% CI over seeds
+"""The report's tables from run folders (docs/design.md §5): Tables 2-4 as mean ± 95% CI over seeds
 beside the paper's numbers, the success rate per set, the paired comparison with and without
 the improvement, a learner's results side by side, and the config used."""
 

@@ -1,4 +1,4 @@
-"""The run folder (DESIGN §5b): ``<task>-<method>-s<seed>-<hash>`` holding ``trials.csv``,
+"""The run folder (docs/design.md §5b): ``<task>-<method>-s<seed>-<hash>`` holding ``trials.csv``,
 ``strengths*.csv``, with the BN ``samples.csv``, ``network.bif`` and ``network.json``,
 ``run.json``, ``timing.json`` and, written last, ``manifest.json`` (the size and sha256
 of every other file but timing.json: the proof that the folder is complete and

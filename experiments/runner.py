@@ -1,5 +1,5 @@
 """A run: one task, one method, one seed, ``trials`` trials with the learner kept across them
-and a fresh world each trial (DESIGN §5). With the BN improvement it is applied once after
+and a fresh world each trial (docs/design.md §5). With the BN improvement it is applied once after
 trial ``improve_at``. Everything random comes from the seed."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
-"""The Bayesian network's data (DESIGN §4): the learner's sample memory coded straight into a
-``bayes.DiscreteData`` (one small integer per cell: no column of strings is ever built, so the
-table of a long run stays small), written back as ``samples.csv`` row by row; and the learned
+"""The Bayesian network's data (docs/design.md §4): the learner's sample memory coded straight
+into a ``bayes.DiscreteData`` (one small integer per cell: no column of strings is ever built,
+so the table of a long run stays small), written back as ``samples.csv`` row by row; and the learned
 network as ``network.bif`` and ``network.json``."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Statistics over seeds (DESIGN §5, §7): a mean with a 95% t-interval that uses only the
+"""Statistics over seeds (docs/design.md §5, §7): a mean with a 95% t-interval that uses only the
 seeds that have a value (and says how many), and the paired comparison ps+bn - ps per seed
 with a t-interval, a Wilcoxon signed-rank p-value, a percentile bootstrap interval (from
 ``BOOTSTRAP_MIN_SEEDS`` seeds up) and the probability of improvement. A missing value is

@@ -1,4 +1,4 @@
-"""The pre-registered test of a family of paired comparisons (DESIGN §7, issue 15): per
+"""The pre-registered test of a family of paired comparisons (docs/design.md §7, issue 15): per
 member the paired t-test and t-intervals of the per-seed differences, the Wilcoxon test
 (secondary), TOST for equivalence within ±Δ, Holm's adjustment across the whole family,
 and the verdict, checked in order: helps, harms, no effect, inconclusive."""

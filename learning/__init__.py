@@ -1,7 +1,7 @@
 """The chasing agent's learners and the sample memory for the Bayesian network: the
 ``Learner`` protocol; profit sharing (paper §2, Table 1), Q-learning and SARSA implementing
 it; a user's learner by ``package.module:Class``; the sample recorder that keeps the network's
-rows from what the trial loop sees (DESIGN §3-4, §7; docs/learners.md). Imports sim only for
+rows from what the trial loop sees (docs/design.md §3-4, §7; docs/learners.md). Imports sim only for
 the shared vocabulary and its validation helpers."""
 
 from learning.memory import SampleMemory, sample_row

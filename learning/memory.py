@@ -1,6 +1,6 @@
-"""The sample memory (DESIGN §4): at every reward event, the episode as it stood and the sign
-of the reward; per trial, the last action selected in each state and the outcome. From it come
-the rows of 25 state nodes (an action or none) and the reward node R from which the Bayesian
+"""The sample memory (docs/design.md §4): at every reward event, the episode as it stood and
+the sign of the reward; per trial, the last action selected in each state and the outcome. From
+it come the rows of 25 state nodes (an action or none) and the reward node R from which the Bayesian
 network is learned. Keeping the episodes lets one run give the rows of every row definition
 (the definition does not change how the agent acts).
 

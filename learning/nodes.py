@@ -1,5 +1,5 @@
 """The Bayesian network's vocabulary as the learners and the sample memory write it: the
-reward node's name and values, and the value of a state node no pair fills (DESIGN §4).
+reward node's name and values, and the value of a state node no pair fills (docs/design.md §4).
 Every package that reads sample columns should use these names, not string literals."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The learners' parameters: profit sharing's (paper Table 1; DESIGN §3 and §4), named after
+"""The learners' parameters: profit sharing's (paper Table 1; docs/design.md §3 and §4), named after
 the paper's symbols, the sample memory's, and the value learners' (Q-learning, SARSA;
 docs/learners.md): one frozen, validated dataclass, the config's ``learning`` section."""
 
@@ -28,7 +28,7 @@ __all__ = ["LearningParams", "SampleRows"]
 
 
 class SampleRows(StrEnum):
-    """How a reward event becomes a sample row for the Bayesian network (DESIGN §4,
+    """How a reward event becomes a sample row for the Bayesian network (docs/design.md §4,
     reconstruction of "the contents of the episode and inputs are stored").
 
     For each of the 25 state nodes the row holds one action or ``none``:
@@ -115,7 +115,7 @@ class LearningParams:
     )
 
     def summed_reward(self, events: Iterable[Event]) -> float:
-        """One step's reward before any scaling (DESIGN §2 step 6): ``positive_reward`` per
+        """One step's reward before any scaling (docs/design.md §2 step 6): ``positive_reward`` per
         positive event (capture, detect), ``negative_reward`` per other one, summed."""
         return sum(self.positive_reward if e.positive else self.negative_reward for e in events)
 

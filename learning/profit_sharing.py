@@ -111,7 +111,7 @@ class ProfitSharing:
         return self.last_pair[1]
 
     def reward(self, events: tuple[Event, ...]) -> None:
-        """One step's reward events, summed into one r (DESIGN §2 step 6)."""
+        """One step's reward events, summed into one r (docs/design.md §2 step 6)."""
         if self._frozen:
             return
         p = self.params

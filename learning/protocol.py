@@ -1,5 +1,5 @@
 """The ``Learner`` protocol: everything the trial loop, the Bayesian-network improvement, the
-output files and a forked run need from the chasing agent's learner (DESIGN §7). Profit
+output files and a forked run need from the chasing agent's learner (docs/design.md §7). Profit
 sharing, Q-learning and SARSA implement it; so can a user's own class."""
 
 from __future__ import annotations

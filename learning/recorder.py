@@ -1,7 +1,7 @@
 """The sample memory fed by the trial loop, for any learner (issue 12, part 3): a wrapper that
 is the loop's policy, passes every call on to the learner, and records what the loop sees —
 the selected pairs (the learner's ``last_pair``) in an episode of the last C selections, and
-the reward events — as the rows the Bayesian network is learned from (DESIGN §4)."""
+the reward events — as the rows the Bayesian network is learned from (docs/design.md §4)."""
 
 from __future__ import annotations
 

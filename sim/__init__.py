@@ -1,5 +1,5 @@
 """The physical world of the pursuit problem: a pymunk arena with walls, the CA and EA bodies,
-their sensors and energy, the EA strategies and the fixed-step trial loop (DESIGN §2).
+their sensors and energy, the EA strategies and the fixed-step trial loop (docs/design.md §2).
 Imports nothing of the rest of the project."""
 
 from sim.actions import ACTION_NAMES, DIRECTIONS, N_ACTIONS, STAY, Gait

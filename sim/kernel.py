@@ -1,4 +1,4 @@
-"""The trial kernel: DESIGN §2's step rules written once (select or hold, act, step, charge,
+"""The trial kernel: docs/design.md §2's step rules written once (select or hold, act, step, charge,
 sense, the events in their order, the end), played in segments between decisions
 (docs/segments.md). ``run_trial``, the steppable trial (``sim.TrialStepper``) and the
 environments all drive ``TrialKernel.play``; nothing else in the project writes a step."""

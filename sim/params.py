@@ -1,5 +1,5 @@
-"""The world's parameters (DESIGN §2): one frozen, validated dataclass, named after the paper's
-symbols where it has them. Fields marked (reconstruction) are our choices where the paper is
+"""The world's parameters (docs/design.md §2): one frozen, validated dataclass, named after the
+paper's symbols where it has them. Fields marked (reconstruction) are our choices where the paper is
 silent; each is a field so it can be swept and ablated."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The agents' 25 inputs (DESIGN §2, reconstruction; ``sim.sensor_layout`` chooses how they
+"""The agents' 25 inputs (docs/design.md §2, reconstruction; ``sim.sensor_layout`` chooses how they
 are read): the other agent within Vr by direction sector (and near/far), a wall within Vr, or
 nothing. An agent's inputs at a step are the set of all that apply, kept as a bit mask (bit i =
 state i) so "unchanged" is one compare.
@@ -108,7 +108,7 @@ def inputs_of(mask: int) -> tuple[int, ...]:
 
 @dataclass(frozen=True)
 class SensorLayout:
-    """A sensor layout (DESIGN §7: every one has 25 inputs), as declarations.
+    """A sensor layout (docs/design.md §7: every one has 25 inputs), as declarations.
 
     An agent's wall reading is one *band* per wall (N, E, S, W): how many of
     ``wall_distances`` the distance from its centre to that wall's line exceeds (so band 0
@@ -180,7 +180,7 @@ class SensorLayout:
 
 
 def split(params: WorldParams) -> SensorLayout:
-    """``split``, round 1's layout (DESIGN §2): the other agent within Vr in one of 8
+    """``split``, round 1's layout (docs/design.md §2): the other agent within Vr in one of 8
     sectors x near (within near_fraction * Vr) or far (within Vr, not near): 16 inputs; each of
     the 4 walls (N, E, S, W) within Vr of the centre, near or far: 8; nothing: 1."""
     near, vr = params.near, params.vr

@@ -48,7 +48,7 @@ class StepResult:
 class TrialStepper(TrialKernel):
     """One trial, played by the caller's actions.
 
-    ``step(ca_action, ea_action=None)`` plays one time step of DESIGN §2; ``advance`` plays
+    ``step(ca_action, ea_action=None)`` plays one time step of docs/design.md §2; ``advance`` plays
     world steps with the CA's action held until the paper's rule asks the CA to select, the
     trial ends or a given step (with ``segments=True`` in segments between: the paper's held
     actions at ``run_trial``'s speed). The EA plays ``ea_action`` if given, else its

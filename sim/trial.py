@@ -1,4 +1,4 @@
-"""One trial: ``run_trial`` drives the trial kernel (``sim.kernel``, DESIGN §2's step rules)
+"""One trial: ``run_trial`` drives the trial kernel (``sim.kernel``, docs/design.md §2's step rules)
 with the CA's policy, which comes in through the small ``Policy`` protocol, so the world never
 knows how the CA learns; the results and the recorded trajectory."""
 
@@ -146,7 +146,7 @@ def run_trial(
     """Run one trial until the CA captures the EA or runs out of energy.
 
     The trial kernel (``sim.kernel.TrialKernel``) plays it, calling ``policy.select`` when
-    DESIGN §2 says the CA selects and ``policy.reward`` at every step with reward events.
+    docs/design.md §2 says the CA selects and ``policy.reward`` at every step with reward events.
     Unless ``segments`` is False (or an agent selects at every step: a hold limit of 1,
     ``random_redraw = "every_step"``), runs of steps certain to change no input, begin or end
     no contact and not end the trial run as bare ``space.step`` calls (``sim.segments``); the

@@ -1,4 +1,4 @@
-"""The direction of imports (DESIGN §1): bayes imports nothing of the project, learning
+"""The direction of imports (docs/design.md §1): bayes imports nothing of the project, learning
 nothing of experiments, renderers or bayes, renderers nothing but sim. Checked in a fresh
 interpreter (what importing the package loads) and in the sources (what they name)."""
 

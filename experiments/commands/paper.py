@@ -1,4 +1,4 @@
-"""``pursuit-bn paper``: the paper's experiment as one command (DESIGN §5): tasks a, b, c x
+"""``pursuit-bn paper``: the paper's experiment as one command (docs/design.md §5): tasks a, b, c x
 methods ps, ps+bn x N seeds, per (task, seed) the shared prefix once and then ps and ps+bn
 as two jobs, then the report. Complete runs on disk are skipped, so a rerun resumes an
 interrupted command."""

@@ -1,5 +1,5 @@
 """``pursuit-bn report`` (and the last step of ``paper``): the paper's tables regenerated from
-run folders (DESIGN §5) — Tables 2-4 as mean ± 95% CI over seeds beside the paper's numbers,
+run folders (docs/design.md §5) — Tables 2-4 as mean ± 95% CI over seeds beside the paper's numbers,
 success rate per set, the paired comparison with and without the improvement, and the config
 used — written as report.md, sets.csv and the figures."""
 

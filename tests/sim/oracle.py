@@ -1,5 +1,5 @@
-"""The oracle: DESIGN §2's step written plainly on pymunk's public API, one step per call, with
-the actions chosen by the caller (the steppable trial of round 2, before the kernel). Nothing
+"""The oracle: docs/design.md §2's step written plainly on pymunk's public API, one step per call,
+with the actions chosen by the caller (the steppable trial of round 2, before the kernel). Nothing
 in it is shared with sim.kernel but the tables (``prepare``) and the sensing; the tests play
 the kernel against it, float for float."""
 
@@ -45,8 +45,8 @@ class StepResult:
 class PlainTrial:
     """One trial, one step at a time.
 
-    Each ``step(ca_action, ea_action=None)`` plays one time step of DESIGN §2: the agents act
-    (the CA plays ``ca_action``; the EA plays ``ea_action`` if given, else its
+    Each ``step(ca_action, ea_action=None)`` plays one time step of docs/design.md §2: the agents
+    act (the CA plays ``ca_action``; the EA plays ``ea_action`` if given, else its
     ``EscapeStrategy`` selects with ``ea_rng`` when the paper's rule says so and keeps its
     action otherwise), ``space.step(1.0)``, the CA is charged, the step's events are found,
     and the end is checked. The caller selects for the CA; ``ca_must_select`` says when the
@@ -228,7 +228,7 @@ class PlainTrial:
         return cx, cy, ex, ey
 
     def _events(self, cx: float, cy: float, ex: float, ey: float) -> tuple[list[Event], int]:
-        """5. The step's events (in DESIGN §2's order) and wall touches; 7. whether it ends
+        """5. The step's events (in docs/design.md §2's order) and wall touches; 7. whether it ends
         (a capture wins even when the energy ran out in the same step)."""
         rules, log = self._rules, self._world.log
         ca_inputs, ea_inputs, visible = rules.sensor.sense(cx, cy, ex, ey)

@@ -1,4 +1,4 @@
-"""Bodies never leave the arena (DESIGN §2): for random actions, speeds in the allowed range
+"""Bodies never leave the arena (docs/design.md §2): for random actions, speeds in the allowed range
 (0 < speed < radius) and random starts, each centre stays inside the arena and never sinks into
 a wall deeper than one step's travel (centre to wall line >= radius - speed)."""
 

@@ -1,5 +1,5 @@
-"""Energy charged exactly per DESIGN §2 (stay E_tired, walk E_walk, run E_run, plus E_- per step
-in contact with a wall after the step; never below 0), and the reward events: same-step events
+"""Energy charged exactly per docs/design.md §2 (stay E_tired, walk E_walk, run E_run, plus E_- per
+step in contact with a wall after the step; never below 0), and the reward events: same-step events
 in one reward() call, detect / lose sight only on a change of visibility, reward flags."""
 
 from __future__ import annotations

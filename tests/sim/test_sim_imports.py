@@ -1,4 +1,4 @@
-"""``sim`` imports nothing of the rest of the project, nor pygame (DESIGN §1)."""
+"""``sim`` imports nothing of the rest of the project, nor pygame (docs/design.md §1)."""
 
 from __future__ import annotations
 

@@ -141,7 +141,8 @@ def test_good_values_are_normalised() -> None:
 
 
 def test_params_are_frozen_and_defaults_match_the_design() -> None:
-    """DESIGN §2's values, but hold_limit and flee_speed as calibrated (docs/reconstruction.md)."""
+    """docs/design.md §2's values, but hold_limit and flee_speed as calibrated
+    (docs/reconstruction.md)."""
     p = WorldParams()
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.vr = 1.0  # type: ignore[misc]

@@ -1,4 +1,4 @@
-"""When agents select (DESIGN §2): on a change of inputs, at the first step, and after
+"""When agents select (docs/design.md §2): on a change of inputs, at the first step, and after
 hold_limit unchanged steps (hold_limit = 0: never again); and the three EA strategies."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The 25 inputs of DESIGN §2 from hand-placed scenes: every other-agent state (8 sectors x
+"""The 25 inputs of docs/design.md §2 from hand-placed scenes: every other-agent state (8 sectors x
 near/far), every wall state, ``nothing``; distances exactly at Vr and at near (<= counts as
 within) and just beyond; sector boundaries on, and either side of, the 22.5° lines."""
 
