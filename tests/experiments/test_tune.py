@@ -44,7 +44,11 @@ def _points(out: Path) -> list[dict[str, str]]:
 
 
 def _run_folders(out: Path) -> list[Path]:
-    return sorted(p for p in (out / "points").glob("*/*") if (p / "run.json").exists())
+    """The complete run folders: pathlib's glob also matches the temporary folders
+    (``.pursuit-bn-*.tmp``) a run is written in before its rename, which a kill leaves behind
+    and the next command removes."""
+    return sorted(p for p in (out / "points").glob("*/*")
+                  if not p.name.startswith(".") and (p / "run.json").exists())
 
 
 def test_a_planted_objective_finds_the_better_value_and_best_toml_reruns_it(
