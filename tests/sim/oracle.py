@@ -1,45 +1,22 @@
 """The oracle: docs/design.md §2's step written plainly on pymunk's public API, one step per call,
 with the actions chosen by the caller (the steppable trial of round 2, before the kernel). Nothing
-in it is shared with sim.kernel but the tables (``prepare``) and the sensing; the tests play
-the kernel against it, float for float."""
+in it is shared with sim.kernel but the tables (``prepare``), the sensing and the result type;
+the tests play the kernel against it, float for float."""
 
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass
 
 from sim.actions import N_ACTIONS, STAY
 from sim.escape import EscapeStrategy
 from sim.kernel import Event, prepare
 from sim.params import WorldParams
 from sim.sensing import inputs_of
+from sim.stepper import StepResult
 from sim.trial import TrialResult
 from sim.world import World
 
-__all__ = ["PlainTrial", "StepResult"]
-
-
-@dataclass(frozen=True)
-class StepResult:
-    """What one step did. Inputs are bit masks (``sim.sensing.inputs_of`` lists them)."""
-
-    #: The reward events of the step, in ``Event`` order (the enabled ones only).
-    events: tuple[Event, ...]
-    #: New CA-wall contacts in the step, counted whether or not they are rewarded.
-    wall_touches: int
-    #: The actions the two agents played in the step.
-    ca_action: int
-    ea_action: int
-    #: Both agents' inputs after the step, and whether they see each other.
-    ca_inputs: int
-    ea_inputs: int
-    visible: bool
-    #: The CA's energy after the step.
-    energy: float
-    #: The CA touched the EA in this step (the trial ends, a success).
-    captured: bool
-    #: The trial ended: captured, or the energy is exhausted.
-    done: bool
+__all__ = ["PlainTrial"]
 
 
 class PlainTrial:
