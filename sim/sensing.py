@@ -42,6 +42,7 @@ __all__ = [
     "ray_within",
     "sector_of",
     "split",
+    "split_wall_inputs",
     "state_names",
     "wall_state",
     "walls8",
@@ -77,6 +78,16 @@ def other_state(sector: int, near: bool) -> int:
 def wall_state(wall: int, near: bool) -> int:
     """``split``'s state index of a wall (0..3 = N, E, S, W) within Vr, near or far."""
     return 16 + wall if near else 20 + wall
+
+
+def split_wall_inputs(bands: tuple[int, int, int, int]) -> int:
+    """The input mask of the 4 walls' distance bands (0 near, 1 far, 2 out of range) as
+    ``split`` and ``other16`` sense them: each wall within Vr, near or far."""
+    mask = 0
+    for wall, band in enumerate(bands):
+        if band < 2:
+            mask |= 1 << wall_state(wall, band == 0)
+    return mask
 
 
 def sector_of(dx: float, dy: float) -> int:
@@ -185,13 +196,6 @@ def split(params: WorldParams) -> SensorLayout:
     the 4 walls (N, E, S, W) within Vr of the centre, near or far: 8; nothing: 1."""
     near, vr = params.near, params.vr
 
-    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
-        mask = 0
-        for wall, band in enumerate(bands):
-            if band < 2:
-                mask |= 1 << wall_state(wall, band == 0)
-        return mask
-
     def other_inputs(ring: int, sector: int) -> int:
         return 1 << other_state(sector, ring == 0)
 
@@ -201,7 +205,7 @@ def split(params: WorldParams) -> SensorLayout:
         wall_distances=(near, vr),
         other_distances=(near, vr),
         sectors=8,
-        wall_inputs=wall_inputs,
+        wall_inputs=split_wall_inputs,
         other_inputs=other_inputs,
         nothing=NOTHING,
     )
@@ -325,13 +329,6 @@ def other16(params: WorldParams) -> SensorLayout:
     ``sim.escape.away_direction``)."""
     near, vr = params.near, params.vr
 
-    def wall_inputs(bands: tuple[int, int, int, int]) -> int:
-        mask = 0
-        for wall, band in enumerate(bands):
-            if band < 2:
-                mask |= 1 << wall_state(wall, band == 0)
-        return mask
-
     return SensorLayout(
         name="other16",
         state_names=(
@@ -343,7 +340,7 @@ def other16(params: WorldParams) -> SensorLayout:
         wall_distances=(near, vr),
         other_distances=(vr,),
         sectors=16,
-        wall_inputs=wall_inputs,
+        wall_inputs=split_wall_inputs,
         other_inputs=lambda ring, sector: 1 << sector,
         nothing=NOTHING,
     )
