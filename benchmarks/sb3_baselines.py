@@ -94,6 +94,7 @@ def run_sb3(config: Config, method: str, task: str, seed: int,
     import torch
     from stable_baselines3 import DQN, PPO
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import Logger
 
     from experiments.envs import PursuitEnv
 
@@ -117,6 +118,8 @@ def run_sb3(config: Config, method: str, task: str, seed: int,
     env = PursuitEnv(with_task(config, task), hold_actions=True)
     model_class = PPO if method == "ppo" else DQN
     model = model_class("MlpPolicy", env, seed=seed, device="cpu", verbose=0)
+    # A logger with no outputs: SB3's default one makes a /tmp/SB3-<time> folder per run.
+    model.set_logger(Logger(folder=None, output_formats=[]))
     counter = Episodes()
     model.learn(total_timesteps=10**9, callback=counter)
     return counter.successes[:episodes], counter.world_steps

@@ -71,8 +71,12 @@ def no_warnings(call: Any, *args: Any, **kwargs: Any) -> Any:
 
 @pytest.mark.parametrize("options", [{}, {"observe_energy": True}, {"hold_actions": True},
                                      {"render_mode": "rgb_array"}, {"max_steps": 50}])
-def test_gymnasiums_checker_passes_without_warnings(options: dict[str, Any]) -> None:
-    # Through gymnasium.make, so the checker also builds the env in each render mode.
+def test_gymnasiums_checker_passes_without_warnings(options: dict[str, Any],
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    # Through gymnasium.make, so the checker also builds the env in each render mode, "human"
+    # included: SDL's dummy driver gives that window a display on a machine without a screen
+    # (a newcomer's headless shell has no SDL_VIDEODRIVER; .ci/run's does).
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
     env = gymnasium.make(ENV_ID, task="c", **options).unwrapped
     no_warnings(check_env, env)
 
