@@ -108,11 +108,10 @@ def test_state_holds_positions_velocities_energy_and_steps() -> None:
     assert static.state()[6:8].tolist() == [0.0, 0.0]
 
 
-def test_render_test_passes_with_the_human_mode() -> None:
-    # The suite's SDL_VIDEODRIVER=dummy gives a display without a screen here; the window on
-    # a real X display is test_a_human_window_appears_under_xvfb's.
-    if os.environ.get("SDL_VIDEODRIVER") != "dummy" and not os.environ.get("DISPLAY"):
-        pytest.skip("no display and no SDL_VIDEODRIVER=dummy for the human mode")
+def test_render_test_passes_with_the_human_mode(monkeypatch: pytest.MonkeyPatch) -> None:
+    # SDL's dummy driver gives the window a display without a screen, on any machine; the
+    # window on a real X display is test_a_human_window_appears_under_xvfb's.
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
     render_test(lambda render_mode=None: env(task="c", ea="agent", render_mode=render_mode))
     human = PursuitEnv(render_mode="human")
     human.reset(seed=0)
