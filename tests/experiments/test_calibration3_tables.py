@@ -1,0 +1,47 @@
+"""docs/calibration/calibration3.py: a reading's screening score is its (a) value plus its best
+(b) and (c) variants at the same shared keys, and the committed CSV gives a table."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+from types import ModuleType
+
+SCRIPT = Path(__file__).resolve().parents[2] / "docs" / "calibration" / "calibration3.py"
+
+
+def load_script() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("calibration3", SCRIPT)
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    return script
+
+
+def row(script: ModuleType, task: str, value: float, **keys: str) -> dict[str, str]:
+    cells = {c: "1.0" for c in script.CELLS}
+    return {"study": f"{task}-x", "point": "p", "task": task, "seeds": "5",
+            "value": str(value), **script.DEFAULTS, **cells,
+            **{f"sim.{k}": v for k, v in keys.items()}}
+
+
+def test_a_readings_score_adds_its_best_variant_of_each_task() -> None:
+    script = load_script()
+    rows = [row(script, "a", 0.5), row(script, "b", 2.0),
+            row(script, "b", 1.0, flee_mode="roulette"), row(script, "c", 3.0),
+            row(script, "c", 0.25, random_speed="flee"),
+            *(row(script, t, v, sensor_layout="walls8") for t, v in (("a", 0.1), ("b", 9.0),
+                                                                     ("c", 9.0))),
+            row(script, "a", 0.0, sensor_layout="other16")]  # no (b), (c): not a whole reading
+    lines = script.screening_table(rows)
+    assert len(lines) == 4
+    best, other = lines[2].split(" | "), lines[3].split(" | ")
+    assert best[:6] == ["| split", "2.0", "enter", "begin", "roulette", "flee all17"]
+    assert best[-1] == "1.750 |"
+    assert other[0] == "| walls8" and other[-1] == "18.100 |"
+
+
+def test_the_committed_csv_gives_the_tables() -> None:
+    script = load_script()
+    assert script.CSV.is_file()
+    script.main([])
