@@ -22,8 +22,8 @@ from sim.actions import STAY, action_cost, velocity_table
 from sim.escape import EscapeStrategy
 from sim.params import WorldParams
 from sim.segments import MAX_SEGMENT, SegmentPlanner
-from sim.sensing import Sensor, SensorLayout, inputs_of
-from sim.world import World
+from sim.sensing import Sensor, SensorLayout, inputs_of, make_sensor
+from sim.world import Starts, World
 
 __all__ = [
     "NO_LIMIT",
@@ -88,19 +88,20 @@ class TrialRules:
     #: costs ~150 µs, a reset one ~40. A stack, so threads never share a world.
     idle_worlds: list[World] = field(default_factory=list, compare=False, repr=False)
 
-    def world(self) -> World:
-        """An idle world reset, or a new one."""
+    def world(self, starts: Starts | None = None) -> World:
+        """An idle world reset, or a new one, the bodies at ``starts`` (default: the fixed
+        ones)."""
         if self.idle_worlds:
             world = self.idle_worlds.pop()
-            world.reset()
+            world.reset(starts)
             return world
-        return World(self.params)
+        return World(self.params, starts=starts)
 
 
 def prepare(params: WorldParams, layout: SensorLayout | None = None) -> TrialRules:
     """The per-run tables for ``params`` and a sensor layout (by default the configured one,
     ``params.sensor_layout``)."""
-    sensor = Sensor(params, layout)
+    sensor = make_sensor(params, layout)
     energies = (params.e_ca0, params.e_run, params.e_walk, params.e_tired, params.e_wall)
     return TrialRules(
         params=params,
@@ -165,8 +166,7 @@ class TrialKernel:
         params = rules.params
         self.steps = 0
         self.energy = params.e_ca0
-        self.cx, self.cy = params.ca_start
-        self.ex, self.ey = params.ea_start
+        (self.cx, self.cy), (self.ex, self.ey) = world.starts
         self.ca_inputs, self.ea_inputs, self.visible = rules.sensor.sense(
             self.cx, self.cy, self.ex, self.ey)
         self.first_seen = 0 if self.visible else -1

@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from sim.obstacles import Obstacle, check_obstacles
 from sim.validation import (
     check_bool,
     check_choice,
@@ -23,6 +24,7 @@ __all__ = [
     "RANDOM_ACTIONS",
     "RANDOM_REDRAWS",
     "RANDOM_SPEEDS",
+    "STARTS",
     "WALL_TOUCH_TRIGGERS",
     "WorldParams",
     "param",
@@ -39,6 +41,8 @@ RANDOM_ACTIONS: tuple[str, ...] = ("all17", "walk9")
 #: (``sim.wall_touch_trigger``).
 DETECT_TRIGGERS: tuple[str, ...] = ("enter", "first")
 WALL_TOUCH_TRIGGERS: tuple[str, ...] = ("begin", "per_step")
+#: Where the bodies start (``sim.starts``).
+STARTS: tuple[str, ...] = ("fixed", "random")
 
 
 def param(default: Any, doc: str, allowed: str, *, omit_default: bool = False) -> Any:
@@ -174,6 +178,28 @@ class WorldParams:
         omit_default=True,
     )
 
+    obstacles: tuple[Obstacle, ...] = param(
+        (),
+        "static obstacles, walls in every sense the arena's are (a touch, E_-, the wall "
+        "inputs by rays: docs/design.md §8): a list of tables {kind = \"polygon\", points = "
+        "[[x, y], ...]} (convex, corners in order) or {kind = \"segment\", points = [[x, y], "
+        "[x, y]], thickness = t} (a rectangle t wide around the segment)",
+        "inside the arena, clear of the starts, not degenerate",
+        omit_default=True,
+    )
+    starts: str = param(
+        "fixed",
+        "fixed = every trial at ca_start and ea_start (the paper); random = each trial's starts "
+        "drawn uniformly from a stream of their own, clear of the obstacles and at least "
+        "start_distance apart (recorded in trials.csv)",
+        "fixed, random",
+        omit_default=True,
+    )
+    start_distance: float = param(
+        0.0, "random starts: the least distance between the two centres (and always more "
+        "than 2 * radius)", ">= 0, < arena_size", omit_default=True,
+    )
+
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(
@@ -223,6 +249,7 @@ class WorldParams:
             )
         set_(self, "ca_start", ca)
         set_(self, "ea_start", ea)
+        self._check_layout(ca, ea)
         set_(self, "e_ca0", check_number("sim.e_ca0", self.e_ca0, low=0.0, low_open=True))
         # Every per-step cost > 0, so every trial ends.
         for name in ("e_run", "e_walk", "e_tired"):
@@ -251,6 +278,16 @@ class WorldParams:
                     f"EA runs at 2 * flee_speed = {2 * self.flee_speed:g}, which must be < "
                     f"radius = {self.radius:g}"
                 )
+
+    def _check_layout(self, ca: tuple[float, float], ea: tuple[float, float]) -> None:
+        """The obstacles (sim.obstacles validates them) and the starts' keys."""
+        set_ = object.__setattr__
+        fixed = check_choice("sim.starts", self.starts, STARTS) == "fixed"
+        starts = {"sim.ca_start": ca, "sim.ea_start": ea} if fixed else {}
+        set_(self, "obstacles", check_obstacles("sim.obstacles", self.obstacles, self.arena_size,
+                                                self.radius, starts))
+        set_(self, "start_distance", check_number("sim.start_distance", self.start_distance,
+                                                  low=0.0, high=self.arena_size, high_open=True))
 
     @property
     def near(self) -> float:

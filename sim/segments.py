@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from bisect import bisect_right
 
+from sim.obstacles import ObstacleField
 from sim.params import WorldParams
 from sim.sensing import SensorLayout
 
@@ -64,7 +65,7 @@ class SegmentPlanner:
     and its opposite, which is conservative for both agents).
     """
 
-    __slots__ = ("_cells", "delta", "lines", "normals", "radii", "reach")
+    __slots__ = ("_cells", "delta", "lines", "normals", "obstacles", "radii", "reach")
 
     def __init__(self, params: WorldParams, layout: SensorLayout) -> None:
         arena, radius = params.arena_size, params.radius
@@ -87,6 +88,12 @@ class SegmentPlanner:
         self.normals: tuple[tuple[float, float], ...] = tuple(normals)
         scale = arena + max(self.radii) + max(walls)
         self.delta = scale * MARGIN
+        #: The obstacles' sets (contacts and ray readings; docs/segments.md "Obstacles"), or
+        #: None in a world without obstacles.
+        self.obstacles: ObstacleField | None = None
+        if params.obstacles:
+            self.obstacles = ObstacleField(params.obstacles, layout.rays, layout.ray_distances,
+                                           radius, self.delta)
 
     # One function on purpose (STYLE habit 4): it runs at every step that needs Python, and
     # a helper call per coordinate or circle would cost more than the bound it computes.
@@ -234,4 +241,10 @@ class SegmentPlanner:
                         if n < 1.0:
                             return 0
                         k = n
+        obstacles = self.obstacles
+        if obstacles is not None:  # each moving centre against every obstacle's sets
+            if vcx or vcy:
+                k = obstacles.steps(cx, cy, vcx, vcy, k)
+            if k >= 1.0 and (vex or vey):
+                k = obstacles.steps(ex, ey, vex, vey, k)
         return int(k)

@@ -22,6 +22,8 @@ from sim.actions import DIRECTIONS
 from sim.params import WorldParams
 
 __all__ = [
+    "ALL_RAYS",
+    "AXIS_RAYS",
     "BEARINGS16",
     "DEFAULT_LAYOUT",
     "NOTHING",
@@ -30,14 +32,17 @@ __all__ = [
     "SQRT_HALF",
     "STATE_NAMES",
     "WALLS",
+    "ObstacleSensor",
     "Sensor",
     "SensorLayout",
     "inputs_of",
     "layout_of",
+    "make_sensor",
     "make_sensor_layout",
     "other16",
     "other_split_walls8",
     "other_state",
+    "ray_bits",
     "ray_thresholds",
     "ray_within",
     "sector_of",
@@ -80,7 +85,7 @@ def wall_state(wall: int, near: bool) -> int:
     return 16 + wall if near else 20 + wall
 
 
-def split_wall_inputs(bands: tuple[int, int, int, int]) -> int:
+def split_wall_inputs(bands: Sequence[int]) -> int:
     """The input mask of the 4 walls' distance bands (0 near, 1 far, 2 out of range) as
     ``split`` and ``other16`` sense them: each wall within Vr, near or far."""
     mask = 0
@@ -141,6 +146,14 @@ class SensorLayout:
     wall_inputs: Callable[[tuple[int, int, int, int]], int]
     other_inputs: Callable[[int, int], int]
     nothing: int
+    #: How the layout reads walls as rays (obstacles are read only this way): the move
+    #: directions of its rays (0..7 = N, NE, ..., NW), the distances D along them, and the
+    #: input bits of a band per ray (how many of ``ray_distances`` the nearest wall along it
+    #: lies beyond). The arena's walls read by rays must give ``wall_inputs`` (a test checks
+    #: it for every registered layout); a layout without rays cannot see obstacles.
+    rays: tuple[int, ...] = ()
+    ray_distances: tuple[float, ...] = ()
+    ray_inputs: Callable[[tuple[int, ...]], int] | None = None
 
     def __post_init__(self) -> None:
         if len(self.state_names) != N_STATES:
@@ -208,6 +221,9 @@ def split(params: WorldParams) -> SensorLayout:
         wall_inputs=split_wall_inputs,
         other_inputs=other_inputs,
         nothing=NOTHING,
+        rays=AXIS_RAYS,
+        ray_distances=(near, vr),
+        ray_inputs=split_wall_inputs,
     )
 
 
@@ -252,6 +268,25 @@ def ray_within(bands: tuple[int, int, int, int], direction: int, distance: float
     return band <= thresholds.index(limit)
 
 
+#: The rays of the layouts that read the 4 walls (N, E, S, W) and of those that read 8.
+AXIS_RAYS: tuple[int, ...] = (0, 2, 4, 6)
+ALL_RAYS: tuple[int, ...] = tuple(range(8))
+
+
+def ray_bits(bands: Sequence[int], first_bits: Sequence[int]) -> int:
+    """The input mask of 8 rays' bands when band b of ray d is bit ``first_bits[b] + d``
+    (a band beyond the last: no bit).
+
+    >>> bin(ray_bits((0, 1, 2, 2, 2, 2, 2, 2), (8, 16)))
+    '0b100000000100000000'
+    """
+    mask = 0
+    for d, band in enumerate(bands):
+        if band < len(first_bits):
+            mask |= 1 << (first_bits[band] + d)
+    return mask
+
+
 def walls8(params: WorldParams) -> SensorLayout:
     """``walls8``: the other agent within Vr in one of 8 sectors (no near/far): 8 inputs; a
     wall within Vr along each of the 8 move directions (``ray_within``), near (within
@@ -282,6 +317,9 @@ def walls8(params: WorldParams) -> SensorLayout:
         wall_inputs=wall_inputs,
         other_inputs=lambda ring, sector: 1 << sector,
         nothing=NOTHING,
+        rays=ALL_RAYS,
+        ray_distances=(near, vr),
+        ray_inputs=lambda bands: ray_bits(bands, (8, 16)),
     )
 
 
@@ -313,6 +351,9 @@ def other_split_walls8(params: WorldParams) -> SensorLayout:
         wall_inputs=wall_inputs,
         other_inputs=lambda ring, sector: 1 << (sector if ring == 0 else 8 + sector),
         nothing=NOTHING,
+        rays=ALL_RAYS,
+        ray_distances=(vr,),
+        ray_inputs=lambda bands: ray_bits(bands, (16,)),
     )
 
 
@@ -343,6 +384,9 @@ def other16(params: WorldParams) -> SensorLayout:
         wall_inputs=split_wall_inputs,
         other_inputs=lambda ring, sector: 1 << sector,
         nothing=NOTHING,
+        rays=AXIS_RAYS,
+        ray_distances=(near, vr),
+        ray_inputs=split_wall_inputs,
     )
 
 
@@ -484,3 +528,71 @@ class Sensor:
         if not ea_mask:
             ea_mask = self._nothing
         return ca_mask, ea_mask, d2 <= self._vr2
+
+
+class ObstacleSensor(Sensor):
+    """``Sensor`` in a world with obstacles (docs/design.md §8): an agent's wall inputs are
+    the layout's ``ray_inputs`` of one band per ray, the nearer of the arena's (the same
+    comparisons with the same declared floats as ``wall_inputs``: along N, E, S, W the
+    distance to that wall's line against each D; along a diagonal the nearer of its two
+    walls' against D * SQRT_HALF) and the obstacles' (``sim.obstacles.ObstacleField``: the
+    ray D long meets one). An agent far from every obstacle reads as in ``Sensor``."""
+
+    __slots__ = ("_axis_ts", "_diag_ts", "_ray_cache", "_wall_bits", "field")
+
+    def __init__(self, params: WorldParams, layout: SensorLayout | None = None) -> None:
+        super().__init__(params, layout)
+        from sim.obstacles import ObstacleField
+
+        layout = self.layout
+        if layout.ray_inputs is None or not layout.rays:
+            raise ValueError(f"sensor layout {layout.name!r} declares no rays: it cannot see "
+                             "obstacles (sim.obstacles)")
+        self._axis_ts = list(layout.ray_distances)
+        self._diag_ts = [d * SQRT_HALF for d in layout.ray_distances]
+        #: Every bit a wall reading can set: an agent near an obstacle keeps its other bits.
+        bits = 0
+        for i in range(len(self._walls)):
+            bits |= self._walls[i]
+        for mask in self._other:
+            if mask & bits:
+                raise ValueError(f"sensor layout {layout.name!r}: its wall and other-agent "
+                                 "inputs share bits; it cannot see obstacles")
+        self._wall_bits = bits | self._nothing
+        self._ray_cache: dict[tuple[int, ...], int] = {}
+        self.field = ObstacleField(params.obstacles, layout.rays, layout.ray_distances,
+                                   params.radius, 0.0)
+
+    def ray_walls(self, x: float, y: float) -> int:
+        """The wall input bits of an agent at (x, y), arena and obstacles by rays."""
+        arena, axis, diag = self._arena, self._axis_ts, self._diag_ts
+        # N, E, S, W: the distances to the wall lines (the order of ``WALLS``).
+        gaps = (arena - y, arena - x, y, x)
+        near = self.field.bands(x, y)
+        bands = []
+        for r, d in enumerate(self.layout.rays):
+            if d % 2 == 0:
+                band = bisect_left(axis, gaps[d // 2])
+            else:
+                band = bisect_left(diag, min(gaps[d // 2], gaps[(d // 2 + 1) % 4]))
+            bands.append(near[r] if near[r] < band else band)
+        key = tuple(bands)
+        found = self._ray_cache.get(key)
+        if found is None:
+            assert self.layout.ray_inputs is not None  # checked in __init__
+            found = self._ray_cache[key] = self.layout.ray_inputs(key)
+        return found
+
+    def sense(self, cx: float, cy: float, ex: float, ey: float) -> tuple[int, int, bool]:
+        ca_mask, ea_mask, visible = Sensor.sense(self, cx, cy, ex, ey)
+        is_near = self.field.is_near
+        if is_near(cx, cy):
+            ca_mask = (ca_mask & ~self._wall_bits) | self.ray_walls(cx, cy) or self._nothing
+        if is_near(ex, ey):
+            ea_mask = (ea_mask & ~self._wall_bits) | self.ray_walls(ex, ey) or self._nothing
+        return ca_mask, ea_mask, visible
+
+
+def make_sensor(params: WorldParams, layout: SensorLayout | None = None) -> Sensor:
+    """The sensor of ``params``' world: an ``ObstacleSensor`` when it has obstacles."""
+    return ObstacleSensor(params, layout) if params.obstacles else Sensor(params, layout)

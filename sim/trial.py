@@ -22,7 +22,7 @@ from sim.kernel import (
 )
 from sim.params import WorldParams
 from sim.sensing import inputs_of
-from sim.world import World
+from sim.world import Starts, World
 
 __all__ = [
     "Event",
@@ -142,6 +142,7 @@ def run_trial(
     check_segments: bool = False,
     rules: TrialRules | None = None,
     world: World | None = None,
+    starts: Starts | None = None,
 ) -> TrialResult:
     """Run one trial until the CA captures the EA or runs out of energy.
 
@@ -157,11 +158,17 @@ def run_trial(
 
     ``rules`` are the per-run tables (default ``trial_rules(params)``; ``prepare`` builds
     others, e.g. with another sensor layout); ``world`` the world to play in, at its start
-    (fresh or just reset; by default a reset world of an earlier trial, or a new one).
+    (fresh or just reset; by default a reset world of an earlier trial, or a new one) with
+    the bodies at ``starts`` ((CA, EA) centres; default: the params' fixed starts; a random
+    start is the caller's draw, ``sim.starts.trial_starts``).
     """
     if rules is None:
         rules = trial_rules(params)
-    kernel = TrialKernel(rules, world if world is not None else rules.world(), escape, ea_rng)
+    if world is None:
+        world = played = rules.world(starts)
+    else:
+        played = None
+    kernel = TrialKernel(rules, world, escape, ea_rng)
     trajectory = None
     if record:
         trajectory = _recorded(kernel, policy)
@@ -173,8 +180,8 @@ def run_trial(
         single = rules.hold == 1 or (escape.uses_inputs and escape.selects_every_step)
         _consume(kernel.play(policy.select, policy.reward, segments=segments and not single,
                              check=check_segments))
-    if world is None:
-        rules.idle_worlds.append(kernel.world)
+    if played is not None:
+        rules.idle_worlds.append(played)
     return TrialResult(success=kernel.captured, steps=kernel.steps, energy_left=kernel.energy,
                        wall_touches=kernel.wall_touches, events=tuple(kernel.history),
                        first_seen=kernel.first_seen,

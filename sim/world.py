@@ -18,7 +18,10 @@ except ImportError:  # pragma: no cover - another pymunk build
 
 from sim.params import WorldParams
 
-__all__ = ["CollisionType", "ContactLog", "RawAccess", "World", "raw_access"]
+__all__ = ["CollisionType", "ContactLog", "RawAccess", "Starts", "World", "raw_access"]
+
+#: Both bodies' start centres: (CA, EA).
+Starts = tuple[tuple[float, float], tuple[float, float]]
 
 
 class CollisionType(IntEnum):
@@ -118,10 +121,14 @@ class World:
     contact changes it.
     """
 
-    def __init__(self, params: WorldParams, space: pymunk.Space | None = None) -> None:
+    def __init__(self, params: WorldParams, space: pymunk.Space | None = None, *,
+                 starts: Starts | None = None) -> None:
         """The world of ``params`` in ``space`` (an empty one: a new ``pymunk.Space`` by
-        default; a caller may pass a subclass, e.g. one that counts its steps)."""
+        default; a caller may pass a subclass, e.g. one that counts its steps), the bodies at
+        ``starts`` ((CA centre, EA centre); by default ``params``' fixed starts)."""
         self.params = params
+        #: The centres the bodies started from (CA, EA).
+        self.starts: Starts = (params.ca_start, params.ea_start) if starts is None else starts
         self.space = space = pymunk.Space() if space is None else space
         space.gravity = (0.0, 0.0)
         space.damping = 1.0
@@ -134,16 +141,23 @@ class World:
         space.collision_bias = 0.0
         size = params.arena_size
         corners = [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)]
-        self.walls: list[pymunk.Segment] = []
+        self.walls: list[pymunk.Shape] = []
         for a, b in zip(corners, corners[1:] + corners[:1], strict=True):
             wall = pymunk.Segment(space.static_body, a, b, 0.0)
             wall.elasticity = 0.0
             wall.friction = 0.0
             wall.collision_type = CollisionType.WALL
             self.walls.append(wall)
+        # Obstacles are walls to the contact rules: the same collision type (docs/design.md §8).
+        for obstacle in params.obstacles:
+            poly = pymunk.Poly(space.static_body, obstacle.vertices, radius=0.0)
+            poly.elasticity = 0.0
+            poly.friction = 0.0
+            poly.collision_type = CollisionType.WALL
+            self.walls.append(poly)
         space.add(*self.walls)
-        self.ca = self._add_body(params.ca_start, CollisionType.CA)
-        self.ea = self._add_body(params.ea_start, CollisionType.EA)
+        self.ca = self._add_body(self.starts[0], CollisionType.CA)
+        self.ea = self._add_body(self.starts[1], CollisionType.EA)
         self.log = log = ContactLog()
         space.on_collision(CollisionType.CA, CollisionType.EA, begin=log.capture)
         space.on_collision(
@@ -159,9 +173,10 @@ class World:
             separate=log.ea_wall_separate,
         )
 
-    def reset(self) -> None:
-        """Make this world as a fresh one: both bodies at their start positions, at rest, no
-        contact, an empty log; cheaper than a new World (~40 µs instead of ~150 µs).
+    def reset(self, starts: Starts | None = None) -> None:
+        """Make this world as a fresh one: both bodies at ``starts`` (by default the params'
+        fixed starts), at rest, no contact, an empty log; cheaper than a new World (~40 µs
+        instead of ~150 µs).
 
         The bodies are new ones (a pymunk body keeps solver state that pymunk does not
         expose, e.g. its bias velocity after a contact); removing the old ones removes every
@@ -172,8 +187,9 @@ class World:
         space = self.space
         for body in (self.ca, self.ea):
             space.remove(body, *body.shapes)  # may call separate callbacks: cleared below
-        self.ca = self._add_body(self.params.ca_start, CollisionType.CA)
-        self.ea = self._add_body(self.params.ea_start, CollisionType.EA)
+        self.starts = (self.params.ca_start, self.params.ea_start) if starts is None else starts
+        self.ca = self._add_body(self.starts[0], CollisionType.CA)
+        self.ea = self._add_body(self.starts[1], CollisionType.EA)
         self.log.clear()
 
     def raw(self) -> RawAccess:
