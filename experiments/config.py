@@ -22,6 +22,7 @@ from bayes.params import SearchParams
 from experiments.methods import PS, MethodSpec, Task
 from learning import LearningParams, SampleRows
 from sim import WorldParams
+from sim.obstacles import Obstacle
 from sim.params import param
 from sim.validation import check_bool, check_int
 
@@ -124,6 +125,8 @@ def plain(value: Any) -> Any:
         return value.value
     if isinstance(value, MethodSpec):
         return value.name
+    if isinstance(value, Obstacle):
+        return value.to_table()
     if isinstance(value, tuple | list):
         return [plain(v) for v in value]
     return value
@@ -187,6 +190,8 @@ def toml_value(value: Any) -> str:
         return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(value, list):
         return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):  # an inline table (an obstacle)
+        return "{" + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + "}"
     raise TypeError(f"cannot write {value!r} as TOML")
 
 

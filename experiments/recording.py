@@ -187,7 +187,7 @@ def _replay(snapshot: _Snapshot, record: TrialRecord, config: Config,
     learner = make_learner(config.experiment.method.learner, config.learning, random.Random())
     learner.from_state(snapshot.learner)
     learner.begin_trial()
-    result = run_trial(config.sim, learner, escape, ea_rng, record=True)
+    result = run_trial(config.sim, learner, escape, ea_rng, record=True, starts=record.starts)
     if (result.success, result.steps, result.energy_left) != (record.success, record.steps,
                                                                record.energy_left):
         raise RuntimeError(f"the replay of trial {record.trial} differs from the trial as it "

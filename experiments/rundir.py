@@ -24,7 +24,7 @@ from experiments.provenance import code_fingerprint, result_version, versions
 from experiments.runner import RunResult
 from experiments.samples import NETWORK_FILES, network_files, write_samples_csv
 from experiments.strengths import strengths_csv
-from experiments.trial_log import TrialRecord, trials_csv
+from experiments.trial_log import TrialRecord, read_record, trials_csv
 from learning import REWARD_NODE, SampleRows
 from sim import state_names
 
@@ -205,18 +205,7 @@ def load_trials(folder: Path) -> list[TrialRecord]:
     path = folder / TRIALS_FILE
     try:
         with open(path, newline="") as handle:
-            return [
-                TrialRecord(
-                    trial=int(row["trial"]),
-                    success=row["success"] == "1",
-                    steps=int(row["steps"]),
-                    energy_left=float(row["energy_left"]),
-                    wall_touches=int(row["wall_touches"]),
-                    positive_rewards=int(row["positive_rewards"]),
-                    negative_rewards=int(row["negative_rewards"]),
-                )
-                for row in csv.DictReader(handle)
-            ]
+            return [read_record(row) for row in csv.DictReader(handle)]
     except OSError as exc:
         raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
     except (ValueError, KeyError, TypeError, UnicodeDecodeError, csv.Error) as exc:

@@ -22,6 +22,7 @@ from experiments.samples import sample_data
 from experiments.trial_log import TrialLog, TrialRecord
 from learning import NONE, POSITIVE, REWARD_NODE, SampleRecorder, make_learner
 from sim import ACTION_NAMES, Trajectory, make_escape_strategy, run_trial, state_names
+from sim.starts import trial_starts
 from sim.validation import check_int
 
 __all__ = [
@@ -143,7 +144,7 @@ class Runner:
                                        until=config.experiment.split,
                                        state_names=state_names(config.sim))
         self.escape = make_escape_strategy(config.experiment.escape, config.sim)
-        self.log = TrialLog()
+        self.log = TrialLog(starts=config.sim.starts == "random")
         self.trajectories: dict[int, Trajectory] = {}
         # Per trial: the phase breakdown's detection (4 bytes a trial: test_memory's bound).
         self.first_seen = array("i")
@@ -206,11 +207,15 @@ class Runner:
         check_int("upto", upto, low=self.done, high=self.config.experiment.trials)
         params, recorder, escape, ea_rng = (self.config.sim, self.recorder, self.escape,
                                             self.ea_rng)
+        random_starts = params.starts == "random"
         start = time.perf_counter()
         for trial in range(self.done + 1, upto + 1):
             keep = record is not None and record(trial)
             recorder.begin_trial()
-            result = run_trial(params, recorder.policy, escape, ea_rng, record=keep)
+            # Random starts: trial t's from the seed's own stream for them (sim.starts).
+            starts = trial_starts(params, self.seed, trial) if random_starts else None
+            result = run_trial(params, recorder.policy, escape, ea_rng, record=keep,
+                               starts=starts)
             recorder.end_trial(result.success)
             self.log.append(TrialRecord(
                 trial=trial,
@@ -220,6 +225,7 @@ class Runner:
                 wall_touches=result.wall_touches,
                 positive_rewards=result.positive_rewards,
                 negative_rewards=result.negative_rewards,
+                starts=starts,
             ))
             self.first_seen.append(result.first_seen)
             if result.trajectory is not None:

@@ -11,7 +11,7 @@ import dataclasses
 import shutil
 import tempfile
 import zlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
@@ -19,7 +19,7 @@ from typing import IO, Any
 from experiments.metrics import SET_SIZE, SetSummary
 from experiments.tables import cell, csv_text
 
-__all__ = ["TrialLog", "TrialRecord", "trials_csv"]
+__all__ = ["START_FIELDS", "TrialLog", "TrialRecord", "read_record", "trials_csv"]
 
 
 @dataclass(frozen=True)
@@ -33,13 +33,34 @@ class TrialRecord:
     wall_touches: int
     positive_rewards: int
     negative_rewards: int
+    #: The trial's start centres (CA, EA) when they are random (``sim.starts``), else None.
+    starts: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
-FIELDS = tuple(f.name for f in dataclasses.fields(TrialRecord))
+FIELDS = tuple(f.name for f in dataclasses.fields(TrialRecord) if f.name != "starts")
+#: The columns trials.csv adds when the starts are random (and only then: the paper's runs
+#: keep their bytes).
+START_FIELDS = ("ca_start_x", "ca_start_y", "ea_start_x", "ea_start_y")
 
 
 def _row(record: TrialRecord) -> list[str]:
-    return [cell(int(v) if isinstance(v, bool) else v) for v in dataclasses.astuple(record)]
+    values = [getattr(record, name) for name in FIELDS]
+    if record.starts is not None:
+        values += [*record.starts[0], *record.starts[1]]
+    return [cell(int(v) if isinstance(v, bool) else v) for v in values]
+
+
+def read_record(row: Mapping[str, str]) -> TrialRecord:
+    """A trials.csv row (``csv.DictReader``'s) as a record, its starts if it has them."""
+    starts = None
+    if START_FIELDS[0] in row:
+        x0, y0, x1, y1 = (float(row[name]) for name in START_FIELDS)
+        starts = ((x0, y0), (x1, y1))
+    return TrialRecord(trial=int(row["trial"]), success=row["success"] == "1",
+                       steps=int(row["steps"]), energy_left=float(row["energy_left"]),
+                       wall_touches=int(row["wall_touches"]),
+                       positive_rewards=int(row["positive_rewards"]),
+                       negative_rewards=int(row["negative_rewards"]), starts=starts)
 
 
 def trials_csv(records: Sequence[TrialRecord]) -> str:
@@ -49,7 +70,8 @@ def trials_csv(records: Sequence[TrialRecord]) -> str:
     trial,success,steps,energy_left,wall_touches,positive_rewards,negative_rewards
     1,1,12,3.0,0,1,0
     """
-    return csv_text(FIELDS, [_row(r) for r in records])
+    starts = bool(records) and records[0].starts is not None
+    return csv_text(FIELDS + START_FIELDS if starts else FIELDS, [_row(r) for r in records])
 
 
 @dataclass
@@ -80,10 +102,11 @@ class TrialLog:
     (2, 12.0, 30)
     """
 
-    def __init__(self) -> None:
+    def __init__(self, *, starts: bool = False) -> None:
+        """``starts``: the rows carry random starts (the ``START_FIELDS`` columns)."""
         self._file = self._open()
         self._writer = csv.writer(self._file, lineterminator="\n")
-        self._writer.writerow(FIELDS)
+        self._writer.writerow(FIELDS + START_FIELDS if starts else FIELDS)
         self._count = 0
         self._sets: list[_SetSums] = []
         self.last: TrialRecord | None = None  # the newest row, without reading the file
@@ -125,12 +148,7 @@ class TrialLog:
 
     def records(self) -> list[TrialRecord]:
         """Every trial so far, read back from the file."""
-        return [TrialRecord(trial=int(r["trial"]), success=r["success"] == "1",
-                            steps=int(r["steps"]), energy_left=float(r["energy_left"]),
-                            wall_touches=int(r["wall_touches"]),
-                            positive_rewards=int(r["positive_rewards"]),
-                            negative_rewards=int(r["negative_rewards"]))
-                for r in self._rows()]
+        return [read_record(r) for r in self._rows()]
 
     def copy_to(self, path: Path, first_column: str = FIELDS[0]) -> None:
         """Write the rows so far as ``path`` (the bytes of trials.csv), streamed; the first

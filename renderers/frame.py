@@ -1,5 +1,6 @@
 """Draws one frame of a recorded trial off-screen with pygame: arena and walls, the CA's
-sensor circle, fading trails, wall-touch and capture markers, both bodies, and the text strip.
+sensor circle, fading trails, wall-touch and capture markers, both bodies, and the text strip;
+obstacles (``sim.obstacles``) are drawn filled in the walls' colour.
 
 Speed (a video is drawn frame after frame): the static background is drawn once and blitted;
 markers are baked into a copy of it as the frames pass them; trails are a few polylines in
@@ -26,6 +27,7 @@ from renderers.options import (
     frame_size,
 )
 from sim.actions import ACTION_NAMES
+from sim.obstacles import nearest_point
 from sim.params import WorldParams
 from sim.trial import Event, Trajectory
 
@@ -207,6 +209,8 @@ class FrameDrawer:
                     (arena - x, (arena, y)),  # E
                     (y, (x, 0.0)),  # S
                     (x, (0.0, y)),  # W
+                    # Obstacles are walls: their nearest points compete with the arena's.
+                    *(nearest_point(o.vertices, x, y) for o in self.params.obstacles),
                 ]
             )
             for _, (wx, wy) in walls[:touches]:
@@ -254,6 +258,10 @@ class FrameDrawer:
         surface = self.surface.copy()
         surface.fill(BACKGROUND_COLOR)
         pg.draw.rect(surface, WALL_COLOR, self._arena_rect, self._wall)
+        arena, scale = self.params.arena_size, self.scale
+        for obstacle in self.params.obstacles:  # drawn as the walls are, filled
+            pg.draw.polygon(surface, WALL_COLOR,
+                            [(x * scale, (arena - y) * scale) for x, y in obstacle.vertices])
         if self.options.overlay:
             strip = pg.Rect(0, width, width, height - width)
             surface.fill(OVERLAY_BACKGROUND, strip)
