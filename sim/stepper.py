@@ -17,7 +17,7 @@ from sim.kernel import NO_LIMIT, Event, TrialKernel, TrialRules, trial_rules
 from sim.params import WorldParams
 from sim.sensing import inputs_of
 from sim.trial import TrialResult
-from sim.world import World
+from sim.world import Starts, World
 
 __all__ = ["StepResult", "TrialStepper"]
 
@@ -90,12 +90,15 @@ class TrialStepper(TrialKernel):
         segments: bool = False,
         rules: TrialRules | None = None,
         world: World | None = None,
+        starts: Starts | None = None,
     ) -> None:
         self.params = params
         self._segments = segments
         self._own_rules = rules is not None
         rules = trial_rules(params) if rules is None else rules
-        super().__init__(rules, World(params) if world is None else world, escape, ea_rng)
+        if world is None:
+            world = World(params, starts=starts)
+        super().__init__(rules, world, escape, ea_rng)
         self._begin()
 
     def _begin(self) -> None:
@@ -114,11 +117,12 @@ class TrialStepper(TrialKernel):
                                segments=self._segments and not single)
         next(self._game)
 
-    def reset(self, *, ea_rng: random.Random | None = None) -> None:
-        """Start the trial again: both bodies at their starts, full energy, no history;
-        ``ea_rng`` replaces the EA's random stream (an environment's seeding)."""
+    def reset(self, *, ea_rng: random.Random | None = None, starts: Starts | None = None) -> None:
+        """Start the trial again: both bodies at ``starts`` (default: the fixed ones), full
+        energy, no history; ``ea_rng`` replaces the EA's random stream (an environment's
+        seeding)."""
         self._game.close()
-        self.world.reset()
+        self.world.reset(starts)
         TrialKernel.__init__(self, self.rules, self.world, self.escape,
                              self.ea_rng if ea_rng is None else ea_rng)
         self._begin()
@@ -197,7 +201,8 @@ class TrialStepper(TrialKernel):
         if self._own_rules:
             raise TypeError("a TrialStepper built with its own rules cannot be pickled")
         return {"params": self.params, "escape": self.escape, "start_rng": self._start_rng,
-                "segments": self._segments, "commands": list(self._commands)}
+                "segments": self._segments, "commands": list(self._commands),
+                "starts": self.world.starts}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         rng = None
@@ -205,6 +210,6 @@ class TrialStepper(TrialKernel):
             rng = random.Random()
             rng.setstate(state["start_rng"])
         TrialStepper.__init__(self, state["params"], state["escape"], rng,
-                              segments=state["segments"])
+                              segments=state["segments"], starts=state.get("starts"))
         for ca_action, ea, until in state["commands"]:
             self.advance(ca_action, None if ea < 0 else ea, until)

@@ -48,6 +48,7 @@ class PlainTrial:
         params: WorldParams,
         escape: EscapeStrategy | None = None,
         ea_rng: random.Random | None = None,
+        starts: tuple[tuple[float, float], tuple[float, float]] | None = None,
     ) -> None:
         self.params = params
         self.escape = escape
@@ -57,7 +58,7 @@ class PlainTrial:
         self._ea_velocity = escape.velocity_table if escape is not None else rules.ca_velocity
         # An EA that selects at every step has a hold limit of one step (as in run_trial).
         self._ea_hold = 1 if escape is not None and escape.selects_every_step else rules.hold
-        self._world = World(params)
+        self._world = World(params, starts=starts)  # obstacles too: the world builds them
         self._start()
 
     def reset(self, *, ea_rng: random.Random | None = None) -> None:
@@ -78,8 +79,7 @@ class PlainTrial:
         self.ca_action = self.ea_action = STAY
         self._ca_held = self._ea_held = 0
         self._ca_changed = self._ea_changed = True  # the first step always selects
-        cx, cy = self.params.ca_start
-        ex, ey = self.params.ea_start
+        (cx, cy), (ex, ey) = self._world.starts
         self.ca_inputs, self.ea_inputs, self.visible = self._rules.sensor.sense(cx, cy, ex, ey)
         self.first_seen = 0 if self.visible else -1
 
