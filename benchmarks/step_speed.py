@@ -6,12 +6,17 @@ with each built-in learner (ps, q, sarsa) beside the random policy.
 
     python benchmarks/step_speed.py [--steps N] [--repeats R]
     python benchmarks/step_speed.py --readings [--steps N] [--repeats R]
+    python benchmarks/step_speed.py --obstacles [--steps N] [--repeats R]
     python benchmarks/step_speed.py --baseline REV [--steps N] [--repeats R] [--chunks C]
 
 ``--readings`` times issue 15's readings (``sim.sensor_layout``, ``sim.flee_mode``,
 ``sim.random_redraw``, the literal flee speed) against round 1's, interleaved repeat by
 repeat: the segment loop and the step-by-step loop with a random CA, and the segment loop
 with the profit-sharing learner.
+
+``--obstacles`` times the segment loop against the step-by-step loop per EA in worlds with
+obstacles (issue 27; ``OBSTACLE_WORLDS``: four rooms, and a cluttered square), every trial
+from random starts (``sim.starts.trial_starts``), and prints the ratio step-by-step / segments.
 
 ``--baseline REV`` checks out REV (any git revision) into a temporary worktree and times the
 same measurements there and here, in one subprocess per tree (``PYTHONPATH`` pointing at it),
@@ -32,6 +37,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from sim import Policy, RandomPolicy, WorldParams, make_escape_strategy, run_trial
 from sim.sensing import SENSOR_LAYOUTS
@@ -45,7 +51,7 @@ LEARNERS = ("ps", "q", "sarsa")
 
 def trial_us_per_step(
     params: WorldParams, task: str, min_steps: int, seed: int, learner: str | None = None,
-    **options: bool,
+    **options: Any,
 ) -> float:
     """Per-step time of whole trials with a random CA policy, or with a learner (``ps``,
     ``q``, ``sarsa``: ``learning.make_learner``'s names; kept across trials, as in a run);
@@ -65,6 +71,10 @@ def trial_us_per_step(
         start = time.perf_counter()
         if ps is not None:
             ps.begin_trial()
+        if params.starts != "fixed":  # (the key is newer than some baselines: not read then)
+            from sim.starts import trial_starts
+
+            options["starts"] = trial_starts(params, seed, trial + 1)
         result = run_trial(params, policy, escape, ea_rng, **options)
         if ps is not None:
             ps.end_trial(result.success)
@@ -244,6 +254,53 @@ def readings_report(steps: int, repeats: int) -> None:
               f"{m['learner'] / base['learner']:>12.2f}")
 
 
+#: Worlds with obstacles (``--obstacles``): four rooms joined by doors (walls 6 thick), and
+#: a square cluttered with eight blocks and bars; random starts at least 100 apart.
+OBSTACLE_WORLDS: dict[str, list[dict[str, Any]]] = {
+    "rooms": [
+        {"kind": "segment", "points": [[250, 0], [250, 200]], "thickness": 6},
+        {"kind": "segment", "points": [[250, 300], [250, 500]], "thickness": 6},
+        {"kind": "segment", "points": [[0, 250], [100, 250]], "thickness": 6},
+        {"kind": "segment", "points": [[150, 250], [350, 250]], "thickness": 6},
+        {"kind": "segment", "points": [[400, 250], [500, 250]], "thickness": 6},
+    ],
+    "cluttered": [
+        {"kind": "polygon", "points": [[80, 80], [130, 80], [130, 130], [80, 130]]},
+        {"kind": "polygon", "points": [[370, 90], [420, 70], [430, 130]]},
+        {"kind": "polygon", "points": [[200, 180], [260, 200], [230, 240]]},
+        {"kind": "polygon", "points": [[90, 360], [140, 330], [160, 390], [110, 420]]},
+        {"kind": "polygon", "points": [[330, 330], [400, 330], [400, 400], [330, 400]]},
+        {"kind": "segment", "points": [[180, 440], [320, 440]], "thickness": 8},
+        {"kind": "segment", "points": [[440, 200], [440, 300]], "thickness": 8},
+        {"kind": "segment", "points": [[40, 220], [120, 260]], "thickness": 5},
+    ],
+}
+
+
+def obstacle_report(steps: int, repeats: int) -> None:
+    """Per obstacle world and EA: the segment loop and the step-by-step loop, interleaved
+    repeat by repeat, medians, and their ratio (the goal: step-by-step / segments >= 2)."""
+    worlds = {name: WorldParams(obstacles=tables, starts="random",  # type: ignore[arg-type]
+                                start_distance=100.0)
+              for name, tables in OBSTACLE_WORLDS.items()}
+    got: dict[tuple[str, str], tuple[list[float], list[float]]] = {
+        (w, t): ([], []) for w in worlds for t in TASKS}
+    for seed in range(repeats):
+        for (name, task), (seg, plain) in got.items():
+            seg.append(trial_us_per_step(worlds[name], task, steps, seed))
+            plain.append(trial_us_per_step(worlds[name], task, steps, seed, segments=False))
+        print(f"  repeat {seed + 1}/{repeats} done", file=sys.stderr, flush=True)
+    print(f"us/step, median of {repeats} interleaved repeats of >= {steps} steps; random CA "
+          "policy; random starts at least 100 apart")
+    print(f"{'world':<11}{'EA':<8}{'segments':>10}{'step-by-step':>14}{'step/seg':>10}"
+          "   step/seg per repeat")
+    for (name, task), (seg, plain) in got.items():
+        each = " ".join(f"{p / s:.2f}" for s, p in zip(seg, plain, strict=True))
+        print(f"{name:<11}{task:<8}{statistics.median(seg):>10.3f}"
+              f"{statistics.median(plain):>14.3f}"
+              f"{statistics.median(plain) / statistics.median(seg):>10.2f}   {each}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=100_000, help="steps per measurement")
@@ -254,6 +311,8 @@ def main() -> None:
                         help="with --baseline: interleaved chunks per repeat")
     parser.add_argument("--readings", action="store_true",
                         help="time issue 15's readings against round 1's")
+    parser.add_argument("--obstacles", action="store_true",
+                        help="time the segment loop against step by step with obstacles")
     parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.serve:
@@ -261,6 +320,9 @@ def main() -> None:
         return
     if args.readings:
         readings_report(args.steps, args.repeats)
+        return
+    if args.obstacles:
+        obstacle_report(args.steps, args.repeats)
         return
     if args.baseline:
         compare_with(args.baseline, args.steps, args.repeats, args.chunks)

@@ -142,7 +142,10 @@ def nearest_point(vertices: Sequence[Point], x: float, y: float) -> tuple[float,
 
 
 def _inside(planes: Planes, x: float, y: float) -> bool:
-    return all(nx * x + ny * y <= c for nx, ny, c in planes)
+    for nx, ny, c in planes:  # noqa: SIM110 - all() over a generator costs twice this
+        if nx * x + ny * y > c:
+            return False
+    return True
 
 
 # ---- validation: one line naming the obstacle -------------------------------------------------
@@ -246,10 +249,10 @@ def touches(vertices: Sequence[Point], at: Point, radius: float) -> bool:
 
 class ObstacleField:
     """The obstacles of one world, for a sensor layout's rays and distances and the bodies'
-    radius. For each obstacle: a box (its corners' bounding box, widened past every set
-    below by one unit), the contact set (its half-planes pushed out by the radius: it holds
-    every centre at which a body touches it) and, per ray direction d and ray distance D,
-    the set hull(C, C - D u_d) of the centres whose ray meets it within D.
+    radius. For each obstacle: the contact set (its half-planes pushed out by the radius: it
+    holds every centre at which a body touches it) and, per ray direction d and ray distance
+    D, the set hull(C, C - D u_d) of the centres whose ray meets it within D (nested in D);
+    each with a box around it, one unit wider than it on every side, to skip it quickly.
 
     ``bands(x, y)``: per ray, how many of the distances the nearest obstacle along it lies
     beyond (``len(distances)``: none within the largest). ``steps(...)``: how many steps a
@@ -257,71 +260,90 @@ class ObstacleField:
     half-planes' distance) from every set's boundary, and out of every contact set.
     """
 
-    __slots__ = ("_items", "delta", "distances", "near", "rays")
+    __slots__ = ("_contacts", "_sensed", "delta", "distances", "near", "rays")
 
     def __init__(self, obstacles: Sequence[Obstacle], rays: Sequence[int],
                  distances: Sequence[float], radius: float, delta: float) -> None:
         self.rays = tuple(rays)
         self.distances = tuple(distances)
         self.delta = delta
-        reach = max((*self.distances, radius)) + 1.0
-        items = []
+        contacts = []
+        sensed = []
+        near = []
         for obstacle in obstacles:
             core = obstacle.vertices
-            xs, ys = [p[0] for p in core], [p[1] for p in core]
-            box = (min(xs) - reach, min(ys) - reach, max(xs) + reach, max(ys) + reach)
-            sensed = []
-            for d in self.rays:
+            contacts.append((*_box(core, radius + 1.0), half_planes(core, radius)))
+            widest: list[Point] = []
+            for r, d in enumerate(self.rays):
                 ux, uy = math.sin(math.radians(45 * d)), math.cos(math.radians(45 * d))
-                sensed.append(tuple(
-                    half_planes(convex_hull([*core, *((x - D * ux, y - D * uy) for x, y in core)]))
-                    for D in self.distances))
-            items.append((box, half_planes(core, radius), tuple(sensed)))
-        self._items: tuple[tuple[tuple[float, float, float, float], Planes,
-                                 tuple[tuple[Planes, ...], ...]], ...] = tuple(items)
-        #: The boxes, for the sensing's quick test that no obstacle is near.
-        self.near = tuple(item[0] for item in items)
+                hulls = [convex_hull([*core, *((x - D * ux, y - D * uy) for x, y in core)])
+                         for D in self.distances]
+                sensed.append((r, *_box(hulls[-1], 1.0), tuple(half_planes(h) for h in hulls)))
+                widest.extend(hulls[-1])
+            near.append(_box(widest, 1.0))
+        self._contacts: tuple[tuple[float, float, float, float, Planes], ...] = tuple(contacts)
+        #: (ray index, box, the sets of each distance), every obstacle's, flat.
+        self._sensed: tuple[tuple[int, float, float, float, float, tuple[Planes, ...]], ...] = (
+            tuple(sensed))
+        #: Per obstacle, a box around all its sets: elsewhere it is sensed by no ray.
+        self.near = tuple(near)
 
     def is_near(self, x: float, y: float) -> bool:
         """Whether (x, y) is inside some obstacle's box (else no obstacle is sensed there)."""
-        return any(x0 < x < x1 and y0 < y < y1 for x0, y0, x1, y1 in self.near)
+        for x0, y0, x1, y1 in self.near:  # noqa: SIM110 - a plain loop: the sensing's hot path
+            if x0 < x < x1 and y0 < y < y1:
+                return True
+        return False
 
     def bands(self, x: float, y: float) -> list[int]:
         """Per ray of ``rays``: the number of ``distances`` the nearest obstacle along it is
         beyond (the sets are nested in D: the first D whose set holds (x, y))."""
-        n = len(self.distances)
-        found = [n] * len(self.rays)
-        for (x0, y0, x1, y1), _, sensed in self._items:
-            if not (x0 < x < x1 and y0 < y < y1):
-                continue
-            for r, sets in enumerate(sensed):
-                for band in range(found[r]):
-                    if _inside(sets[band], x, y):
-                        found[r] = band
+        found = [len(self.distances)] * len(self.rays)
+        for r, x0, y0, x1, y1, sets in self._sensed:
+            if x0 < x < x1 and y0 < y < y1:
+                # From the widest set in: once outside one, outside every smaller one.
+                for band in range(found[r] - 1, -1, -1):
+                    if not _inside(sets[band], x, y):
                         break
+                    found[r] = band
         return found
 
     def steps(self, x: float, y: float, vx: float, vy: float, k: float) -> float:
         """The bound k (at most the given one) for a centre at (x, y) moving by (vx, vy) a
-        step: no sensed set's boundary within delta, no contact set entered (0: none)."""
+        step: no sensed set's boundary within delta, no contact set entered (0: none). A set
+        whose box the path's box over k steps misses stays more than a unit away."""
         delta = self.delta
-        ex, ey = x + k * vx, y + k * vy  # the path's box over k steps, to skip far obstacles
-        lx, hx = (x, ex) if ex >= x else (ex, x)
-        ly, hy = (y, ey) if ey >= y else (ey, y)
-        for (x0, y0, x1, y1), contact, sensed in self._items:
-            if hx <= x0 or lx >= x1 or hy <= y0 or ly >= y1:
-                continue  # the path stays outside the box, which holds every set
-            n = _entry(contact, x, y, vx, vy, delta)
-            for sets in sensed:
+        lx, ly, hx, hy = _path_box(x, y, vx, vy, k)
+        for x0, y0, x1, y1, planes in self._contacts:
+            if hx > x0 and lx < x1 and hy > y0 and ly < y1:
+                n = _entry(planes, x, y, vx, vy, delta)
+                if n < k:
+                    if n < 1.0:
+                        return 0.0
+                    k = n
+                    lx, ly, hx, hy = _path_box(x, y, vx, vy, k)
+        for _, x0, y0, x1, y1, sets in self._sensed:
+            if hx > x0 and lx < x1 and hy > y0 and ly < y1:
                 for planes in sets:
-                    m = _crossing(planes, x, y, vx, vy, delta)
-                    if m < n:
-                        n = m
-            if n < k:
-                if n < 1.0:
-                    return 0.0
-                k = n
+                    n = _crossing(planes, x, y, vx, vy, delta)
+                    if n < k:
+                        if n < 1.0:
+                            return 0.0
+                        k = n
+                        lx, ly, hx, hy = _path_box(x, y, vx, vy, k)
         return k
+
+
+def _box(points: Sequence[Point], pad: float) -> tuple[float, float, float, float]:
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    return (min(xs) - pad, min(ys) - pad, max(xs) + pad, max(ys) + pad)
+
+
+def _path_box(x: float, y: float, vx: float, vy: float,
+              k: float) -> tuple[float, float, float, float]:
+    """The box of the path from (x, y) over k steps of (vx, vy)."""
+    ex, ey = x + k * vx, y + k * vy
+    return (min(x, ex), min(y, ey), max(x, ex), max(y, ey))
 
 
 def _entry(planes: Planes, x: float, y: float, vx: float, vy: float, delta: float) -> float:

@@ -565,10 +565,23 @@ class ObstacleSensor(Sensor):
 
     def ray_walls(self, x: float, y: float) -> int:
         """The wall input bits of an agent at (x, y), arena and obstacles by rays."""
-        arena, axis, diag = self._arena, self._axis_ts, self._diag_ts
+        arena, axis = self._arena, self._axis_ts
         # N, E, S, W: the distances to the wall lines (the order of ``WALLS``).
         gaps = (arena - y, arena - x, y, x)
         near = self.field.bands(x, y)
+        bands = near
+        if min(gaps) <= axis[-1]:  # else the arena's walls are beyond every ray's reach
+            bands = self._arena_rays(gaps, near)
+        key = tuple(bands)
+        found = self._ray_cache.get(key)
+        if found is None:
+            assert self.layout.ray_inputs is not None  # checked in __init__
+            found = self._ray_cache[key] = self.layout.ray_inputs(key)
+        return found
+
+    def _arena_rays(self, gaps: tuple[float, float, float, float], near: list[int]) -> list[int]:
+        """Per ray, the nearer band of the arena's walls and of the obstacles' (``near``)."""
+        axis, diag = self._axis_ts, self._diag_ts
         bands = []
         for r, d in enumerate(self.layout.rays):
             if d % 2 == 0:
@@ -576,12 +589,7 @@ class ObstacleSensor(Sensor):
             else:
                 band = bisect_left(diag, min(gaps[d // 2], gaps[(d // 2 + 1) % 4]))
             bands.append(near[r] if near[r] < band else band)
-        key = tuple(bands)
-        found = self._ray_cache.get(key)
-        if found is None:
-            assert self.layout.ray_inputs is not None  # checked in __init__
-            found = self._ray_cache[key] = self.layout.ray_inputs(key)
-        return found
+        return bands
 
     def sense(self, cx: float, cy: float, ex: float, ey: float) -> tuple[int, int, bool]:
         ca_mask, ea_mask, visible = Sensor.sense(self, cx, cy, ex, ey)
