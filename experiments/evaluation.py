@@ -21,6 +21,7 @@ from experiments.stats import Estimate, mean_ci, proportion_ci
 from experiments.trial_log import TrialLog
 from learning import Learner, Mode, make_learner
 from sim import Trajectory, make_escape_strategy, run_trial
+from sim.starts import trial_starts
 
 __all__ = ["EVAL_DOMAIN", "Evaluation", "PolicyMode", "check_counts", "evaluate",
            "evaluation_streams", "frozen_learner"]
@@ -137,12 +138,17 @@ def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]]
     policy_rng, ea_rng = evaluation_streams(run_seed, seed)
     policy = frozen_learner(config, strengths, mode, policy_rng)
     escape = make_escape_strategy(config.experiment.escape, config.sim)
-    ev = Evaluation(PolicyMode(mode), seed, TrialLog(), {})
+    random_starts = config.sim.starts == "random"
+    ev = Evaluation(PolicyMode(mode), seed, TrialLog(starts=random_starts), {})
     for episode in range(1, episodes + 1):
-        result = run_trial(config.sim, policy, escape, ea_rng, record=episode <= record)
+        # Random starts: episode e's from the evaluation's own stream for them (sim.starts).
+        starts = (trial_starts(config.sim, (EVAL_DOMAIN, run_seed, seed), episode)
+                  if random_starts else None)
+        result = run_trial(config.sim, policy, escape, ea_rng, record=episode <= record,
+                           starts=starts)
         record_ = TrialRecord(episode, result.success, result.steps, result.energy_left,
                               result.wall_touches, result.positive_rewards,
-                              result.negative_rewards)
+                              result.negative_rewards, starts)
         ev.log.append(record_)
         ev.outcomes.add((record_.success, record_.steps, record_.energy_left,
                          record_.wall_touches, record_.positive_rewards,

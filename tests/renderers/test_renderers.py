@@ -497,3 +497,16 @@ def test_a_drawer_extended_step_by_step_draws_the_whole_trajectorys_frames(
             rgb = drawer.rgb_array()
             assert rgb.dtype == np.uint8 and rgb.flags.writeable
             assert np.array_equal(rgb, frame), t
+
+
+def test_obstacles_are_drawn_in_the_walls_colour() -> None:
+    from renderers.frame import FrameDrawer
+    from renderers.options import WALL_COLOR
+
+    block = [{"kind": "polygon", "points": [[300, 300], [360, 300], [360, 340], [300, 340]]}]
+    for obstacles, expected in (([], False), (block, True)):
+        params = WorldParams(e_ca0=5.0, obstacles=obstacles)
+        drawer = FrameDrawer(trajectory_of(random_trial(params)), params)
+        frame = drawer.draw(0)
+        # The block's centre (330, 320), on screen y flipped.
+        assert (tuple(frame.get_at((330, 500 - 320)))[:3] == WALL_COLOR) is expected
