@@ -23,6 +23,7 @@ from experiments.envs_common import (
     check_options,
     check_reset_options,
     ea_stream,
+    episode_starts,
     resolve_config,
     reward_table,
     state_names,
@@ -152,7 +153,8 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         options are taken (None or ``{}``; a key is refused)."""
         check_reset_options(options)
         super().reset(seed=seed)
-        self._trial.reset(ea_rng=ea_stream(self.np_random))
+        self._trial.reset(ea_rng=ea_stream(self.np_random), starts=episode_starts(
+            self._trial.params, self.np_random))
         self._started = True
         if self._frames is not None:
             self._frames.start(self._trial)

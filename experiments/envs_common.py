@@ -17,6 +17,8 @@ from experiments.config import Config, load_config, with_task
 from renderers import FrameDrawer, VideoOptions
 from sim import N_STATES, Event, Trajectory, TrialStepper, WorldParams
 from sim.sensing import state_names as layout_state_names
+from sim.starts import draw_starts
+from sim.world import Starts
 
 __all__ = [
     "EVENT_NAMES",
@@ -28,6 +30,7 @@ __all__ = [
     "check_options",
     "check_reset_options",
     "ea_stream",
+    "episode_starts",
     "resolve_config",
     "reward_table",
     "state_bounds",
@@ -128,6 +131,13 @@ def ea_stream(np_random: np.random.Generator) -> random.Random:
     ``reset(seed=s)`` fixes it). Tests rebuild it this way to replay an episode with
     ``run_trial``."""
     return random.Random(int(np_random.integers(0, 2**63)))
+
+
+def episode_starts(params: WorldParams, np_random: np.random.Generator) -> Starts | None:
+    """Random starts (``sim.starts = "random"``) for one episode, drawn from the environment's
+    generator after the EA's stream (so ``reset(seed=s)`` fixes them, and fixed-start worlds
+    draw as before); None: the fixed starts."""
+    return draw_starts(params, np_random) if params.starts == "random" else None
 
 
 #: What ``state()`` holds, element by element (docs/env.md).

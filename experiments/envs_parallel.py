@@ -20,6 +20,7 @@ from experiments.envs_common import (
     check_options,
     check_reset_options,
     ea_stream,
+    episode_starts,
     resolve_config,
     reward_table,
     state_bounds,
@@ -169,7 +170,8 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         check_reset_options(options, keys_allowed=True)
         if seed is not None or self.np_random is None:
             self.np_random, _ = seeding.np_random(seed)
-        self._trial.reset(ea_rng=ea_stream(self.np_random))
+        self._trial.reset(ea_rng=ea_stream(self.np_random), starts=episode_starts(
+            self._trial.params, self.np_random))
         self.agents = list(self.possible_agents)
         self._started = True
         if self._frames is not None:

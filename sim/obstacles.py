@@ -1,7 +1,7 @@
 """Static obstacles inside the arena (``sim.obstacles``, issue 27): convex polygons and line
 segments with a thickness, walls in every sense the arena's walls are. This module validates
 them, gives their geometry as half-planes, and holds ``ObstacleField``: what the sensing and the
-segment planner need of them (docs/design.md §8, docs/segments.md "Obstacles").
+segment planner need of them (docs/design.md §9, docs/segments.md "Obstacles").
 
 Every obstacle is a convex polygon: a segment of thickness t from a to b is the rectangle of
 width t with that segment as its centre line (square ends). A sensor layout reads an obstacle

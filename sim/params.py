@@ -181,7 +181,7 @@ class WorldParams:
     obstacles: tuple[Obstacle, ...] = param(
         (),
         "static obstacles, walls in every sense the arena's are (a touch, E_-, the wall "
-        "inputs by rays: docs/design.md §8): a list of tables {kind = \"polygon\", points = "
+        "inputs by rays: docs/design.md §9): a list of tables {kind = \"polygon\", points = "
         "[[x, y], ...]} (convex, corners in order) or {kind = \"segment\", points = [[x, y], "
         "[x, y]], thickness = t} (a rectangle t wide around the segment)",
         "inside the arena, clear of the starts, not degenerate",

@@ -531,7 +531,7 @@ class Sensor:
 
 
 class ObstacleSensor(Sensor):
-    """``Sensor`` in a world with obstacles (docs/design.md §8): an agent's wall inputs are
+    """``Sensor`` in a world with obstacles (docs/design.md §9): an agent's wall inputs are
     the layout's ``ray_inputs`` of one band per ray, the nearer of the arena's (the same
     comparisons with the same declared floats as ``wall_inputs``: along N, E, S, W the
     distance to that wall's line against each D; along a diagonal the nearer of its two

@@ -1,7 +1,7 @@
 """Random starts (``sim.starts = "random"``, issue 27): each trial's two start centres, drawn
 from a stream of their own that depends only on the run's seed and the trial's number, so a
 replay, a fork, a resumed run or a video of trial t draws the same starts without carrying any
-state, and the CA's, the EA's and the search's streams do not shift (docs/design.md §8)."""
+state, and the CA's, the EA's and the search's streams do not shift (docs/design.md §9)."""
 
 from __future__ import annotations
 

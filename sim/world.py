@@ -148,7 +148,7 @@ class World:
             wall.friction = 0.0
             wall.collision_type = CollisionType.WALL
             self.walls.append(wall)
-        # Obstacles are walls to the contact rules: the same collision type (docs/design.md §8).
+        # Obstacles are walls to the contact rules: the same collision type (docs/design.md §9).
         for obstacle in params.obstacles:
             poly = pymunk.Poly(space.static_body, obstacle.vertices, radius=0.0)
             poly.elasticity = 0.0

@@ -86,3 +86,21 @@ def test_evaluation_episodes_draw_their_own_random_starts() -> None:
     assert len({r.starts for r in records}) == 3
     assert evaluate(config, 1, strengths, 3, seed=0).log.records() == records
     assert evaluate(config, 1, strengths, 3, seed=1).log.records() != records
+
+
+def test_environments_draw_random_starts_from_their_seed() -> None:
+    import copy
+
+    from experiments.envs import PursuitEnv
+
+    env = PursuitEnv(load_config(overrides=WORLD), task="b")
+    env.reset(seed=3)
+    start = (env._trial.ca_position, env._trial.ea_position)
+    env.step(3)
+    twin = copy.deepcopy(env)  # a copy continues from the same starts
+    assert twin._trial.ca_position == env._trial.ca_position
+    env.reset(seed=3)
+    assert (env._trial.ca_position, env._trial.ea_position) == start
+    env.reset(seed=4)
+    assert (env._trial.ca_position, env._trial.ea_position) != start
+    assert start != ((150.0, 250.0), (350.0, 250.0))
