@@ -71,7 +71,7 @@ def trial_us_per_step(
         start = time.perf_counter()
         if ps is not None:
             ps.begin_trial()
-        if params.starts != "fixed":  # (the key is newer than some baselines: not read then)
+        if getattr(params, "starts", "fixed") != "fixed":  # (a baseline may predate the key)
             from sim.starts import trial_starts
 
             options["starts"] = trial_starts(params, seed, trial + 1)
