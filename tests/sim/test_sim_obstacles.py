@@ -132,11 +132,14 @@ def obstacle_tables(draw: st.DrawFn) -> dict[str, Any]:
 
 
 def layout_world(tables: list[dict[str, Any]], **keys: Any) -> WorldParams:
+    """The world of ``tables`` with random starts (an invalid or full layout: not an example)."""
     try:
-        return WorldParams(obstacles=tables, starts="random", **keys)
+        params = WorldParams(obstacles=tables, starts="random", **keys)
+        trial_starts(params, 0, 1)  # there is room to start
     except ValueError:
         assume(False)
         raise
+    return params
 
 
 @settings(SETTINGS, max_examples=40)
