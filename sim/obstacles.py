@@ -70,13 +70,6 @@ class Obstacle:
             table["thickness"] = self.thickness
         return table
 
-    def describe(self) -> str:
-        """One line for people: the kind and where it is."""
-        points = ", ".join(f"({x:g}, {y:g})" for x, y in self.points)
-        if self.kind == "segment":
-            return f"segment {points}, thickness {self.thickness:g}"
-        return f"polygon {points}"
-
 
 def _cross(o: Point, a: Point, b: Point) -> float:
     return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
