@@ -45,7 +45,7 @@ DEFAULTS = {"sim.sensor_layout": "split", "sim.run_speed": "2.0", "sim.detect_tr
             "sim.random_speed": "ca", "sim.random_actions": "all17"}
 CELLS = ["steps_1", "steps_2", "edges", "set10", "set20", "pre_1", "chase_1",
          "pre_2", "chase_2"]
-HEADER = ["study", "point", "task", "seeds", "value", *DEFAULTS, *CELLS]
+HEADER = ["study", "point", "task", "seeds", "value", "seed_values", *DEFAULTS, *CELLS]
 
 
 def _mean(values: Sequence[float | None]) -> float | None:
@@ -82,10 +82,12 @@ def from_folders(root: Path) -> str:
         for point in points:
             runs = load_runs(study / "points" / point["point"])
             keys = {k: point.get(k) or DEFAULTS[k] for k in DEFAULTS}
-            cells = point_cells(runs)
-            rows.append([study.name, point["point"], str(runs[0].task), str(len(runs)),
-                         point["value"], *keys.values(),
-                         *("" if cells[c] is None else repr(cells[c]) for c in CELLS)])
+            for task in sorted({r.task for r in runs}):
+                mine = [r for r in runs if r.task == task]
+                cells = point_cells(mine)
+                rows.append([study.name, point["point"], str(task), str(len(mine)),
+                             point["value"], point["seed_values"], *keys.values(),
+                             *("" if cells[c] is None else repr(cells[c]) for c in CELLS)])
     text = io.StringIO()
     writer = csv.writer(text, lineterminator="\n")
     writer.writerow(HEADER)
@@ -138,12 +140,48 @@ def screening_table(rows: Sequence[dict[str, str]]) -> list[str]:
     return lines
 
 
+def _per_seed(row: dict[str, str]) -> tuple[float, float]:
+    """The mean and standard error over seeds of a point's objective (tune's per-seed
+    values: each seed's runs alone)."""
+    values = [float(v.split("=")[1]) for v in row["seed_values"].split("; ")]
+    mean = math.fsum(values) / len(values)
+    sd = math.sqrt(math.fsum((v - mean) ** 2 for v in values) / (len(values) - 1))
+    return mean, sd / math.sqrt(len(values))
+
+
+def confirmation_table(rows: Sequence[dict[str, str]]) -> list[str]:
+    """One line per confirmed reading (a study of one point over the three tasks), lowest
+    per-seed mean first, with its (b) and (c) variants and paper-pm's mean ± SE over seeds."""
+    studies: dict[str, dict[str, dict[str, str]]] = defaultdict(dict)
+    for row in rows:
+        studies[row["study"]][row["task"]] = row
+    lines = ["| reading | (b) flee | (c) random | (a) 1–10 | (a) 11–20 | (b) 1–10 | (b) 11–20 "
+             "| (c) 1–10 | (c) 11–20 | (a) set 10 | edges (a) | edges (b) | edges (c) "
+             "| (b) set 10 → 20 | paper-pm (all runs) | paper-pm (per-seed mean ± SE) |",
+             "|" + "---|" * 16]
+    ranked = sorted(studies.values(), key=lambda t: _per_seed(t["a"])[0])
+    for tasks in ranked:
+        a, b, c = tasks["a"], tasks["b"], tasks["c"]
+        today = " (today's)" if _reading(a) == tuple(DEFAULTS[k] for k in SHARED) else ""
+        mean, se = _per_seed(a)
+        cells = [_steps(t[f"steps_{h}"], k, h) for k, t in (("a", a), ("b", b), ("c", c))
+                 for h in (1, 2)]
+        lines.append("| " + " | ".join([", ".join(_reading(a)) + today, _variant(b),
+                                        _variant(c), *cells, _num(a["set10"]),
+                                        _num(a["edges"], 1), _num(b["edges"], 1),
+                                        _num(c["edges"], 1),
+                                        f"{_num(b['set10'])} → {_num(b['set20'])}",
+                                        f"{float(a['value']):.3f}",
+                                        f"{mean:.2f} ± {se:.2f}"]) + " |")
+    return lines
+
+
 def phases_table(rows: Sequence[dict[str, str]], readings: int = 5) -> list[str]:
     """The phase breakdown of today's reading and the best ``readings`` others, per task."""
     lines = ["| layout | run speed | detect | wall touch | task | variant "
              "| before detection 1–10 | detection to capture 1–10 "
              "| before detection 11–20 | detection to capture 11–20 |", "|" + "---|" * 10]
-    order = [line.split(" | ")[:4] for line in screening_table(rows)[2:]]
+    order = [line.strip("| ").split(" | ")[:4] for line in screening_table(rows)[2:]]
     keep = [tuple(r) for r in order[:readings]]
     today = tuple(DEFAULTS[k] for k in SHARED)
     if today not in keep:
@@ -169,10 +207,17 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"wrote {CSV}")
         return
     with open(CSV, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if not r["study"].startswith("confirm")]
-    print("\n".join(screening_table(rows)))
+        rows = list(csv.DictReader(f))
+    screened = [r for r in rows if not r["study"].startswith("confirm")]
+    confirmed = [r for r in rows if r["study"].startswith("confirm")]
+    print("\n".join(screening_table(screened)))
     print()
-    print("\n".join(phases_table(rows)))
+    print("\n".join(phases_table(screened)))
+    if confirmed:
+        print()
+        print("\n".join(confirmation_table(confirmed)))
+        print()
+        print("\n".join(phases_table(confirmed, readings=len(confirmed))))
 
 
 if __name__ == "__main__":

@@ -45,3 +45,16 @@ def test_the_committed_csv_gives_the_tables() -> None:
     script = load_script()
     assert script.CSV.is_file()
     script.main([])
+
+
+def test_confirmed_readings_rank_by_their_per_seed_mean_and_today_is_named() -> None:
+    script = load_script()
+    rows = [{**row(script, t, 9.0, sensor_layout=layout), "study": study, "seed_values": seeds}
+            for study, layout, seeds in (("confirm-1", "split", "s0=4.0; s1=5.0"),
+                                         ("confirm-2", "other16", "s0=3.0; s1=3.5"))
+            for t in "abc"]
+    lines = script.confirmation_table(rows)
+    assert lines[2].startswith("| other16, 2.0, enter, begin | away3 | ca all17 |")
+    assert lines[2].endswith("| 3.25 ± 0.25 |")
+    assert lines[3].startswith("| split, 2.0, enter, begin (today's) |")
+    assert lines[3].endswith("| 4.50 ± 0.50 |")
