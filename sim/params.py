@@ -23,6 +23,7 @@ __all__ = [
     "RANDOM_ACTIONS",
     "RANDOM_REDRAWS",
     "RANDOM_SPEEDS",
+    "SENSOR_LAYOUT_NAMES",
     "WALL_TOUCH_TRIGGERS",
     "WorldParams",
     "param",
@@ -39,6 +40,9 @@ RANDOM_ACTIONS: tuple[str, ...] = ("all17", "walk9")
 #: (``sim.wall_touch_trigger``).
 DETECT_TRIGGERS: tuple[str, ...] = ("enter", "first")
 WALL_TOUCH_TRIGGERS: tuple[str, ...] = ("begin", "per_step")
+#: The sensor layouts (``sim.sensor_layout``), named here so that this module needs nothing of
+#: ``sim.sensing``, which builds them (its ``SENSOR_LAYOUTS`` has exactly these keys).
+SENSOR_LAYOUT_NAMES: tuple[str, ...] = ("split", "walls8", "other_split_walls8", "other16")
 
 
 def param(default: Any, doc: str, allowed: str, *, omit_default: bool = False) -> Any:
@@ -234,9 +238,7 @@ class WorldParams:
         for name in ("reward_capture", "reward_detect", "reward_wall_touch", "reward_lose_sight"):
             check_bool(f"sim.{name}", getattr(self, name))
         set_(self, "flee_weights", check_weights("sim.flee_weights", self.flee_weights, length=3))
-        from sim.sensing import SENSOR_LAYOUTS  # sim.sensing imports this module
-
-        check_choice("sim.sensor_layout", self.sensor_layout, tuple(SENSOR_LAYOUTS))
+        check_choice("sim.sensor_layout", self.sensor_layout, SENSOR_LAYOUT_NAMES)
         check_choice("sim.flee_mode", self.flee_mode, FLEE_MODES)
         check_choice("sim.random_redraw", self.random_redraw, RANDOM_REDRAWS)
         check_choice("sim.random_speed", self.random_speed, RANDOM_SPEEDS)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from sim.actions import DIRECTIONS
-from sim.params import WorldParams
+from sim.params import SENSOR_LAYOUT_NAMES, WorldParams
 
 __all__ = [
     "BEARINGS16",
@@ -346,8 +346,9 @@ def other16(params: WorldParams) -> SensorLayout:
     )
 
 
-#: The sensor layouts by name (``sim.sensor_layout``); add yours here (every one has 25
-#: inputs; docs/segments.md says what a layout declares).
+#: The sensor layouts by name (``sim.sensor_layout``); add yours here and its name to
+#: ``sim.params.SENSOR_LAYOUT_NAMES`` (every one has 25 inputs; docs/segments.md says what a
+#: layout declares).
 SENSOR_LAYOUTS: dict[str, Callable[[WorldParams], SensorLayout]] = {
     "split": split,
     "walls8": walls8,
@@ -355,6 +356,7 @@ SENSOR_LAYOUTS: dict[str, Callable[[WorldParams], SensorLayout]] = {
     "other16": other16,
 }
 DEFAULT_LAYOUT = "split"
+assert tuple(SENSOR_LAYOUTS) == SENSOR_LAYOUT_NAMES, "sim.params names every layout"
 
 
 def make_sensor_layout(name: str, params: WorldParams) -> SensorLayout:
