@@ -101,7 +101,7 @@ def env_us(task: str, *, make: bool = False, hold: bool = False) -> Measure:
 
 def parallel_us(task: str) -> Measure:
     """PursuitParallelEnv.step, both agents acting."""
-    from experiments.envs_parallel import PursuitParallelEnv
+    from experiments.envs.parallel import PursuitParallelEnv
 
     env = PursuitParallelEnv(task=task, ea="agent")
     return _parallel_measure(env, 17)

@@ -70,7 +70,7 @@ def _halves(successes: Sequence[bool]) -> tuple[float, float]:
 def run_table_learner(config: Config, method: str, task: str, seed: int,
                       episodes: int) -> tuple[list[bool], int]:
     """``ps`` or ``q``: the project's run, one trial per episode."""
-    from experiments.runner import run
+    from experiments.run.runner import run
 
     cfg = with_task(with_method(config, method), task)
     cfg = load_config(base=_sections(cfg), options={  # improve_at: unused without +bn

@@ -17,7 +17,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("sim", "learning", "bayes", "renderers", "experiments")
 #: Modules that are an extra's feature: they may import that extra at import time.
-EXTRA_MODULES = {"experiments/envs.py": "gym", "experiments/envs_parallel.py": "gym"}
+EXTRA_MODULES = {f"experiments/{name}.py": "gym" for name in
+                 ("envs/__init__", "envs/gym_env", "envs/parallel", "envs_parallel")}
 GYM_MODULES = {"gymnasium", "pettingzoo"}
 LOCK = "requirements-lock.txt"
 #: How the lock is made (its header says so too): pip's resolver, every extra but
@@ -89,7 +90,8 @@ def test_every_imported_distribution_is_declared() -> None:
 
 def test_only_the_environment_modules_import_gymnasium_or_pettingzoo() -> None:
     """The rest of the project works without the ``gym`` extra, which the tests install."""
-    gym_only = GYM_MODULES | {"experiments.envs", "experiments.envs_parallel"}
+    gym_only = GYM_MODULES | {"experiments.envs", "experiments.envs.gym_env",
+                              "experiments.envs.parallel", "experiments.envs_parallel"}
     found = []
     for package in PACKAGES:
         for path in sorted((ROOT / package).rglob("*.py")):

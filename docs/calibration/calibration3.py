@@ -30,12 +30,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # this checkout first
 
-from experiments.atomic import write_atomic
-from experiments.methods import PS, Task
-from experiments.metrics import after, before, mean_steps_success, success_rate
-from experiments.paper_reference import PAPER_STEPS
-from experiments.report_tables import phase_means
-from experiments.rundir import RunData, load_runs
+from experiments.config.methods import PS, Task
+from experiments.config.paper_reference import PAPER_STEPS
+from experiments.report.tables import phase_means
+from experiments.run.metrics import after, before, mean_steps_success, success_rate
+from experiments.store.rundata import RunData, load_runs
+from experiments.util.atomic import write_atomic
 
 CSV = Path(__file__).with_name("calibration3.csv")
 SHARED = ["sim.sensor_layout", "sim.run_speed", "sim.detect_trigger", "sim.wall_touch_trigger"]

@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from experiments.envs_parallel import PursuitParallelEnv
+from experiments.envs.parallel import PursuitParallelEnv
 
 
 class Learner:

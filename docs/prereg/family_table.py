@@ -25,10 +25,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # this checkout first
 
-from experiments.atomic import write_atomic
-from experiments.family import family_members, family_table
-from experiments.rundir import load_runs
-from experiments.verdicts import Member
+from experiments.report.family import family_members, family_table
+from experiments.stats.verdicts import Member
+from experiments.store.rundata import load_runs
+from experiments.util.atomic import write_atomic
 
 CSV = Path(__file__).with_name("differences.csv")
 HEADER = ["member", "seed", "difference"]

@@ -1,2 +1,2 @@
 """One module per ``pursuit-bn`` command, each a function with typed arguments that
-``experiments.cli`` calls after parsing."""
+``experiments.cli.parser`` calls after parsing."""

@@ -23,8 +23,8 @@ from bayes import (
     to_bif,
     to_json,
 )
-from experiments.atomic import atomic_path
-from experiments.workspace import output_folder
+from experiments.store.workspace import output_folder
+from experiments.util.atomic import atomic_path
 
 __all__ = ["CsvNetwork", "RunSamples", "bn_command", "learn_csv", "run_samples"]
 
@@ -56,8 +56,8 @@ class RunSamples:
 def run_samples(run_dir: Path) -> RunSamples:
     """The samples of the ps+bn run in ``run_dir`` with what its search used (run.json's
     config and seed); ValueError naming what is missing."""
-    from experiments.rundir import load_head
-    from experiments.runner import seed_streams
+    from experiments.run.runner import seed_streams
+    from experiments.store.rundata import load_head
     from learning import SampleMemory
     from sim.sensing import state_names
 
@@ -163,7 +163,7 @@ def _write_all(net: CsvNetwork, summary: dict[str, Any], stem: Path, title: str,
                target: str | None) -> list[Path]:
     """The four files, all or none: each made under a temporary name, then renamed in turn
     (a failure before the renames leaves none of them)."""
-    from experiments.figures import draw_network
+    from experiments.report.figures import draw_network
 
     names = [stem.with_suffix(s) for s in (".bif", ".json", ".summary.json", ".png")]
     with ExitStack() as stack:

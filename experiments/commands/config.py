@@ -7,10 +7,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from experiments.atomic import write_atomic
 from experiments.config import Config
-from experiments.config_toml import describe_keys, to_toml
-from experiments.workspace import check_writable
+from experiments.config.toml_text import describe_keys, to_toml
+from experiments.store.workspace import check_writable
+from experiments.util.atomic import write_atomic
 
 __all__ = ["config_command"]
 

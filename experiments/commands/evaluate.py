@@ -8,15 +8,14 @@ import json
 from pathlib import Path
 from typing import Any
 
-from experiments.atomic import atomic_path, write_atomic
-from experiments.commands.record import read_folder
-from experiments.evaluation import Evaluation, PolicyMode, check_counts, evaluate
-from experiments.progress import trial_bar
-from experiments.provenance import versions
-from experiments.rundir import RunData
-from experiments.stats import Estimate
-from experiments.strengths import load_strengths
-from experiments.workspace import output_folder
+from experiments.run.evaluation import Evaluation, PolicyMode, check_counts, evaluate
+from experiments.stats.intervals import Estimate
+from experiments.store.provenance import versions
+from experiments.store.rundata import RunData, read_folder
+from experiments.store.strengths import load_strengths
+from experiments.store.workspace import output_folder
+from experiments.util.atomic import atomic_path, write_atomic
+from experiments.util.progress import trial_bar
 from renderers import VideoLabel, VideoOptions, render_trial
 from sim import state_names
 

@@ -12,18 +12,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.atomic import write_atomic
-from experiments.commands.report import HTML_FILE, REPORT_FILE, build_report
 from experiments.config import Config, with_method, with_task
-from experiments.dask_jobs import worker_count
-from experiments.executors import open_executor
-from experiments.figures import FIGURES
-from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
-from experiments.methods import PAPER_METHODS, MethodSpec, Task
-from experiments.resume import prepare_out
-from experiments.rundir import load_runs
-from experiments.videos import VIDEOS, record_report_videos
-from experiments.workspace import output_folder
+from experiments.config.methods import PAPER_METHODS, MethodSpec, Task
+from experiments.execute.dask_jobs import worker_count
+from experiments.execute.executors import open_executor
+from experiments.execute.jobs import Job, JobOutcome, slots_for
+from experiments.execute.pairs import run_pairs
+from experiments.execute.resume import prepare_out
+from experiments.report.build import HTML_FILE, REPORT_FILE, build_report
+from experiments.report.figures import FIGURES
+from experiments.report.videos import VIDEOS, record_report_videos
+from experiments.store.rundata import load_runs
+from experiments.store.workspace import output_folder
+from experiments.util.atomic import write_atomic
 from learning import SampleRows
 
 __all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",

@@ -8,14 +8,15 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from experiments.atomic import remove_folder
 from experiments.config import Config
-from experiments.metrics import SetSummary, set_summary
-from experiments.progress import trial_bar
-from experiments.recording import parse_trials, record_run
-from experiments.rundir import load_run, run_dir_name, run_problem, write_run
-from experiments.runner import RunResult, run
-from experiments.workspace import output_folder
+from experiments.run.metrics import SetSummary, set_summary
+from experiments.run.recording import parse_trials, record_run
+from experiments.run.runner import RunResult, run
+from experiments.store.rundata import load_run
+from experiments.store.rundir import run_dir_name, run_problem, write_run
+from experiments.store.workspace import output_folder
+from experiments.util.atomic import remove_folder
+from experiments.util.progress import trial_bar
 
 __all__ = ["format_sets", "run_command"]
 
@@ -73,7 +74,7 @@ def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False,
         folder = write_run(result, out)
         _summary(result, exp.split, folder)
         if recorded is not None:
-            from experiments.commands.record import write_videos
+            from experiments.report.videos import write_videos
 
             for path in write_videos(recorded.trajectories, config, seed, folder.name,
                                      out / "videos", suffix=video_suffix):

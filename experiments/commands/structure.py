@@ -9,16 +9,16 @@ from collections.abc import Mapping, Sequence
 from dataclasses import astuple, dataclass, fields
 from pathlib import Path
 
-from experiments.atomic import write_atomic
 from experiments.config import Config, with_method
-from experiments.executors import open_executor, run_jobs
-from experiments.methods import MethodSpec, Task
-from experiments.paper_reference import PAPER_EDGES_AT_R
-from experiments.runner import Runner, learn_network
-from experiments.samples import sample_data
-from experiments.stats import format_estimate, mean_ci
-from experiments.tables import csv_text, markdown_table
-from experiments.workspace import output_folder
+from experiments.config.methods import MethodSpec, Task
+from experiments.config.paper_reference import PAPER_EDGES_AT_R
+from experiments.execute.executors import open_executor, run_jobs
+from experiments.run.runner import Runner, learn_network
+from experiments.run.samples import sample_data
+from experiments.stats.intervals import format_estimate, mean_ci
+from experiments.store.workspace import output_folder
+from experiments.util.atomic import write_atomic
+from experiments.util.text_tables import csv_text, markdown_table
 from learning import REWARD_NODE, SampleMemory, SampleRows
 
 __all__ = ["StructureRow", "memory_study", "structure_command", "structure_csv",

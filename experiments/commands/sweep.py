@@ -13,8 +13,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from experiments.atomic import write_atomic
-from experiments.commands.report import set_rows
 from experiments.config import (
     Config,
     ConfigPaths,
@@ -24,26 +22,23 @@ from experiments.config import (
     toml_value,
     with_method,
 )
-from experiments.executors import open_executor
-from experiments.figures import FIGURES
-from experiments.jobs import Job, JobOutcome, run_pairs, slots_for
-from experiments.methods import MethodSpec, Task
-from experiments.metrics import after, mean_steps_success, success_rate
-from experiments.resume import prepare_out
-from experiments.rundir import (
-    RunData,
-    load_head,
-    load_runs,
-    run_dir_name,
-    run_folders,
-    run_problem,
-)
-from experiments.stats import format_estimate, mean_ci
-from experiments.tables import csv_text, markdown_table
-from experiments.workspace import output_folder
+from experiments.config.methods import MethodSpec, Task
+from experiments.execute.executors import open_executor
+from experiments.execute.jobs import Job, JobOutcome, slots_for
+from experiments.execute.pairs import run_pairs
+from experiments.execute.resume import prepare_out
+from experiments.report.build import set_rows
+from experiments.report.figures import FIGURES
+from experiments.run.metrics import after, mean_steps_success, success_rate
+from experiments.stats.intervals import format_estimate, mean_ci
+from experiments.store.rundata import RunData, load_head, load_runs, run_folders
+from experiments.store.rundir import run_dir_name, run_problem
+from experiments.store.workspace import output_folder
+from experiments.util.atomic import write_atomic
+from experiments.util.text_tables import csv_text, markdown_table
 
 if TYPE_CHECKING:
-    from experiments.figures import Metric
+    from experiments.report.figures import Metric
 
 __all__ = ["DEFINITION_FILE", "SWEEP_FILE", "TABLE_FILE", "SweepPoint", "claim_folder",
            "expand_grid", "parse_sweeps", "read_definition", "run_sweep", "sweep_command",
@@ -346,7 +341,7 @@ def _write_sweep(out: Path, points: Sequence[SweepPoint], seeds: int,
     write_atomic(written[0], csv_text(header, rows))
     write_atomic(written[1], sweep_table([dict(zip(header, r, strict=True)) for r in rows],
                                          keys))
-    from experiments.figures import sweep_figures
+    from experiments.report.figures import sweep_figures
 
     written += sweep_figures(runs, params_of, keys, out / FIGURES, *METRICS[metric])
     return written

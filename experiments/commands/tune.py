@@ -13,12 +13,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments.atomic import write_atomic
 from experiments.config import Config, ConfigPaths, load_config, parse_assignment, to_dict
-from experiments.dask_jobs import worker_count
-from experiments.executors import open_executor
-from experiments.methods import Task
-from experiments.provenance import result_version
+from experiments.config.methods import Task
+from experiments.execute.dask_jobs import worker_count
+from experiments.execute.executors import open_executor
+from experiments.store.provenance import result_version
+from experiments.store.workspace import clean_stray_temp, output_folder
 from experiments.tune.figures import TUNE_FIGURES, tune_figures
 from experiments.tune.loop import StudyLoop
 from experiments.tune.objectives import OBJECTIVE_DOCS, Objective, make_objective
@@ -32,7 +32,7 @@ from experiments.tune.study import (
     open_study,
     recover_running,
 )
-from experiments.workspace import clean_stray_temp, output_folder
+from experiments.util.atomic import write_atomic
 
 __all__ = ["TuneSetup", "prepare_tune", "run_tune", "tune_command"]
 
@@ -134,7 +134,7 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
              figures: bool = True, quiet: bool = False) -> dict[str, Any]:
     """Run (or resume) the study to ``budget`` points (a grid: at most its size) and write
     its outputs; returns the session's figures (runs computed and reused, seconds)."""
-    from experiments.progress import tqdm_class
+    from experiments.util.progress import tqdm_class
 
     tqdm = tqdm_class()
 

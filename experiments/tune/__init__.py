@@ -2,4 +2,4 @@
 objectives (``objectives``), a point and its runs (``points``), the ask-and-tell loop
 (``loop``), the Optuna study in its folder (``study``), and the outputs (``output``,
 ``figures``). The command itself is ``experiments.commands.tune``, its options
-``experiments.cli_tune``."""
+``experiments.cli.tune_parser``."""

@@ -9,7 +9,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from experiments.figures import save_figure
+from experiments.report.figures import save_figure
 from experiments.tune.objectives import WORST_STEPS
 
 __all__ = ["TUNE_FIGURES", "tune_figures"]

@@ -13,8 +13,8 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from typing import Any
 
-from experiments.metrics import SET_SIZE
-from experiments.rundir import load_run
+from experiments.run.metrics import SET_SIZE
+from experiments.store.rundata import load_run
 from experiments.tune.objectives import Objective, per_seed, truncated
 from experiments.tune.points import Plan, Point, RunSlot, advance_job, slots_of
 from experiments.tune.space import SearchSpace

@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 
 from experiments.config import Config
-from experiments.methods import PS, Task
-from experiments.metrics import after, before, mean_steps_success, success_rate
-from experiments.paper_reference import PAPER_EDGES_AT_R, PAPER_STEPS
-from experiments.rundir import RunData
+from experiments.config.methods import PS, Task
+from experiments.config.paper_reference import PAPER_EDGES_AT_R, PAPER_STEPS
+from experiments.run.metrics import after, before, mean_steps_success, success_rate
+from experiments.store.rundata import RunData
 from learning import UserCodeError, call_user
 
 __all__ = [
@@ -217,7 +217,7 @@ OBJECTIVE_DOCS = {
                 "the terms of the tasks run, e_c from the fixed config when (c) is not; "
                 "weights in the space file's [objective] table (default 1); never pruned",
     "user": "package.module:function, called with the point's runs (a list of "
-            "experiments.rundir.RunData) and returning a float; its attribute direction = "
+            "experiments.store.rundir.RunData) and returning a float; its attribute direction = "
             "'maximize' or 'minimize' (default), partial = True to allow pruning",
 }
 

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from experiments.config import SECTIONS, Config, plain, to_dict, toml_value
-from experiments.stats import format_estimate, mean_ci
-from experiments.tables import csv_text, markdown_table
+from experiments.stats.intervals import format_estimate, mean_ci
 from experiments.tune.objectives import Objective
 from experiments.tune.space import SearchSpace
+from experiments.util.text_tables import csv_text, markdown_table
 
 __all__ = ["StudySummary", "best_toml", "points_csv", "ranked", "state_text", "tune_md"]
 

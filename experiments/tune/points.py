@@ -19,11 +19,12 @@ from pathlib import Path
 from typing import Any
 
 from experiments.config import Config, to_record
-from experiments.methods import Task
-from experiments.metrics import SET_SIZE
-from experiments.provenance import result_version
-from experiments.rundir import RunData, is_complete, load_run, run_dir_name, write_run
-from experiments.runner import Runner
+from experiments.config.methods import Task
+from experiments.run.metrics import SET_SIZE
+from experiments.run.runner import Runner
+from experiments.store.provenance import result_version
+from experiments.store.rundata import RunData, load_run
+from experiments.store.rundir import is_complete, run_dir_name, write_run
 
 __all__ = ["POINTS", "Plan", "Point", "RunSlot", "StepResult", "advance_job", "point_id"]
 

@@ -1,7 +1,7 @@
 """The Optuna study of ``pursuit-bn tune``, kept in its output folder so that a killed tune
-resumes: a journal file (Optuna's ``JournalFileBackend``), written by one command at a time (the
-folder's lock, ``experiments.workspace.output_folder``), the study's setup recorded and checked
-on every resume, and trials left running by a kill marked failed and proposed again."""
+resumes: a journal file (Optuna's ``JournalFileBackend``), written by one command at a time
+(the folder's lock, ``experiments.store.workspace.output_folder``), the study's setup recorded
+and checked on every resume, and trials left running by a kill marked failed and proposed again."""
 
 from __future__ import annotations
 

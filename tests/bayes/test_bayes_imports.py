@@ -1,5 +1,5 @@
 """``bayes`` loads its optional extras (pandas, pgmpy) only when a function needs them; that it
-imports nothing of the project is tests/test_import_direction.py's job."""
+imports nothing of the project is the import contracts' job (pyproject.toml, `lint-imports`)."""
 
 from __future__ import annotations
 

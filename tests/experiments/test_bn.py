@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 
 def _planted(path: Path, rows: int = 400) -> Path:
@@ -122,14 +122,14 @@ def test_bn_writes_all_four_files_or_none(tmp_path: Path, monkeypatch: pytest.Mo
     """A failure at the last file (the PNG) used to leave the BIF and both JSON files."""
     import errno
 
-    import experiments.figures
+    import experiments.report.figures
 
     table = _planted(tmp_path / "t.csv", rows=60)
 
     def full(*args: object, **kwargs: object) -> Path:
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(experiments.figures, "draw_network", full)
+    monkeypatch.setattr(experiments.report.figures, "draw_network", full)
     out = tmp_path / "bn"
     assert main(["bn", str(table), "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip()

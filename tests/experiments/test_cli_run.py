@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 
 def test_run_writes_its_files_and_prints_the_sets(tmp_path: Path,
@@ -73,7 +73,7 @@ def test_console_script_help() -> None:
 
 
 def test_version(capsys: pytest.CaptureFixture[str]) -> None:
-    from experiments.provenance import code_fingerprint, package_version
+    from experiments.store.provenance import code_fingerprint, package_version
 
     with pytest.raises(SystemExit) as done:
         main(["--version"])

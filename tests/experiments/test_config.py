@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from experiments.config import Config, build_config, load_config, parse_assignment, to_dict
-from experiments.config_toml import describe_keys, to_toml
+from experiments.config.toml_text import describe_keys, to_toml
 from learning import SampleRows
 
 
@@ -106,7 +106,7 @@ def test_a_written_config_leaves_the_derived_improve_at_to_the_trials(
         tmp_path: Path) -> None:
     """config --toml F --set sim.vr=100 wrote improve_at = 1000, so run --config F
     --trials 600 was then refused."""
-    from experiments.cli import main
+    from experiments.cli.parser import main
 
     path = tmp_path / "f.toml"
     assert main(["config", "--toml", str(path), "--set", "sim.vr=100"]) == 0

@@ -24,10 +24,10 @@ with warnings.catch_warnings():
     from pettingzoo.test.state_test import test_state as state_test
     from pettingzoo.test.state_test import test_state_space as state_space_test
 
-from experiments import envs_parallel
 from experiments.envs import PursuitEnv
-from experiments.envs_common import STATE_FIELDS
-from experiments.envs_parallel import EA_CHOICES, PursuitParallelEnv, env, parallel_env
+from experiments.envs import parallel as envs_parallel
+from experiments.envs.common import STATE_FIELDS
+from experiments.envs.parallel import EA_CHOICES, PursuitParallelEnv, env, parallel_env
 
 RUN_E = 11
 CLOSE = {"sim.ea_start": [170.0, 250.0]}  # six runs east capture
@@ -124,7 +124,7 @@ WINDOW_SCRIPT = r"""
 import os, sys
 before = dict(os.environ)
 from experiments.envs import PursuitEnv
-from experiments.envs_parallel import PursuitParallelEnv
+from experiments.envs.parallel import PursuitParallelEnv
 env = PursuitEnv(task="b", render_mode="human")
 env.reset(seed=0)
 for _ in range(3):

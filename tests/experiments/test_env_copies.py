@@ -17,7 +17,7 @@ pytest.importorskip("gymnasium")
 pytest.importorskip("pettingzoo")
 
 from experiments.envs import PursuitEnv
-from experiments.envs_parallel import PursuitParallelEnv
+from experiments.envs.parallel import PursuitParallelEnv
 from sim import ACTION_NAMES
 
 NEAR: dict[str, Any] = {"sim.ca_start": [30.0, 60.0], "sim.ea_start": [120.0, 90.0],

@@ -23,7 +23,7 @@ from gymnasium.utils import seeding  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 from experiments.envs import ENV_ID, PursuitEnv  # noqa: E402
-from experiments.envs_common import EVENT_NAMES, ea_stream  # noqa: E402
+from experiments.envs.common import EVENT_NAMES, ea_stream  # noqa: E402
 from renderers import CA_COLOR, EA_COLOR  # noqa: E402
 from sim import (  # noqa: E402
     N_ACTIONS,

@@ -19,8 +19,8 @@ with warnings.catch_warnings():
 
 from gymnasium.utils import seeding
 
-from experiments.envs_common import ea_stream
-from experiments.envs_parallel import EA_CHOICES, PursuitParallelEnv, parallel_env
+from experiments.envs.common import ea_stream
+from experiments.envs.parallel import EA_CHOICES, PursuitParallelEnv, parallel_env
 from renderers import CA_COLOR, EA_COLOR
 from sim import N_ACTIONS, TrialStepper, make_escape_strategy
 

@@ -13,11 +13,11 @@ from pathlib import Path
 import imageio.v2 as imageio
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.commands.evaluate import format_evaluation
 from experiments.config import load_config
-from experiments.evaluation import evaluate, frozen_learner
-from experiments.manifest import write_manifest
+from experiments.run.evaluation import evaluate, frozen_learner
+from experiments.store.manifest import write_manifest
 from renderers import frame_count
 from sim import ACTION_NAMES, N_ACTIONS, N_STATES, STATE_NAMES, Event
 

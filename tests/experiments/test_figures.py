@@ -9,11 +9,11 @@ from typing import Any
 
 import pytest
 
-from experiments import figures
 from experiments.commands.sweep import METRICS
 from experiments.config import load_config, with_method
-from experiments.rundir import BnSummary, RunData
-from experiments.runner import TrialRecord
+from experiments.report import figures
+from experiments.run.runner import TrialRecord
+from experiments.store.rundata import BnSummary, RunData
 
 
 @pytest.fixture

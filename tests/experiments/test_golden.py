@@ -10,48 +10,18 @@ so they get a structural check instead."""
 
 from __future__ import annotations
 
-import hashlib
 import json
-import re
-import sys
 from pathlib import Path
 
 import pytest
+from experiments_helpers import SEEDS, digests
 
 ROOT = Path(__file__).resolve().parents[2]
 GOLDEN = ROOT / "tests" / "golden"
-DATA_FILES = ("trials.csv", "strengths.csv", "strengths_before.csv", "strengths_after.csv",
-              "samples.csv")
-SEEDS = 2
-_HASHED_NAME = re.compile(r"\b([abc]-[^,\s]+?-s\d+)-[0-9a-f]{10}\b")
-
-
-def _sha(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
-def run_key(folder: Path) -> str:
-    """``<task>-<method>-s<seed>`` of a run folder (its name without the hash)."""
-    return _HASHED_NAME.sub(r"\1", folder.name)
-
-
-def digests(out: Path) -> dict[str, dict[str, str]]:
-    """sha256 of every data file of every run folder in ``out`` and of its sets.csv."""
-    found: dict[str, dict[str, str]] = {}
-    for folder in sorted(p for p in out.iterdir() if p.is_dir() and p.name[0] in "abc"):
-        files = {name: _sha((folder / name).read_bytes()) for name in DATA_FILES
-                 if (folder / name).exists()}
-        info = json.loads((folder / "run.json").read_text())
-        info.pop("versions")
-        files["run.json"] = _sha(json.dumps(info, indent=2, sort_keys=True).encode())
-        found[run_key(folder)] = files
-    sets = _HASHED_NAME.sub(r"\1", (out / "sets.csv").read_text())
-    found["paper"] = {"sets.csv": _sha(sets.encode())}
-    return found
 
 
 def run_golden(out: Path) -> None:
-    from experiments.cli import main
+    from experiments.cli.parser import main
 
     code = main(["paper", "--config", str(GOLDEN / "golden.toml"), "--seeds", str(SEEDS),
                  "--learners", "ps,q,sarsa", "--workers", "1", "--quiet", "--out", str(out)])
@@ -86,10 +56,10 @@ def test_figures_are_images_of_their_size_and_not_blank(golden_run: Path) -> Non
         assert pixels.std() > 5.0, path.name  # not one flat colour
 
 
-if __name__ == "__main__":  # regenerate the digests: python tests/experiments/test_golden.py
+# Regenerate the digests (with the package installed): python tests/experiments/test_golden.py
+if __name__ == "__main__":
     import tempfile
 
-    sys.path.insert(0, str(ROOT))
     with tempfile.TemporaryDirectory() as tmp:
         run_golden(Path(tmp))
         text = json.dumps(digests(Path(tmp)), indent=2, sort_keys=True) + "\n"

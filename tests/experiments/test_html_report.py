@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
-from experiments.html_report import markdown_to_html
+from experiments.cli.parser import main
+from experiments.report.html import markdown_to_html
 
 QUICK = ["--set", "sim.e_ca0=150", "--set", "sim.ca_start=[300,250]"]
 

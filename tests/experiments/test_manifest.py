@@ -10,9 +10,9 @@ import json
 from pathlib import Path
 
 import pytest
-from procs import snapshot
+from experiments_helpers import snapshot
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 TINY = ["--trials", "12", "--set", "sim.e_ca0=40", "--quiet"]
 
@@ -91,7 +91,7 @@ def test_report_names_the_file_it_cannot_read(tmp_path: Path,
 
 
 def test_a_run_json_that_is_no_json_is_named(tmp_path: Path) -> None:
-    from experiments.rundir import load_run
+    from experiments.store.rundata import load_run
 
     folder = _run(tmp_path, "ps")
     (folder / "run.json").write_text('{"config":\n')

@@ -12,8 +12,8 @@ import tracemalloc
 import pymunk
 
 from experiments.config import load_config
-from experiments.runner import Runner
-from experiments.trial_log import TrialLog, TrialRecord
+from experiments.run.runner import Runner
+from experiments.run.trial_log import TrialLog, TrialRecord
 
 SHORT = ["experiment.trials=2000", "sim.e_ca0=20"]
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.config import build_config, load_config, to_dict
 
 QUICK = ["--seeds", "1", "--workers", "1", "--quiet", "--trials", "6", "--set",

@@ -8,8 +8,8 @@ from collections.abc import Callable
 import pytest
 
 from experiments.config import load_config
-from experiments.rundir import BnSummary, RunData
-from experiments.runner import TrialRecord
+from experiments.run.runner import TrialRecord
+from experiments.store.rundata import BnSummary, RunData
 from experiments.tune.objectives import (
     WORST_STEPS,
     last_half_success,

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 SHORT = "[experiment]\ntrials = 100\n\n[sim]\ne_ca0 = 20\n"
 QUICK = ["--seeds", "1", "--workers", "1", "--quiet"]
@@ -104,7 +104,7 @@ def test_sweep_values_that_are_equal_as_numbers_repeat(
 
 def test_run_refuses_upto_beyond_the_runs_trials() -> None:
     from experiments.config import load_config
-    from experiments.runner import run
+    from experiments.run.runner import run
 
     config = load_config(overrides=["experiment.trials=10"])
     with pytest.raises(ValueError, match=r"^upto = 12: must be an integer >= 1 and <= 10"):

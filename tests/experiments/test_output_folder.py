@@ -12,9 +12,9 @@ import time
 from pathlib import Path
 
 import pytest
-from procs import command, start
+from experiments_helpers import command, start
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 TINY = ["--trials", "6", "--set", "sim.e_ca0=20", "--quiet"]
 OURS = ".pursuit-bn-a-ps-s0-0123456789.k3j_9x0a.tmp"  # as atomic_folder names its temporary
@@ -203,7 +203,7 @@ def test_a_study_journal_that_is_a_link_is_refused(tmp_path: Path,
 
 
 def test_the_atomic_writers_replace_a_link_never_write_through_it(tmp_path: Path) -> None:
-    from experiments.atomic import atomic_folder, write_atomic
+    from experiments.util.atomic import atomic_folder, write_atomic
 
     target = tmp_path / "precious.txt"
     target.write_text("the user's")

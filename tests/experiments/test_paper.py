@@ -15,10 +15,10 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.commands.paper import run_paper
 from experiments.config import load_config
-from experiments.manifest import write_manifest
+from experiments.store.manifest import write_manifest
 
 ROOT = Path(__file__).resolve().parents[2]
 # Small and quick: short trials (little energy) and few of them.
@@ -94,9 +94,9 @@ def test_a_dask_cluster_gives_the_same_bytes(serial: Path, tmp_path: Path,
     import json
 
     distributed = pytest.importorskip("distributed")
-    from experiments.dask_jobs import run_pairs_on_dask
-    from experiments.jobs import Job
-    from experiments.runner import Runner
+    from experiments.execute.dask_jobs import run_pairs_on_dask
+    from experiments.execute.jobs import Job
+    from experiments.run.runner import Runner
 
     def refuse(self: Runner, state: dict) -> None:  # type: ignore[type-arg]
         raise AssertionError("a Runner (a forked prefix) reached the client")
@@ -200,8 +200,8 @@ def test_a_killed_paper_command_resumes_to_the_same_result(serial: Path,
 def _synthetic_runs() -> list:  # type: ignore[type-arg]
     """Two seeds x ps, ps+bn of 4 trials split at 2, with numbers worked out by hand."""
     from experiments.config import with_method
-    from experiments.rundir import BnSummary, RunData
-    from experiments.runner import TrialRecord
+    from experiments.run.runner import TrialRecord
+    from experiments.store.rundata import BnSummary, RunData
 
     base = load_config(overrides=["experiment.trials=4"])
     plan = {  # (method, seed): (success, steps) of trials 1..4
@@ -220,7 +220,7 @@ def _synthetic_runs() -> list:  # type: ignore[type-arg]
 
 
 def test_the_report_and_the_flat_csv_of_hand_worked_runs() -> None:
-    from experiments.commands.report import render_report, sets_csv
+    from experiments.report.build import render_report, sets_csv
 
     runs = _synthetic_runs()
     lines = render_report(runs).splitlines()
@@ -266,8 +266,9 @@ def test_report_rebuilds_the_same_files(serial: Path, tmp_path: Path,
 def test_run_pairs_runs_continuations_before_more_prefixes(tmp_path: Path) -> None:
     """With one slot, each (task, seed) is finished (both runs on disk) before the next
     prefix starts, so an interrupted command loses at most the job in flight."""
-    from experiments.executors import SerialExecutor
-    from experiments.jobs import Job, run_pairs
+    from experiments.execute.executors import SerialExecutor
+    from experiments.execute.jobs import Job
+    from experiments.execute.pairs import run_pairs
 
     order: list[str] = []
 

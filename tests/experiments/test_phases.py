@@ -9,9 +9,10 @@ import json
 from pathlib import Path
 
 from experiments.config import load_config
-from experiments.report_tables import phase_means, phases_table
-from experiments.rundir import PHASES_FILE, load_run, write_run
-from experiments.runner import Runner, run
+from experiments.report.tables import phase_means, phases_table
+from experiments.run.runner import Runner, run
+from experiments.store.rundata import load_run
+from experiments.store.rundir import PHASES_FILE, write_run
 
 
 def test_phases_csv_is_written_listed_and_read_back(tmp_path: Path) -> None:

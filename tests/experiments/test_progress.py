@@ -9,9 +9,9 @@ import time
 from pathlib import Path
 
 import pytest
-from procs import ROOT, command
+from experiments_helpers import ROOT, command
 
-from experiments import progress
+from experiments.util import progress
 
 
 def test_a_line_bar_prints_at_most_one_line_per_interval(
@@ -55,7 +55,7 @@ def test_a_killed_command_s_bar_leaves_no_semaphore_to_warn_about() -> None:
 
     code = ("import multiprocessing as mp, os, signal, sys\n"
             "mp.set_start_method('forkserver')\n"
-            "from experiments.progress import tqdm_class\n"
+            "from experiments.util.progress import tqdm_class\n"
             "bar = tqdm_class()(total=3, file=sys.stderr)\n"
             "os.kill(os.getpid(), signal.SIGKILL)\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
-from experiments.manifest import MANIFEST_FILE, write_manifest
-from experiments.workspace import output_folder
+from experiments.cli.parser import main
+from experiments.store.manifest import MANIFEST_FILE, write_manifest
+from experiments.store.workspace import output_folder
 
 TINY = ["--trials", "6", "--set", "sim.e_ca0=40", "--quiet"]
 

@@ -9,12 +9,12 @@ from pathlib import Path
 import imageio.v2 as imageio
 import pytest
 
-from experiments.cli import main
-from experiments.commands.record import video_name
+from experiments.cli.parser import main
 from experiments.config import load_config
-from experiments.manifest import write_manifest
-from experiments.recording import SELECTORS, parse_trials, record_run, resolve_trials
-from experiments.runner import TrialRecord, run
+from experiments.report.videos import video_name
+from experiments.run.recording import SELECTORS, parse_trials, record_run, resolve_trials
+from experiments.run.runner import TrialRecord, run
+from experiments.store.manifest import write_manifest
 from renderers import frame_count
 
 # Quick trials with both outcomes: the CA starts in sight of the EA, with little energy.

@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import json
 import re
-import sys
 import tomllib
 from pathlib import Path
 
-from test_golden import DATA_FILES, SEEDS, digests
+from experiments_helpers import DATA_FILES, SEEDS, digests
 
 ROOT = Path(__file__).resolve().parents[2]
 ROUND1 = ROOT / "docs" / "round1.toml"
@@ -64,7 +63,7 @@ def test_round1_is_round_1s_readings() -> None:
 
 
 def test_run_accepts_round1(tmp_path: Path) -> None:
-    from experiments.cli import main
+    from experiments.cli.parser import main
 
     code = main(["run", "--config", str(ROUND1), "--task", "b", "--trials", "3",
                  "--set", "sim.e_ca0=50.0", "--quiet", "--out", str(tmp_path)])
@@ -74,7 +73,7 @@ def test_run_accepts_round1(tmp_path: Path) -> None:
 
 
 def run_round1_golden(out: Path) -> None:
-    from experiments.cli import main
+    from experiments.cli.parser import main
 
     sets = [arg for key in GOLDEN_SETS for arg in ("--set", key)]
     code = main(["paper", "--config", str(ROUND1), *sets, "--seeds", str(SEEDS),
@@ -94,10 +93,10 @@ def test_the_golden_run_under_round1_gives_round_1s_data_files(tmp_path: Path) -
     assert data_digests(tmp_path) == json.loads(PINNED.read_text())
 
 
-if __name__ == "__main__":  # regenerate: python tests/experiments/test_round1.py
+# Regenerate (with the package installed): python tests/experiments/test_round1.py
+if __name__ == "__main__":
     import tempfile
 
-    sys.path.insert(0, str(ROOT))
     with tempfile.TemporaryDirectory() as tmp:
         run_round1_golden(Path(tmp))
         text = json.dumps(data_digests(Path(tmp)), indent=2, sort_keys=True) + "\n"

@@ -5,12 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from experiments_helpers import planted_memory
 
 from experiments.config import load_config
-from experiments.metrics import SetSummary, set_summary
-from experiments.rundir import write_run
-from experiments.runner import Runner, run
-from experiments.strengths import load_strengths
+from experiments.run.metrics import SetSummary, set_summary
+from experiments.run.runner import Runner, run
+from experiments.store.rundir import write_run
+from experiments.store.strengths import load_strengths
 from learning import SampleMemory, SampleRows
 from sim import ACTION_NAMES, N_STATES, STATE_NAMES, state_names
 
@@ -74,20 +75,6 @@ def test_the_configured_layout_names_the_run_files(tmp_path: Path, layout: str) 
     runner.recorder.memory = planted_memory(names=names)
     (boosted,) = runner.improve().boosted
     assert (boosted.state, boosted.action) == (names[3], ACTION_NAMES[5])
-
-
-def planted_memory(n: int = 200, names: tuple[str, ...] = STATE_NAMES) -> SampleMemory:
-    """Rows where state 3 decides the outcome: action 5 always wins, action 2 always loses,
-    and every other state is never selected (none). MDL must link state 3 to R: with 200
-    rows the likelihood gains 200 ln 2 = 138.6 nats for 17 more parameters, a penalty of
-    17/2 ln 200 = 45.0; constant columns gain nothing."""
-    memory = SampleMemory(SampleRows.TRIAL, names)
-    for i in range(n):
-        row = [-1] * N_STATES
-        row[3] = 5 if i % 2 == 0 else 2
-        memory.add_trial(row, success=i % 2 == 0)
-        memory.add([(3, row[3])], positive=i % 2 == 0)
-    return memory
 
 
 def test_the_improvement_boosts_the_planted_pair_by_r_im() -> None:

@@ -1,5 +1,5 @@
-"""``experiments.executors.run_jobs`` when a job fails: the other workers are stopped at once
-and their temporaries removed while the command still holds its folders."""
+"""``experiments.execute.executors.run_jobs`` when a job fails: the other workers are stopped at
+once and their temporaries removed while the command still holds its folders."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import time
 from pathlib import Path
 
 import pytest
-from procs import leave_temporary_or_fail
+from experiments_helpers import leave_temporary_or_fail
 
-from experiments.executors import open_executor, run_jobs
+from experiments.execute.executors import open_executor, run_jobs
 
 
 def test_a_failed_job_stops_the_others_and_removes_their_temporaries(tmp_path: Path) -> None:

@@ -19,7 +19,7 @@ from typing import Any
 import pytest
 
 from experiments.envs import PursuitEnv
-from experiments.envs_parallel import PursuitParallelEnv
+from experiments.envs.parallel import PursuitParallelEnv
 
 pytestmark = [pytest.mark.slow, pytest.mark.sb3]
 

@@ -7,10 +7,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from experiments.commands.report import render_report
 from experiments.config import load_config
-from experiments.rundir import load_run, load_runs, write_run
-from experiments.runner import run
+from experiments.report.build import render_report
+from experiments.run.runner import run
+from experiments.store.rundata import load_run, load_runs
+from experiments.store.rundir import write_run
 
 BASE = ['experiment.task="b"', "experiment.trials=40", "sim.e_ca0=400"]
 

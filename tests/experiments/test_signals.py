@@ -21,10 +21,10 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
-from procs import children, command, linux, snapshot, start, wait_group_gone
+from experiments_helpers import children, command, linux, snapshot, start, wait_group_gone
 
-from experiments.cli import main
-from experiments.interrupts import Interrupted, check, handle_signals
+from experiments.cli.parser import main
+from experiments.util.interrupts import Interrupted, check, handle_signals
 
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(not linux(), reason="reads processes from /proc")]

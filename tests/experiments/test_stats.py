@@ -7,7 +7,7 @@ import math
 import pytest
 from scipy import stats as sps
 
-from experiments.stats import format_estimate, mean_ci, paired_comparison
+from experiments.stats.intervals import format_estimate, mean_ci, paired_comparison
 
 
 def test_mean_ci_matches_scipy_t_interval() -> None:
@@ -75,7 +75,7 @@ def test_bootstrap_interval_from_ten_seeds_seeded_and_near_a_plain_percentile_bo
 ) -> None:
     import numpy as np
 
-    from experiments.stats import bootstrap_ci
+    from experiments.stats.intervals import bootstrap_ci
 
     diffs = [0.05, -0.02, 0.11, 0.08, 0.0, 0.03, 0.14, -0.05, 0.07, 0.02, 0.09, 0.04]
     assert bootstrap_ci(diffs[:9]) is None  # too few seeds
@@ -89,7 +89,7 @@ def test_bootstrap_interval_from_ten_seeds_seeded_and_near_a_plain_percentile_bo
 
 
 def test_probability_of_improvement_counts_ties_half() -> None:
-    from experiments.stats import probability_of_improvement
+    from experiments.stats.intervals import probability_of_improvement
 
     ps = [0.3, 0.5, 0.4, 0.2]
     bn = [0.4, 0.5, 0.1, 0.2]  # better, tie, worse, tie

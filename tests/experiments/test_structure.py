@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.commands.structure import structure_study
 from experiments.config import load_config
-from experiments.runner import run
+from experiments.run.runner import run
 from learning import SampleRows
 
 
@@ -30,9 +30,9 @@ def test_structure_study_matches_the_ps_bn_improvement_under_each_definition() -
 
 
 def test_every_definition_finds_the_planted_relation() -> None:
-    """The planted memory (tests/experiments/test_run.py) gives the same rows under every
+    """The planted memory (experiments_helpers.py) gives the same rows under every
     definition: 200 samples, one edge at R, state 3's winning action boosted with p = 1."""
-    from test_run import planted_memory
+    from experiments_helpers import planted_memory
 
     from experiments.commands.structure import memory_study
 

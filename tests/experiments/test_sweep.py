@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.commands.sweep import expand_grid, parse_sweeps, sweep_points
 
 

@@ -18,12 +18,12 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.config import build_config
-from experiments.rundir import write_run
-from experiments.runner import run
+from experiments.run.runner import run
+from experiments.store.rundir import write_run
+from experiments.store.workspace import output_folder
 from experiments.tune.study import JOURNAL_FILE
-from experiments.workspace import output_folder
 
 ROOT = Path(__file__).resolve().parents[2]
 #: Energy decides success at these sizes: 150 hardly ever catches the static EA, 600 often.
@@ -190,7 +190,7 @@ def test_a_user_objective_is_called_with_the_point_s_runs(
                  *NEAR) == 0
     import my_objectives  # type: ignore[import-not-found]
 
-    from experiments.rundir import load_run
+    from experiments.store.rundata import load_run
 
     for row in _points(out):
         runs = [load_run(p) for p in (out / "points" / row["point"]).iterdir()]

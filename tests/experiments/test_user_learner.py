@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 ROOT = Path(__file__).resolve().parents[2]
 LEARNER = "my_learner:AverageReward"  # tests/learning/my_learner.py, docs/learners.md

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from experiments.power import power_helps, power_no_effect, seeds_needed
-from experiments.verdicts import Member, holm, judge_family, paired_t, tost_p
+from experiments.stats.power import power_helps, power_no_effect, seeds_needed
+from experiments.stats.verdicts import Member, holm, judge_family, paired_t, tost_p
 
 
 def test_holm_by_hand() -> None:
