@@ -531,21 +531,10 @@ def configs(draw: st.DrawFn) -> WorldParams:
 extra_layout = st.sampled_from([None, None, None, *sorted(EXTRA)])
 
 
-@settings(SETTINGS, max_examples=80)
+@SETTINGS  # the profile's count: 80 examples, 500 under CI=true (tests/conftest.py)
 @given(params=configs(), task=st.sampled_from(["static", "flee", "random"]),
        extra=extra_layout, seed=st.integers(0, 10**6), stick=st.sampled_from([0.0, 0.5, 0.9]))
 def test_any_config_same_trial_both_loops(
-    params: WorldParams, task: str, extra: str | None, seed: int, stick: float
-) -> None:
-    layout = None if extra is None else EXTRA[extra](params)
-    assert_same_three_ways(params, task, seed, layout=layout, stick=stick)
-
-
-@pytest.mark.slow
-@settings(SETTINGS, max_examples=500)
-@given(params=configs(), task=st.sampled_from(["static", "flee", "random"]),
-       extra=extra_layout, seed=st.integers(0, 10**6), stick=st.sampled_from([0.0, 0.5, 0.9]))
-def test_any_config_same_trial_both_loops_many(
     params: WorldParams, task: str, extra: str | None, seed: int, stick: float
 ) -> None:
     layout = None if extra is None else EXTRA[extra](params)
