@@ -21,6 +21,7 @@ from experiments.config import (
     read_toml,
 )
 from experiments.config.methods import Task
+from experiments.util.errors import ArgumentError
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
            "add_config_options", "add_run_options", "as_usage_error", "batch_config",
@@ -55,6 +56,8 @@ def as_usage_error() -> Iterator[None]:
     """A ValueError raised while checking what the user asked for is a usage error."""
     try:
         yield
+    except ArgumentError as exc:  # a library function's argument, as its option
+        raise UsageError(exc.as_option()) from None
     except ValueError as exc:
         raise UsageError(str(exc)) from None
 

@@ -14,10 +14,8 @@ from typing import Any
 
 from experiments.config import Config, with_method, with_task
 from experiments.config.methods import PAPER_METHODS, MethodSpec, Task
-from experiments.execute.dask_jobs import worker_count
-from experiments.execute.executors import open_executor
-from experiments.execute.jobs import Job, JobOutcome, slots_for
-from experiments.execute.pairs import run_pairs
+from experiments.execute.backends import open_backend
+from experiments.execute.jobs import Job, JobOutcome
 from experiments.execute.resume import prepare_out
 from experiments.report.build import HTML_FILE, REPORT_FILE, build_report
 from experiments.report.figures import FIGURES
@@ -98,21 +96,19 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
             with_method(with_task(base, task), method)
     out = out.resolve()  # workers (Dask) may run in another folder
     start = time.perf_counter()
-    with (open_executor(workers, scheduler) as executor,
+    with (open_backend(workers, scheduler) as backend,
           output_folder(out, subfolders=[FIGURES, VIDEOS])):
-        # The executor is open (workers and scheduler are valid) before anything is
+        # The backend is open (workers and scheduler are valid) before anything is
         # written; then the folder is ours until the report is written.
-        serial = workers == 1 and scheduler is None
-        jobs = paper_jobs(base, seeds, out, show_trials=serial and not quiet,
+        jobs = paper_jobs(base, seeds, out, show_trials=backend.serial and not quiet,
                           seed_start=seed_start, methods=methods, sample_rows=sample_rows)
         prepare_out(out, jobs, one_config=True)
-        outcomes = run_pairs(executor, jobs, desc="paper runs",
-                             slots=slots_for(workers, scheduler), quiet=quiet)
+        outcomes = backend.run_pairs(jobs, desc="paper runs", quiet=quiet)
         wall_runs = time.perf_counter() - start
-        parallel = worker_count(executor, workers)
+        parallel = backend.slots  # a cluster's worker threads
         folders = [name for o in outcomes for name in o.folders]
         if videos:
-            record_report_videos(executor, out, load_runs(out, folders), quiet=quiet)
+            record_report_videos(backend.executor, out, load_runs(out, folders), quiet=quiet)
         wall_videos = time.perf_counter() - start - wall_runs
         reports = build_report(out, folders)
         timing = timing_summary(outcomes, wall_runs, parallel)

@@ -12,7 +12,7 @@ from pathlib import Path
 from experiments.config import Config, with_method
 from experiments.config.methods import MethodSpec, Task
 from experiments.config.paper_reference import PAPER_EDGES_AT_R
-from experiments.execute.executors import open_executor, run_jobs
+from experiments.execute.backends import open_backend
 from experiments.run.runner import Runner, learn_network
 from experiments.run.samples import sample_data
 from experiments.stats.intervals import format_estimate, mean_ci
@@ -104,8 +104,8 @@ def structure_command(configs: Sequence[Config], seeds: int, out: Path, *, worke
     structure.md into ``out`` and prints the table."""
     jobs = [(config, seed) for config in configs
             for seed in range(seed_start, seed_start + seeds)]
-    with open_executor(workers, scheduler) as executor, output_folder(out):
-        results = run_jobs(executor, structure_study, jobs, desc="structure", quiet=quiet)
+    with open_backend(workers, scheduler) as backend, output_folder(out):
+        results = backend.run_jobs(structure_study, jobs, desc="structure", quiet=quiet)
         rows = [row for result in results for row in result]
         table = summarize(rows, paper=PAPER_EDGES_AT_R)
         write_atomic(out / "structure.csv", structure_csv(rows))

@@ -23,9 +23,8 @@ from experiments.config import (
     with_method,
 )
 from experiments.config.methods import MethodSpec, Task
-from experiments.execute.executors import open_executor
-from experiments.execute.jobs import Job, JobOutcome, slots_for
-from experiments.execute.pairs import run_pairs
+from experiments.execute.backends import open_backend
+from experiments.execute.jobs import Job, JobOutcome
 from experiments.execute.resume import prepare_out
 from experiments.report.build import set_rows
 from experiments.report.figures import FIGURES
@@ -311,14 +310,12 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
         for method in methods:
             with_method(point.config, method)
     out = out.resolve()
-    with open_executor(workers, scheduler) as executor, output_folder(out, subfolders=[FIGURES]):
-        serial = workers == 1 and scheduler is None
-        jobs = [Job(p.config, seed, out, tuple(methods), serial and not quiet)
+    with open_backend(workers, scheduler) as backend, output_folder(out, subfolders=[FIGURES]):
+        jobs = [Job(p.config, seed, out, tuple(methods), backend.serial and not quiet)
                 for p in points for seed in range(seed_start, seed_start + seeds)]
         claim_folder(out, sweep_definition(points))
         prepare_out(out, jobs)
-        outcomes = run_pairs(executor, jobs, desc="sweep runs",
-                             slots=slots_for(workers, scheduler), quiet=quiet)
+        outcomes = backend.run_pairs(jobs, desc="sweep runs", quiet=quiet)
         return _write_sweep(out, points, seeds, outcomes, metric)
 
 

@@ -15,8 +15,7 @@ from typing import Any
 
 from experiments.config import Config, ConfigPaths, load_config, parse_assignment, to_dict
 from experiments.config.methods import Task
-from experiments.execute.dask_jobs import worker_count
-from experiments.execute.executors import open_executor
+from experiments.execute.backends import open_backend
 from experiments.store.provenance import result_version
 from experiments.store.workspace import clean_stray_temp, output_folder
 from experiments.tune.figures import TUNE_FIGURES, tune_figures
@@ -154,13 +153,13 @@ def run_tune(tune: TuneSetup, budget: int, *, seed: int = 0, sampler: str = "aut
         study = open_study(out, tune.objective.direction, tune.setup(), sampler=chosen,
                            prune=prune, n_sets=tune.plan.n_sets)
         recovered = recover_running(study, tune.space.keys)
-        with open_executor(workers, scheduler) as executor:
-            reference = _reference(tune, executor)
+        with open_backend(workers, scheduler) as backend:
+            reference = _reference(tune, backend.executor)
             objective = make_objective(tune.objective_name, tune.space.objective,
                                        reference.edges_c)
             runs_per_point = len(tune.plan.tasks) * len(tune.plan.seeds)
-            slots = worker_count(executor, workers)  # a cluster's worker threads
-            loop = StudyLoop(study, tune.space, objective, tune.plan, executor,
+            slots = backend.slots  # a cluster's worker threads
+            loop = StudyLoop(study, tune.space, objective, tune.plan, backend.executor,
                              in_flight=_in_flight(slots, scheduler, runs_per_point),
                              prune=prune)
             bar = tqdm(total=budget, initial=min(loop.done, budget), desc="tune points",

@@ -10,28 +10,13 @@ import dataclasses
 import sys
 from collections import deque
 from collections.abc import Sequence
-from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
 from experiments.config import Config
 from experiments.execute.jobs import Job, JobOutcome, continue_job, pair_job
 
-__all__ = ["cluster_client", "continue_from", "run_pairs_on_dask", "summary_of",
-           "worker_count"]
-
-
-def cluster_client(executor: Executor) -> Any | None:
-    """The Dask client behind an executor of ``open_executor``, or None for local ones."""
-    return getattr(executor, "client", None)
-
-
-def worker_count(executor: Executor, workers: int) -> int:
-    """How many jobs run at once: a Dask cluster's worker threads, else ``workers``."""
-    client = cluster_client(executor)
-    if client is None:
-        return workers
-    return max(1, sum(client.nthreads().values()))
+__all__ = ["continue_from", "run_pairs_on_dask", "summary_of"]
 
 
 def summary_of(outcome: JobOutcome) -> JobOutcome:
@@ -48,7 +33,9 @@ def continue_from(outcome: JobOutcome, config: Config, out: Path,
 
 def run_pairs_on_dask(client: Any, jobs: Sequence[Job], *, desc: str,
                       quiet: bool = False) -> list[JobOutcome]:
-    """As ``experiments.execute.jobs.run_pairs``, on the cluster of ``client``."""
+    """As ``experiments.execute.pairs.run_pairs``, on the cluster of ``client``: the jobs in
+    flight are bounded by the cluster's worker threads (read again as it scales), and each
+    prefix stays on the cluster, its continuations submitted with its future."""
     from distributed import wait
 
     from experiments.util.progress import tqdm_class

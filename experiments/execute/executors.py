@@ -1,6 +1,8 @@
-"""Where runs execute (docs/design.md §5): in this process (``workers == 1``, debuggable), in local
-worker processes (default), or on an existing Dask cluster. All three take the same
-top-level, picklable job functions, so results never depend on the executor."""
+"""The executors runs execute on (docs/design.md §5): this process (``SerialExecutor``,
+debuggable) or local worker processes (``process_pool``; a Dask cluster's is Dask's own), how
+to stop them, and ``run_jobs``, one function over many jobs. ``experiments.execute.backends``
+chooses one for a command. All take the same top-level, picklable job functions, so results
+never depend on the executor."""
 
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ __all__ = [
     "SerialExecutor",
     "default_workers",
     "max_workers",
-    "open_executor",
+    "process_pool",
     "run_jobs",
     "stop_and_clean",
     "stop_workers",
@@ -56,47 +58,22 @@ class SerialExecutor(Executor):
 
 
 @contextmanager
-def open_executor(workers: int, scheduler: str | None = None) -> Iterator[Executor]:
-    """A ``concurrent.futures`` executor: the Dask cluster at ``scheduler`` when given, else
-    this process when ``workers == 1``, else ``workers`` spawned processes.
-
-    Raises ValueError for ``workers < 1`` and when ``distributed`` is missing."""
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"--workers {workers!r}: must be an integer >= 1")
-    if scheduler is not None:
-        try:
-            from distributed import Client
-        except ImportError:
-            raise ValueError(f"--scheduler needs the Dask 'distributed' package: "
-                             f"{CLUSTER_HINT}") from None
-        try:
-            client = Client(scheduler, timeout="10s")
-        except OSError as exc:
-            raise ValueError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
-        try:
-            executor = client.get_executor(pure=False)
-            executor.client = client  # run_pairs keeps prefixes on the cluster through it
-            yield executor
-        finally:
-            client.close()
-    elif workers == 1:
-        yield SerialExecutor()
+def process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
+    """``workers`` spawned worker processes, stopped at once when the block fails."""
+    # "spawn": workers start clean (no forked locks or half-initialised state) and the
+    # pool is built here, never at import time. Workers die with this process
+    # (experiments.execute.lifeline); the pool spawns them from the thread that submits, so
+    # the kernel's parent-death signal is safe when that is the main thread.
+    main = threading.current_thread() is threading.main_thread()
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=WorkerContext(),
+                               initializer=worker_init, initargs=(os.getpid(), main))
+    try:
+        yield pool
+    except BaseException:
+        stop_workers(pool)
+        raise
     else:
-        # "spawn": workers start clean (no forked locks or half-initialised state) and the
-        # pool is built here, never at import time. Workers die with this process
-        # (experiments.execute.lifeline); the pool spawns them from the thread that submits, so the
-        # kernel's parent-death signal is safe when that is the main thread.
-        main = threading.current_thread() is threading.main_thread()
-        pool = ProcessPoolExecutor(max_workers=workers,
-                                   mp_context=WorkerContext(),
-                                   initializer=worker_init, initargs=(os.getpid(), main))
-        try:
-            yield pool
-        except BaseException:
-            stop_workers(pool)
-            raise
-        else:
-            pool.shutdown(wait=True)
+        pool.shutdown(wait=True)
 
 
 def stop_workers(pool: ProcessPoolExecutor, timeout: float = 5.0) -> None:
@@ -116,7 +93,7 @@ def stop_workers(pool: ProcessPoolExecutor, timeout: float = 5.0) -> None:
 def stop_and_clean(executor: Executor, folders: Iterable[Path]) -> None:
     """After a failure or an interrupt, while the command still holds its output folders:
     stop a process pool's workers now (a stopped worker dies with no clean-up, and
-    open_executor would stop them only after the folders are let go), then remove the
+    the backend would stop them only after the folders are let go), then remove the
     temporaries they left in ``folders``."""
     if isinstance(executor, ProcessPoolExecutor):
         from experiments.store.workspace import clean_stray_temp

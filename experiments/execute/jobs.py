@@ -18,7 +18,7 @@ from experiments.store.rundir import is_complete, run_dir_name, write_run
 from experiments.util.progress import trial_bar
 from learning import SampleRows
 
-__all__ = ["Job", "JobOutcome", "continue_job", "pair_job", "slots_for"]
+__all__ = ["Job", "JobOutcome", "continue_job", "pair_job"]
 
 
 @dataclass(frozen=True)
@@ -141,9 +141,3 @@ def continue_job(prefix: Runner, config: Config, out: Path,
     return JobOutcome(folders=[folder.name], ran=[folder.name],
                       job_seconds=time.perf_counter() - start,
                       trial_loop_seconds=runner.trial_seconds - done)
-
-
-def slots_for(workers: int, scheduler: str | None) -> int:
-    """Jobs to keep in flight: the local workers (on a Dask cluster ``run_pairs`` asks the
-    cluster instead)."""
-    return workers if scheduler is None else 1 << 30

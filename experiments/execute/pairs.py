@@ -1,6 +1,6 @@
-"""Shared-prefix jobs on an executor: every job's stage 1, and each prefix's continuations as
-soon as it is done (docs/design.md §5), locally with a bound on the jobs in flight, or on a Dask
-cluster (``experiments.execute.dask_jobs``)."""
+"""Shared-prefix jobs on a local executor: every job's stage 1, and each prefix's continuations
+as soon as it is done (docs/design.md §5), with a bound on the jobs in flight (on a Dask
+cluster: ``experiments.execute.dask_jobs``; ``experiments.execute.backends`` picks one)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,6 @@ from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 
 from experiments.config import Config
-from experiments.execute.dask_jobs import cluster_client, run_pairs_on_dask
 from experiments.execute.executors import stop_and_clean
 from experiments.execute.jobs import Job, JobOutcome, continue_job, pair_job
 from experiments.run.runner import Runner
@@ -24,17 +23,13 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
     """Run ``pair_job(job)`` for every job, and each prefix's continuations as soon as it is
     done; returns one merged outcome per job, in job order, with a progress bar over runs.
 
-    On a Dask cluster see ``experiments.execute.dask_jobs.run_pairs_on_dask``. Elsewhere at most
-    ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
+    At most ``slots`` jobs (the workers) are in flight, and continuations go first: runs are
     finished, and so written to disk, as early as they can be (an interrupted command loses
     at most the jobs in flight), and no prefixes pile up in memory. When it fails or is
     interrupted, local workers are stopped at once and the temporaries of those stopped while
     writing a run folder removed (the output folders are still the command's then)."""
     if slots < 1:
         raise ValueError(f"slots = {slots!r}: must be >= 1")
-    client = cluster_client(executor)
-    if client is not None:  # its own bound, and prefixes that stay on the cluster
-        return run_pairs_on_dask(client, jobs, desc=desc, quiet=quiet)
     bar = progress_bar(sum(job.n_runs for job in jobs), desc, "run", show=not quiet)
     merged: list[JobOutcome | None] = [None] * len(jobs)
     waiting = deque(range(len(jobs)))  # stage-1 jobs not yet submitted

@@ -195,3 +195,21 @@ def test_the_same_set_twice_is_no_conflict() -> None:
     from experiments.config import load_config
 
     assert load_config(overrides=["sim.vr=100", "sim.vr=100.0"]).sim.vr == 100.0
+
+
+def test_a_backend_names_its_arguments_and_the_command_line_its_options() -> None:
+    """The library speaks of ``workers`` and ``scheduler``; the command line of ``--workers``
+    and ``--scheduler``, as it always has."""
+    from experiments.cli.options import UsageError, as_usage_error
+    from experiments.execute.backends import open_backend
+    from experiments.util.errors import ArgumentError
+
+    with (pytest.raises(ValueError, match=r"^workers = 0: must be an integer >= 1$"),
+          open_backend(0)):
+        pass
+    with (pytest.raises(UsageError, match=r"^--workers 0: must be an integer >= 1$"),
+          as_usage_error(), open_backend(0)):
+        pass
+    with (pytest.raises(UsageError, match=r"^--scheduler tcp://h:1: cannot connect \(no\)$"),
+          as_usage_error()):
+        raise ArgumentError("scheduler", "tcp://h:1", "cannot connect (no)")
