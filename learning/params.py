@@ -10,7 +10,7 @@ from enum import StrEnum
 from typing import TYPE_CHECKING
 
 from sim.params import param
-from sim.validation import check_bool, check_int, check_number
+from sim.validation import Flag, Interval, check_declared, check_number
 
 if TYPE_CHECKING:
     from sim import Event
@@ -23,6 +23,9 @@ MAX_STRENGTH = 1e300
 #: selection odds (docs/learners.md, "The boost's equivalence": the median strength, before
 #: the boost, of the pairs the improvement boosts at improve_at in ps runs).
 BOOST_REFERENCE = 275.0
+#: The constraints several fields share.
+UNIT_OPEN_LOW = Interval(0.0, 1.0, low_open=True)
+POSITIVE = Interval(0.0, low_open=True)
 
 __all__ = ["LearningParams", "SampleRows"]
 
@@ -61,25 +64,25 @@ class LearningParams:
     s_max: float = param(20000.0, "highest strength S_max (paper)",
                          ">= s0, <= 1e300 (a roulette sum over every pair stays finite)")
     s0: float = param(200.0, "initial strength S_0 of every pair (paper)", "s_min..s_max")
-    gamma: float = param(0.9, "credit decay gamma along the episode (paper)", "> 0, <= 1")
-    c: int = param(5, "episode capacity C, selected pairs (paper)", "integer >= 1")
+    gamma: float = param(0.9, "credit decay gamma along the episode (paper)", UNIT_OPEN_LOW)
+    c: int = param(5, "episode capacity C, selected pairs (paper)", Interval(1, integer=True))
     positive_reward: float = param(5.0, "reward for detect and capture (paper)",
-                                   "> 0, <= 1e300")
+                                   Interval(0.0, MAX_STRENGTH, low_open=True))
     negative_reward: float = param(-5.0, "reward for wall touch and lose sight (paper)",
-                                   "< 0, >= -1e300")
+                                   Interval(-MAX_STRENGTH, 0.0, high_open=True))
     r_im: float = param(100.0, "strength added to each boosted pair r_im (paper)",
-                         ">= 0, <= 1e300")
+                         Interval(0.0, MAX_STRENGTH))
     boost_p0: bool = param(
         False,
         "boost a node even when its best p(R = positive | X = x) is 0 (reconstruction: round 1 "
         "boosted eq. 4's literal argmax, true; no action of such a node raises the chance of "
         "a positive reward, so by default it is not boosted)",
-        "true/false",
+        Flag(),
     )
     reward_decay: float = param(
         0.9,
         "rewards scaled by reward_decay ** (consecutive successes); 1 = off (reconstruction)",
-        "> 0, <= 1",
+        UNIT_OPEN_LOW,
     )
     sample_rows: SampleRows = param(
         SampleRows.TRIAL,
@@ -89,19 +92,19 @@ class LearningParams:
         ", ".join(r.value for r in SampleRows),
     )
     alpha: float = param(0.05, "q, sarsa: step size alpha of the TD update (calibrated: "
-                         "docs/learners.md)", "> 0, <= 1")
+                         "docs/learners.md)", UNIT_OPEN_LOW)
     discount: float = param(
         0.8, "q, sarsa: discount of the TD target per decision, i.e. per selection "
-        "(calibrated; not profit sharing's credit decay gamma)", "0..1",
+        "(calibrated; not profit sharing's credit decay gamma)", Interval(0.0, 1.0),
     )
     q0: float = param(0.0, "q, sarsa: initial value of every pair (not searched)",
-                      "-1e300..1e300")
+                      Interval(-MAX_STRENGTH, MAX_STRENGTH))
     temperature: float = param(
-        0.03, "q, sarsa: softmax temperature tau of the first trial (calibrated)", "> 0"
+        0.03, "q, sarsa: softmax temperature tau of the first trial (calibrated)", POSITIVE
     )
     temperature_decay: float = param(
         0.999, "q, sarsa: tau is multiplied by this after every trial; 1 = constant "
-        "(calibrated)", "> 0, <= 1",
+        "(calibrated)", UNIT_OPEN_LOW,
     )
     temperature_min: float = param(
         0.01, "q, sarsa: tau never falls below this (not searched)", "> 0, <= temperature"
@@ -111,7 +114,7 @@ class LearningParams:
         "q, sarsa: the BN boost adds tau * ln(1 + r_im / boost_reference) to Q, multiplying "
         "the pair's selection odds as +r_im does at strength boost_reference (default: "
         "from ps data, docs/learners.md)",
-        "> 0",
+        POSITIVE,
     )
 
     def summed_reward(self, events: Iterable[Event]) -> float:
@@ -125,37 +128,10 @@ class LearningParams:
         set_(self, "s_max", check_number("learning.s_max", self.s_max, low=self.s_min,
                                          high=MAX_STRENGTH))
         set_(self, "s0", check_number("learning.s0", self.s0, low=self.s_min, high=self.s_max))
-        set_(self, "gamma", check_number("learning.gamma", self.gamma, low=0.0, high=1.0,
-                                         low_open=True))
-        check_int("learning.c", self.c, low=1)
-        set_(self, "positive_reward", check_number("learning.positive_reward",
-                                                   self.positive_reward, low=0.0,
-                                                   low_open=True, high=MAX_STRENGTH))
-        set_(self, "negative_reward", check_number("learning.negative_reward",
-                                                   self.negative_reward, high=0.0,
-                                                   high_open=True, low=-MAX_STRENGTH))
-        set_(self, "r_im", check_number("learning.r_im", self.r_im, low=0.0,
-                                                 high=MAX_STRENGTH))
-        check_bool("learning.boost_p0", self.boost_p0)
-        set_(self, "reward_decay", check_number("learning.reward_decay", self.reward_decay,
-                                                low=0.0, high=1.0, low_open=True))
-        set_(self, "alpha", check_number("learning.alpha", self.alpha, low=0.0, high=1.0,
-                                         low_open=True))
-        set_(self, "discount", check_number("learning.discount", self.discount, low=0.0,
-                                            high=1.0))
-        set_(self, "q0", check_number("learning.q0", self.q0, low=-MAX_STRENGTH,
-                                             high=MAX_STRENGTH))
-        set_(self, "temperature", check_number("learning.temperature", self.temperature,
-                                               low=0.0, low_open=True))
-        set_(self, "temperature_decay", check_number("learning.temperature_decay",
-                                                     self.temperature_decay, low=0.0,
-                                                     high=1.0, low_open=True))
+        check_declared(self, "learning")  # every field declared with a constraint
         set_(self, "temperature_min", check_number("learning.temperature_min",
                                                    self.temperature_min, low=0.0,
                                                    high=self.temperature, low_open=True))
-        set_(self, "boost_reference", check_number("learning.boost_reference",
-                                                   self.boost_reference, low=0.0,
-                                                   low_open=True))
         try:
             set_(self, "sample_rows", SampleRows(self.sample_rows))
         except ValueError:

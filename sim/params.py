@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sim.validation import (
+    Constraint,
     check_bool,
     check_choice,
     check_int,
@@ -45,13 +46,18 @@ WALL_TOUCH_TRIGGERS: tuple[str, ...] = ("begin", "per_step")
 SENSOR_LAYOUT_NAMES: tuple[str, ...] = ("split", "walls8", "other_split_walls8", "other16")
 
 
-def param(default: Any, doc: str, allowed: str, *, omit_default: bool = False) -> Any:
+def param(default: Any, doc: str, allowed: str | Constraint, *,
+          omit_default: bool = False) -> Any:
     """A dataclass field carrying its one-line meaning and allowed range (shown by
-    ``pursuit-bn config``). ``omit_default``: a key added after the golden digests were
-    recorded (issue 26's readings) is left out of a run's resolved config (run.json, the
-    folder's hash) while it has its default, so runs at the defaults keep their bytes."""
-    return field(default=default,
-                 metadata={"doc": doc, "allowed": allowed, "omit_default": omit_default})
+    ``pursuit-bn config``): a text, or a constraint (``sim.validation.Interval``, ...) that
+    gives both the text and the check (``check_declared``). ``omit_default``: a key added
+    after the golden digests were recorded (issue 26's readings) is left out of a run's
+    resolved config (run.json, the folder's hash) while it has its default, so runs at the
+    defaults keep their bytes."""
+    rule = None if isinstance(allowed, str) else allowed
+    text = allowed if isinstance(allowed, str) else allowed.allowed
+    return field(default=default, metadata={"doc": doc, "allowed": text, "constraint": rule,
+                                            "omit_default": omit_default})
 
 
 @dataclass(frozen=True)
