@@ -20,14 +20,15 @@ from experiments.config import (
     plain,
     read_toml,
 )
-from experiments.config.methods import Task
+from experiments.config.methods import MethodSpec, Task
 from experiments.util.errors import ArgumentError
+from learning import SampleRows
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
            "add_config_options", "add_run_options", "as_usage_error", "batch_config",
            "check_seed", "chosen", "config_from_args", "given_options", "given_trials",
-           "note_unused", "path_arg",
-           "refuse_written", "single_run_config", "split_list", "written_value"]
+           "learner_arg", "note_unused", "path_arg", "refuse_written", "sample_rows_arg",
+           "single_run_config", "split_list", "written_value"]
 
 T = TypeVar("T")
 
@@ -223,3 +224,23 @@ def add_batch_options(parser: argparse.ArgumentParser, command: str, seeds: int)
     parser.add_argument("--out", type=path_arg, default=Path(command),
                         help=f"output folder (default: {command})")
     add_config_options(parser)
+
+
+def sample_rows_arg(text: str | None) -> tuple[SampleRows, ...]:
+    """--sample-rows: the definitions the runs with the improvement use (a family)."""
+    if text is None:
+        return ()
+
+    def parse(item: str, option: str) -> SampleRows:
+        try:
+            return SampleRows(item)
+        except ValueError:
+            raise ValueError(f"{option} {item!r}: must be one of "
+                             f"{', '.join(r.value for r in SampleRows)}") from None
+
+    return tuple(split_list(text, parse, "--sample-rows"))
+
+
+def learner_arg(text: str, option: str) -> str:
+    """A learner's name (built-in or package.module:Class), checked."""
+    return MethodSpec.parse(text, option).learner

@@ -23,9 +23,11 @@ from experiments.cli.options import (
     chosen,
     config_from_args,
     given_trials,
+    learner_arg,
     note_unused,
     path_arg,
     refuse_written,
+    sample_rows_arg,
     single_run_config,
     split_list,
     written_value,
@@ -72,36 +74,16 @@ def cmd_paper(args: argparse.Namespace) -> None:
     for key in ("experiment.task", "experiment.method"):
         note_unused(args, key, why)
     with as_usage_error():
-        rows = _sample_rows(args.sample_rows)
+        rows = sample_rows_arg(args.sample_rows)
         fixed = written_value(args, "learning.sample_rows", file=False)
         if rows and fixed is not None and [SampleRows(fixed[1])] != list(rows):
             raise ValueError(f"--sample-rows {args.sample_rows} and {fixed[0]} disagree; give "
                              "one of them")
-        learners = split_list(args.learners, _learner, "--learners")
+        learners = split_list(args.learners, learner_arg, "--learners")
         paper_command(config, args.seeds, args.out, workers=args.workers,
                       scheduler=args.scheduler, quiet=args.quiet, videos=args.videos,
                       seed_start=args.seed_start, methods=learner_methods(learners),
                       sample_rows=rows)
-
-
-def _sample_rows(text: str | None) -> tuple[SampleRows, ...]:
-    """--sample-rows: the definitions the runs with the improvement use (a family)."""
-    if text is None:
-        return ()
-
-    def parse(item: str, option: str) -> SampleRows:
-        try:
-            return SampleRows(item)
-        except ValueError:
-            raise ValueError(f"{option} {item!r}: must be one of "
-                             f"{', '.join(r.value for r in SampleRows)}") from None
-
-    return tuple(split_list(text, parse, "--sample-rows"))
-
-
-def _learner(text: str, option: str) -> str:
-    """A learner's name (built-in or package.module:Class), checked."""
-    return MethodSpec.parse(text, option).learner
 
 
 def cmd_report(args: argparse.Namespace) -> None:

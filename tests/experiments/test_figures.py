@@ -9,9 +9,9 @@ from typing import Any
 
 import pytest
 
-from experiments.commands.sweep import METRICS
 from experiments.config import load_config, with_method
 from experiments.report import figures
+from experiments.report.sweep_tables import METRICS
 from experiments.run.runner import TrialRecord
 from experiments.store.rundata import BnSummary, RunData
 

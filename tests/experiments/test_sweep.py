@@ -94,7 +94,7 @@ def test_a_small_sweep_writes_a_flat_csv_and_plots(tmp_path: Path) -> None:
 
 
 def test_sweep_table_averages_sets_over_seeds_and_leaves_no_success_empty() -> None:
-    from experiments.commands.sweep import sweep_table
+    from experiments.report.sweep_tables import sweep_table
 
     def row(seed: int, value: int, set_: int, rate: float, steps: float | None) -> dict:
         return {"task": "a", "method": "ps", "seed": seed, "sim.vr": value, "set": set_,
