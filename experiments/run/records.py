@@ -40,6 +40,8 @@ class TrialRecord:
     wall_touches: int
     positive_rewards: int
     negative_rewards: int
+    #: The trial's start centres (CA, EA) when they are random (``sim.starts``), else None.
+    starts: tuple[tuple[float, float], tuple[float, float]] | None = None
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from typing import Any
 
 from experiments.config import Config, build_config
 from experiments.config.methods import MethodSpec, Task
-from experiments.run.trial_log import TrialRecord
+from experiments.run.trial_log import TrialRecord, read_record
 from experiments.store.provenance import code_fingerprint
 from experiments.store.rundir import (
     PHASES_FILE,
@@ -116,18 +116,7 @@ def load_trials(folder: Path) -> list[TrialRecord]:
     path = folder / TRIALS_FILE
     try:
         with open(path, newline="") as handle:
-            return [
-                TrialRecord(
-                    trial=int(row["trial"]),
-                    success=row["success"] == "1",
-                    steps=int(row["steps"]),
-                    energy_left=float(row["energy_left"]),
-                    wall_touches=int(row["wall_touches"]),
-                    positive_rewards=int(row["positive_rewards"]),
-                    negative_rewards=int(row["negative_rewards"]),
-                )
-                for row in csv.DictReader(handle)
-            ]
+            return [read_record(row) for row in csv.DictReader(handle)]
     except OSError as exc:
         raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
     except (ValueError, KeyError, TypeError, UnicodeDecodeError, csv.Error) as exc:
