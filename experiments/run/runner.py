@@ -20,6 +20,7 @@ from experiments.config import Config
 from experiments.run.records import BoostedPair, Improvement, SetSummary, TrialRecord
 from experiments.run.samples import sample_data
 from experiments.run.trial_log import TrialLog
+from experiments.util import interrupts
 from learning import NONE, POSITIVE, REWARD_NODE, SampleRecorder, make_learner
 from sim import ACTION_NAMES, Trajectory, make_escape_strategy, run_trial, state_names
 from sim.starts import trial_starts
@@ -178,6 +179,8 @@ class Runner:
         random_starts = params.starts == "random"
         start = time.perf_counter()
         for trial in range(self.done + 1, upto + 1):
+            # A signal a pymunk callback swallowed ends the run here, not at its rename.
+            interrupts.check()
             keep = record is not None and record(trial)
             recorder.begin_trial()
             # Random starts: trial t's from the seed's own stream for them (sim.starts).
