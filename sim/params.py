@@ -52,14 +52,11 @@ STARTS: tuple[str, ...] = ("fixed", "random")
 
 def param(default: Any, doc: str, allowed: str | Constraint, *,
           omit_default: bool = False) -> Any:
-    """A dataclass field carrying its one-line meaning and allowed range (shown by
-    ``pursuit-bn config``): a text, or a constraint (``sim.validation.Interval``, ...) that
-    gives both the text and the check (``check_declared``). ``omit_default``: a key added
-    after the golden digests were recorded (issue 26's readings) is left out of a run's
-    resolved config (run.json, the folder's hash) while it has its default, so runs at the
-    defaults keep their bytes."""
-    rule = None if isinstance(allowed, str) else allowed
-    text = allowed if isinstance(allowed, str) else allowed.allowed
+    """A dataclass field with its one-line meaning and allowed range (``pursuit-bn config``):
+    a text, or a constraint (``sim.validation.Interval``, ...) giving the text and the check
+    (``check_declared``). ``omit_default``: a key added after the golden digests (issue 26's
+    readings) is left out of a run's resolved config while it has its default."""
+    rule, text = (None, allowed) if isinstance(allowed, str) else (allowed, allowed.allowed)
     return field(default=default, metadata={"doc": doc, "allowed": text, "constraint": rule,
                                             "omit_default": omit_default})
 
