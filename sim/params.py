@@ -10,6 +10,7 @@ from typing import Any
 
 from sim.obstacles import Obstacle, check_obstacles
 from sim.validation import (
+    Constraint,
     check_bool,
     check_choice,
     check_int,
@@ -24,6 +25,7 @@ __all__ = [
     "RANDOM_ACTIONS",
     "RANDOM_REDRAWS",
     "RANDOM_SPEEDS",
+    "SENSOR_LAYOUT_NAMES",
     "STARTS",
     "WALL_TOUCH_TRIGGERS",
     "WorldParams",
@@ -41,17 +43,22 @@ RANDOM_ACTIONS: tuple[str, ...] = ("all17", "walk9")
 #: (``sim.wall_touch_trigger``).
 DETECT_TRIGGERS: tuple[str, ...] = ("enter", "first")
 WALL_TOUCH_TRIGGERS: tuple[str, ...] = ("begin", "per_step")
+#: The sensor layouts (``sim.sensor_layout``), named here so that this module needs nothing of
+#: ``sim.sensing``, which builds them (its ``SENSOR_LAYOUTS`` has exactly these keys).
+SENSOR_LAYOUT_NAMES: tuple[str, ...] = ("split", "walls8", "other_split_walls8", "other16")
 #: Where the bodies start (``sim.starts``).
 STARTS: tuple[str, ...] = ("fixed", "random")
 
 
-def param(default: Any, doc: str, allowed: str, *, omit_default: bool = False) -> Any:
-    """A dataclass field carrying its one-line meaning and allowed range (shown by
-    ``pursuit-bn config``). ``omit_default``: a key added after the golden digests were
-    recorded (issue 26's readings) is left out of a run's resolved config (run.json, the
-    folder's hash) while it has its default, so runs at the defaults keep their bytes."""
-    return field(default=default,
-                 metadata={"doc": doc, "allowed": allowed, "omit_default": omit_default})
+def param(default: Any, doc: str, allowed: str | Constraint, *,
+          omit_default: bool = False) -> Any:
+    """A dataclass field with its one-line meaning and allowed range (``pursuit-bn config``):
+    a text, or a constraint (``sim.validation.Interval``, ...) giving the text and the check
+    (``check_declared``). ``omit_default``: a key added after the golden digests (issue 26's
+    readings) is left out of a run's resolved config while it has its default."""
+    rule, text = (None, allowed) if isinstance(allowed, str) else (allowed, allowed.allowed)
+    return field(default=default, metadata={"doc": doc, "allowed": text, "constraint": rule,
+                                            "omit_default": omit_default})
 
 
 @dataclass(frozen=True)
@@ -261,9 +268,7 @@ class WorldParams:
         for name in ("reward_capture", "reward_detect", "reward_wall_touch", "reward_lose_sight"):
             check_bool(f"sim.{name}", getattr(self, name))
         set_(self, "flee_weights", check_weights("sim.flee_weights", self.flee_weights, length=3))
-        from sim.sensing import SENSOR_LAYOUTS  # sim.sensing imports this module
-
-        check_choice("sim.sensor_layout", self.sensor_layout, tuple(SENSOR_LAYOUTS))
+        check_choice("sim.sensor_layout", self.sensor_layout, SENSOR_LAYOUT_NAMES)
         check_choice("sim.flee_mode", self.flee_mode, FLEE_MODES)
         check_choice("sim.random_redraw", self.random_redraw, RANDOM_REDRAWS)
         check_choice("sim.random_speed", self.random_speed, RANDOM_SPEEDS)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 
 SHORT = "[experiment]\ntrials = 100\n\n[sim]\ne_ca0 = 20\n"
 QUICK = ["--seeds", "1", "--workers", "1", "--quiet"]
@@ -104,7 +104,7 @@ def test_sweep_values_that_are_equal_as_numbers_repeat(
 
 def test_run_refuses_upto_beyond_the_runs_trials() -> None:
     from experiments.config import load_config
-    from experiments.runner import run
+    from experiments.run.runner import run
 
     config = load_config(overrides=["experiment.trials=10"])
     with pytest.raises(ValueError, match=r"^upto = 12: must be an integer >= 1 and <= 10"):
@@ -195,3 +195,21 @@ def test_the_same_set_twice_is_no_conflict() -> None:
     from experiments.config import load_config
 
     assert load_config(overrides=["sim.vr=100", "sim.vr=100.0"]).sim.vr == 100.0
+
+
+def test_a_backend_names_its_arguments_and_the_command_line_its_options() -> None:
+    """The library speaks of ``workers`` and ``scheduler``; the command line of ``--workers``
+    and ``--scheduler``, as it always has."""
+    from experiments.cli.options import UsageError, as_usage_error
+    from experiments.execute.backends import open_backend
+    from experiments.util.errors import ArgumentError
+
+    with (pytest.raises(ValueError, match=r"^workers = 0: must be an integer >= 1$"),
+          open_backend(0)):
+        pass
+    with (pytest.raises(UsageError, match=r"^--workers 0: must be an integer >= 1$"),
+          as_usage_error(), open_backend(0)):
+        pass
+    with (pytest.raises(UsageError, match=r"^--scheduler tcp://h:1: cannot connect \(no\)$"),
+          as_usage_error()):
+        raise ArgumentError("scheduler", "tcp://h:1", "cannot connect (no)")

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from experiments.cli import main
+from experiments.cli.parser import main
 from experiments.config import Config, build_config, load_config, to_record, toml_value
-from experiments.trial_log import FIELDS, START_FIELDS
+from experiments.run.trial_log import FIELDS, START_FIELDS
 from sim.starts import trial_starts
 
 ROOMS = ('[{kind = "segment", points = [[250, 0], [250, 200]], thickness = 6}, '
@@ -76,7 +76,7 @@ def test_a_rooms_run_with_random_starts_records_replays_and_renders_identically(
 def test_evaluation_episodes_draw_their_own_random_starts() -> None:
     import numpy as np
 
-    from experiments.evaluation import evaluate
+    from experiments.run.evaluation import evaluate
 
     config = load_config(overrides=[*WORLD, 'experiment.task="a"'])
     strengths = np.full((25, 17), 200.0)
