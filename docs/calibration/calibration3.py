@@ -73,17 +73,27 @@ def point_cells(runs: Sequence[RunData]) -> dict[str, float | None]:
     return cells
 
 
+def _study_tasks(study: Path) -> list[str]:
+    """The tasks a study searched (its tune.md says). A point may hold runs of other tasks:
+    paper-pm of (b) alone runs (c) at the fixed config for its ē_c."""
+    for line in (study / "tune.md").read_text().splitlines():
+        if line.startswith("Each point runs task"):
+            return line.split(" ", 4)[4].split(" × ")[0].split(", ")
+    raise ValueError(f"{study / 'tune.md'}: no 'Each point runs task' line")
+
+
 def from_folders(root: Path) -> str:
     """The CSV of every complete point of every study folder under ``root``."""
     rows = []
     for study in sorted(p for p in root.iterdir() if (p / "points.csv").is_file()):
         with open(study / "points.csv", newline="") as f:
             points = [p for p in csv.DictReader(f) if p["state"] == "complete"]
+        tasks = _study_tasks(study)
         for point in points:
             runs = load_runs(study / "points" / point["point"])
             keys = {k: point.get(k) or DEFAULTS[k] for k in DEFAULTS}
-            for task in sorted({r.task for r in runs}):
-                mine = [r for r in runs if r.task == task]
+            for task in tasks:
+                mine = [r for r in runs if str(r.task) == task]
                 cells = point_cells(mine)
                 rows.append([study.name, point["point"], str(task), str(len(mine)),
                              point["value"], point["seed_values"], *keys.values(),
