@@ -1,4 +1,4 @@
-"""``docs/round1.toml`` keeps round 1's defaults (issue 15, item 6): it spells every config key,
+"""``docs/round1.toml`` keeps round 1's defaults, ``docs/round2.toml`` round 2's (issue 15, item 6): it spells every config key,
 every command accepts it, and the golden run under it (``--config docs/round1.toml`` with the
 golden config's keys set over it) gives round 1's data files, byte for byte, whatever the
 defaults have become since (``tests/golden/round1-digests.json``, recorded on branch
@@ -20,6 +20,10 @@ from experiments_helpers import DATA_FILES, SEEDS, digests
 ROOT = Path(__file__).resolve().parents[2]
 ROUND1 = ROOT / "docs" / "round1.toml"
 PINNED = ROOT / "tests" / "golden" / "round1-digests.json"
+#: Round 2's: the keys Fidelity III's calibration searched, at their values before it
+#: (round2-digests.json: the data files of digests.json before the default changed).
+ROUND2 = ROOT / "docs" / "round2.toml"
+PINNED2 = ROOT / "tests" / "golden" / "round2-digests.json"
 #: The golden config's keys when round1-digests.json was recorded (tests/golden/golden.toml),
 #: as --set over round1.toml: short trials with little energy.
 GOLDEN_SETS = ("sim.e_ca0=400.0", "experiment.trials=200")
@@ -72,11 +76,11 @@ def test_run_accepts_round1(tmp_path: Path) -> None:
     assert (folder / "trials.csv").read_text().count("\n") == 4
 
 
-def run_round1_golden(out: Path) -> None:
+def run_round1_golden(out: Path, config: Path = ROUND1) -> None:
     from experiments.cli.parser import main
 
     sets = [arg for key in GOLDEN_SETS for arg in ("--set", key)]
-    code = main(["paper", "--config", str(ROUND1), *sets, "--seeds", str(SEEDS),
+    code = main(["paper", "--config", str(config), *sets, "--seeds", str(SEEDS),
                  "--workers", "1", "--quiet", "--out", str(out)])
     assert code == 0
 
@@ -93,12 +97,26 @@ def test_the_golden_run_under_round1_gives_round_1s_data_files(tmp_path: Path) -
     assert data_digests(tmp_path) == json.loads(PINNED.read_text())
 
 
-# Regenerate (with the package installed): python tests/experiments/test_round1.py
+def test_the_golden_run_under_round2_gives_round_2s_data_files(tmp_path: Path) -> None:
+    run_round1_golden(tmp_path, ROUND2)
+    assert data_digests(tmp_path) == json.loads(PINNED2.read_text())
+
+
+def test_round2_spells_the_keys_fidelity_iii_searched() -> None:
+    sim = tomllib.loads(ROUND2.read_text())["sim"]
+    assert sim["sensor_layout"] == "split"
+    assert {"run_speed", "detect_trigger", "wall_touch_trigger", "flee_mode", "random_speed",
+            "random_actions", "ea_start", "random_redraw"} <= set(sim)
+
+
+# Regenerate (with the package installed): python tests/experiments/test_round1.py [2]
 if __name__ == "__main__":
+    import sys
     import tempfile
 
+    config, pinned = (ROUND2, PINNED2) if sys.argv[1:] == ["2"] else (ROUND1, PINNED)
     with tempfile.TemporaryDirectory() as tmp:
-        run_round1_golden(Path(tmp))
+        run_round1_golden(Path(tmp), config)
         text = json.dumps(data_digests(Path(tmp)), indent=2, sort_keys=True) + "\n"
-    PINNED.write_text(text)
-    print(f"wrote {PINNED}")
+    pinned.write_text(text)
+    print(f"wrote {pinned}")
