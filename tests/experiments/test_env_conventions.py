@@ -9,7 +9,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 import warnings
 from pathlib import Path
 
@@ -149,14 +148,18 @@ def test_a_human_window_appears_under_xvfb(tmp_path: Path) -> None:
     xvfb = shutil.which("Xvfb")
     if xvfb is None:
         pytest.skip("Xvfb is not installed (Debian's xvfb package; .ci/run installs it)")
-    display = f":{90 + os.getpid() % 100}"
-    server = subprocess.Popen([xvfb, display, "-screen", "0", "800x600x24", "-nolisten",
-                               "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # -displayfd: Xvfb picks a free display and writes its number once it accepts clients (a
+    # fixed number can collide with another server, and its socket file appears before the
+    # server is ready).
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen([xvfb, "-displayfd", str(write_end), "-screen", "0", "800x600x24",
+                               "-nolisten", "tcp"], pass_fds=(write_end,),
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write_end)
     try:
-        for _ in range(100):  # the server's socket appears when it is ready
-            if Path(f"/tmp/.X11-unix/X{display[1:]}").exists():
-                break
-            time.sleep(0.05)
+        with os.fdopen(read_end) as numbers:
+            display = f":{numbers.readline().strip()}"
+        assert display != ":", "Xvfb wrote no display number"
         child_env = {k: v for k, v in os.environ.items() if k != "SDL_VIDEODRIVER"}
         child_env["DISPLAY"] = display
         done = subprocess.run([sys.executable, "-c", WINDOW_SCRIPT], env=child_env,
