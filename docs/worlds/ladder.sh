@@ -15,7 +15,8 @@ for s in "${scenarios[@]}"; do
     # sim.flee_speed is inert outside task b (docs/worlds.md): literal-flee runs task b only.
     tasks=a,b,c
     [[ $s == literal-flee ]] && tasks=b
+    # sweep needs an axis: a one-value one at the default (the runs are those of `run`).
     pursuit-bn sweep --config "experiments/scenarios/$s.toml" --task "$tasks" \
         --method ps,q,sarsa --seeds "$SEEDS" --trials 2000 --workers "$WORKERS" \
-        --out "$LADDER/$s" --quiet
+        --sweep 'experiment.shadow_bn=[true]' --out "$LADDER/$s" --quiet
 done
