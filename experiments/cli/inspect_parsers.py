@@ -13,6 +13,7 @@ from experiments.cli.options import (
     add_run_options,
     as_usage_error,
     check_seed,
+    config_files,
     config_from_args,
     path_arg,
     single_run_config,
@@ -30,7 +31,8 @@ def cmd_record(args: argparse.Namespace) -> None:
     if args.run_dir is not None:
         given = [option for option, value in (
             ("--task", args.task), ("--method", args.method), ("--seed", args.seed),
-            ("--config", args.config), ("--set", args.overrides or None)) if value is not None]
+            ("--scenario", args.scenario), ("--config", args.config),
+            ("--set", args.overrides or None)) if value is not None]
         if given:
             raise UsageError(f"{args.run_dir} gives the config and seed; drop "
                              f"{', '.join(given)}")
@@ -61,9 +63,9 @@ def cmd_bn(args: argparse.Namespace) -> None:
                          "no limit")
     if (args.csv is None) == (args.from_run is None):
         raise UsageError("give FILE.csv or --from-run RUN_DIR (one of them)")
-    if args.from_run is not None and (args.config is not None or args.overrides):
+    if args.from_run is not None and (config_files(args) is not None or args.overrides):
         raise UsageError("--from-run RUN_DIR takes the run's own bayes.* settings: drop "
-                         "--config and --set")
+                         "--scenario, --config and --set")
     with as_usage_error():
         try:
             bn_command(args.csv, args.out, config.bayes, target=args.target,

@@ -26,9 +26,10 @@ from learning import SampleRows
 
 __all__ = ["BATCH_TRIALS", "MAX_SEEDS", "UsageError", "add_batch_options",
            "add_config_options", "add_run_options", "as_usage_error", "batch_config",
-           "check_seed", "chosen", "config_from_args", "given_options", "given_trials",
-           "learner_arg", "note_unused", "path_arg", "refuse_written", "sample_rows_arg",
-           "single_run_config", "split_list", "written_value"]
+           "check_seed", "chosen", "config_files", "config_from_args", "given_options",
+           "given_trials", "learner_arg", "note_unused", "path_arg", "refuse_written",
+           "sample_rows_arg", "scenario_arg", "single_run_config", "split_list",
+           "written_value"]
 
 T = TypeVar("T")
 
@@ -68,7 +69,8 @@ def config_from_args(args: argparse.Namespace, defaults: dict[str, Any] | None =
     """Config from --config and --set, the command's ``defaults`` under them and its
     explicit options (dotted key -> (option text, value)) over them."""
     with as_usage_error():
-        return load_config(args.config, args.overrides, defaults=defaults, options=options)
+        return load_config(config_files(args), args.overrides, defaults=defaults,
+                           options=options)
 
 
 def given_options(**options: tuple[str, Any] | None) -> dict[str, tuple[str, Any]]:
@@ -125,7 +127,7 @@ def written_value(args: argparse.Namespace, key: str, *, file: bool = True,
             return f"--set {text.strip()}", value
     if file:
         section, _, name = key.partition(".")
-        for path in reversed(config_paths(args.config)):  # the last file that sets it wins
+        for path in reversed(config_paths(config_files(args))):  # the last file wins
             table = read_toml(path).get(section)
             if isinstance(table, dict) and name in table:
                 return f"{key} = {table[name]!r} of {path}", table[name]
@@ -179,7 +181,32 @@ def split_list(text: str, parse: Callable[[str, str], T], option: str) -> list[T
     return parsed
 
 
+def scenario_arg(name: str) -> Path:
+    """``--scenario NAME``: the named world's config file (an unknown name is refused,
+    naming the known ones)."""
+    from experiments.config.scenarios import scenario_file
+
+    try:
+        return scenario_file(name)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def config_files(args: argparse.Namespace) -> list[Path] | None:
+    """The config files in the order they merge: ``--scenario``'s first (a scenario's keys
+    sit above the defaults and below every config file, ``--set`` and option the user
+    gives), then the ``--config`` files; None when there are none."""
+    files = [*([args.scenario] if getattr(args, "scenario", None) else []), *(args.config or [])]
+    return files or None
+
+
 def add_config_options(parser: argparse.ArgumentParser) -> None:
+    from experiments.config.scenarios import scenario_names
+
+    parser.add_argument("--scenario", type=scenario_arg, metavar="NAME",
+                        help="a named world (docs/worlds.md): "
+                             f"{', '.join(scenario_names())}; its keys sit below --config "
+                             "files and --set (default: none, the paper's world)")
     parser.add_argument("--config", type=path_arg, action="append", metavar="FILE.toml",
                         help="a TOML config file (see `pursuit-bn config --toml`; "
                              "repeatable: the files merge in order, a later one's keys "

@@ -21,6 +21,7 @@ from experiments.cli.options import (
     batch_config,
     check_seed,
     chosen,
+    config_files,
     config_from_args,
     given_trials,
     learner_arg,
@@ -57,7 +58,7 @@ def cmd_run(args: argparse.Namespace) -> None:
 def cmd_config(args: argparse.Namespace) -> None:
     from experiments.commands.config import config_command
 
-    given = args.config is not None or bool(args.overrides)
+    given = config_files(args) is not None or bool(args.overrides)
     config = config_from_args(args) if given else None
     with as_usage_error():
         config_command(args.toml, config)
@@ -105,7 +106,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
         raise UsageError("give at least one --sweep KEY=[V1, V2, ...]")
     with as_usage_error():
         sweeps = parse_sweeps(args.sweeps, args.overrides)
-        points = sweep_points(sweeps, tasks, args.config, args.overrides,
+        points = sweep_points(sweeps, tasks, config_files(args), args.overrides,
                               defaults={"experiment.trials": BATCH_TRIALS["sweep"]},
                               options=given_trials(args))
         sweep_command(points, methods, args.seeds, args.out, workers=args.workers,

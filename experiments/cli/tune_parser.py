@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from experiments.cli.options import add_config_options, path_arg
+from experiments.cli.options import add_config_options, config_files, path_arg
 from experiments.config.methods import Task
 from experiments.tune.objectives import BUILTIN, OBJECTIVE_DOCS
 
@@ -35,7 +35,7 @@ def cmd_tune(args: argparse.Namespace) -> None:
     seeds = range(args.seed_start, args.seed_start + args.seeds)
     with as_usage_error():
         tune = prepare_tune(args.space, args.objective, seeds, tasks, args.out,
-                            config_path=args.config, overrides=args.overrides,
+                            config_path=config_files(args), overrides=args.overrides,
                             defaults={"experiment.trials": trials, "experiment.method": "ps"},
                             options=options)
         tune_command(tune, args.budget, seed=args.seed, sampler=args.sampler,

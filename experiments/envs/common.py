@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from experiments.config import Config, load_config, with_task
+from experiments.config.scenarios import load_scenario
 from renderers import FrameDrawer, VideoOptions
 from sim import N_STATES, Event, Trajectory, TrialStepper, WorldParams
 from sim.sensing import state_names as layout_state_names
@@ -86,24 +87,35 @@ def check_actions_started(started: bool) -> None:
         raise RuntimeError("step() before reset(): call reset() first")
 
 
-def resolve_config(config: EnvConfig, task: str | None = None) -> Config:
-    """The validated Config of an environment: ``config`` as the CLI reads it, then ``task``
-    (``a``, ``b``, ``c``) over ``experiment.task`` when given.
+def resolve_config(config: EnvConfig, task: str | None = None,
+                   scenario: str | None = None) -> Config:
+    """The validated Config of an environment: the named ``scenario``'s keys (docs/worlds.md)
+    under ``config`` as the CLI reads it, then ``task`` (``a``, ``b``, ``c``) over
+    ``experiment.task`` when given.
 
     >>> resolve_config({"sim.vr": 100.0}, task="b").experiment.task.escape
     'flee'
     >>> resolve_config({"sim": {"vr": 100.0}}).sim.vr
     100.0
+    >>> resolve_config(None, scenario="short-sight").sim.vr
+    70.0
     """
+    below = {} if scenario is None else load_scenario(scenario)
     if isinstance(config, Config):
+        if scenario is not None:
+            raise ValueError(f"scenario = {scenario!r} with a Config: a Config is already "
+                             "resolved; give the scenario when building it, or a mapping")
         resolved = config
     elif config is None:
-        resolved = load_config()
+        resolved = load_config(base=below)
     elif isinstance(config, str | os.PathLike):
-        resolved = load_config(Path(config))
+        resolved = load_config(Path(config), base=below)
     elif isinstance(config, Mapping):
         dotted = {k: (f"config[{k!r}]", v) for k, v in config.items() if "." in str(k)}
         sections = {k: v for k, v in config.items() if "." not in str(k)}
+        for name, table in below.items():  # the mapping's keys win over the scenario's
+            given = sections.get(name, {})
+            sections[name] = {**table, **given} if isinstance(given, Mapping) else given
         resolved = load_config(base=sections, options=dotted)
     else:
         raise TypeError(f"config = {config!r}: must be a TOML file's path, a mapping of "

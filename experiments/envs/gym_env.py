@@ -55,6 +55,9 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         is not applied); the EA is ``experiment.task``'s.
     task : str or None
         ``"a"`` (static EA), ``"b"`` (fleeing) or ``"c"`` (random), over the config's.
+    scenario : str or None
+        A named world (``experiments.config.scenarios``, docs/worlds.md: ``"rooms"``,
+        ``"short-sight"``, ...), its keys under ``config``'s.
     render_mode : None, "rgb_array" or "human"
         ``"rgb_array"``: ``render()`` returns the latest state as an H x W x 3 ``uint8`` array
         drawn by ``renderers`` (500 x 560 by default: the arena and a text strip).
@@ -107,6 +110,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         config: EnvConfig = None,
         *,
         task: str | None = None,
+        scenario: str | None = None,
         render_mode: str | None = None,
         observe_energy: bool = False,
         hold_actions: bool = False,
@@ -114,7 +118,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         render_options: VideoOptions | None = None,
     ) -> None:
         check_options(render_mode, max_steps, self.metadata["render_modes"])
-        self.config = resolve_config(config, task)
+        self.config = resolve_config(config, task, scenario)
         self.params = params = self.config.sim
         self.task = self.config.experiment.task
         self.render_mode = render_mode

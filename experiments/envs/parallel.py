@@ -43,7 +43,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
 
     Parameters
     ----------
-    config, task, render_mode, render_options
+    config, task, scenario, render_mode, render_options
         As ``experiments.envs.PursuitEnv``'s.
     max_cycles : int or None
         Truncate the episode after this many world steps (PettingZoo's name; None: the
@@ -86,6 +86,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         config: EnvConfig = None,
         *,
         task: str | None = None,
+        scenario: str | None = None,
         ea: str | None = None,
         render_mode: str | None = None,
         max_cycles: int | None = None,
@@ -97,7 +98,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
                              "names of one option; give one")
         max_cycles = max_cycles if max_cycles is not None else max_steps
         check_options(render_mode, max_cycles, self.metadata["render_modes"], "max_cycles")
-        self.config = resolve_config(config, task)
+        self.config = resolve_config(config, task, scenario)
         self.params = params = self.config.sim
         self.ea = ea if ea is not None else self.config.experiment.task.escape
         if self.ea not in EA_CHOICES:

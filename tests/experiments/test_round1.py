@@ -1,9 +1,12 @@
-"""``docs/round1.toml`` keeps round 1's defaults, ``docs/round2.toml`` round 2's (issue 15, item 6): it spells every config key,
+"""``docs/round1.toml`` keeps round 1's defaults (issue 15, item 6): it spells every config key,
 every command accepts it, and the golden run under it (``--config docs/round1.toml`` with the
 golden config's keys set over it) gives round 1's data files, byte for byte, whatever the
 defaults have become since (``tests/golden/round1-digests.json``, recorded on branch
 ``readings`` before merging main's boost_p0 and shadow_bn, when the defaults were round 1's:
 then equal to ``digests.json``'s data files).
+
+``docs/round2.toml`` keeps round 2's readings (the keys Fidelity III searched) the same way
+(``tests/golden/round2-digests.json``).
 
 Regenerate the pinned digests only for a change that alters round 1's results on purpose
 (``python tests/experiments/test_round1.py``), and say why in the commit."""

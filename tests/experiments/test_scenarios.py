@@ -5,22 +5,23 @@ known ones; the wheel and the sdist ship the files."""
 from __future__ import annotations
 
 import fnmatch
+import json
 import tomllib
 from pathlib import Path
 
 import pytest
 
 from experiments.config import load_config, with_task
-from experiments.runner import run
 from experiments.config.scenarios import (
     describe_scenario,
     load_scenario,
     scenario_names,
     scenario_text,
 )
+from experiments.runner import run
 
 ROOT = Path(__file__).resolve().parents[2]
-FOLDER = ROOT / "experiments" / "scenarios"
+FOLDER = ROOT / "experiments" / "config" / "scenarios"
 #: The library issue 27 asks for: the paper's world, three obstacle worlds, four harder
 #: settings of the paper's own.
 EXPECTED = {"paper", "corridor", "rooms", "cluttered", "literal-flee", "short-sight",
@@ -85,3 +86,40 @@ def test_the_wheel_and_the_sdist_ship_the_scenario_files() -> None:
     assert "recursive-include experiments *.toml" in manifest
     for file in FOLDER.glob("*.toml"):
         assert any(fnmatch.fnmatch(file.name, p) for p in patterns), file.name
+
+
+def test_the_scenario_option_sits_below_config_files_and_set(tmp_path: Path) -> None:
+    from experiments.cli.parser import main
+
+    # short-sight sets sim.vr = 70; a config file's vr wins over it, --set over both.
+    mine = tmp_path / "mine.toml"
+    mine.write_text("[sim]\nvr = 90.0\n")
+    for extra, vr in (([], 70.0), (["--config", str(mine)], 90.0),
+                      (["--config", str(mine), "--set", "sim.vr=95.0"], 95.0)):
+        out = tmp_path / f"out-{vr}"
+        code = main(["run", "--scenario", "short-sight", *extra, "--trials", "2", "--set",
+                     "sim.e_ca0=30.0", "--quiet", "--out", str(out)])
+        assert code == 0
+        (folder,) = out.glob("a-ps-s0-*")
+        assert json.loads((folder / "run.json").read_text())["config"]["sim"]["vr"] == vr
+
+
+def test_an_unknown_scenario_option_names_the_known_ones(capsys: pytest.CaptureFixture[str]
+                                                         ) -> None:
+    from experiments.cli.parser import main
+
+    with pytest.raises(SystemExit):
+        main(["config", "--scenario", "room"])
+    assert "unknown scenario 'room'; the scenarios are cluttered" in capsys.readouterr().err
+
+
+def test_the_environments_take_a_scenario_under_their_config() -> None:
+    from experiments.envs import PursuitEnv
+    from experiments.envs.parallel import PursuitParallelEnv
+
+    assert PursuitEnv(scenario="short-sight").config.sim.vr == 70.0
+    assert PursuitEnv({"sim": {"vr": 80.0}}, scenario="short-sight").config.sim.vr == 80.0
+    rooms = PursuitParallelEnv(scenario="rooms", ea="agent").config.sim
+    assert rooms == load_config(FOLDER / "rooms.toml").sim
+    with pytest.raises(ValueError, match="already resolved"):
+        PursuitEnv(load_config(), scenario="rooms")

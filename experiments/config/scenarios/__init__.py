@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import tomllib
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
-__all__ = ["describe_scenario", "load_scenario", "scenario_names", "scenario_text"]
+__all__ = ["describe_scenario", "load_scenario", "scenario_file", "scenario_names",
+           "scenario_text"]
 
 _SUFFIX = ".toml"
 
@@ -32,6 +34,21 @@ def scenario_names() -> list[str]:
                   if entry.name.endswith(_SUFFIX))
 
 
+def scenario_file(name: str) -> Path:
+    """The scenario's TOML file (a config file: ``--scenario NAME`` puts it before the
+    ``--config`` files); ValueError naming the known scenarios when there is none of that name.
+
+    >>> scenario_file("rooms").name
+    'rooms.toml'
+    """
+    known = scenario_names()
+    if not isinstance(name, str) or name not in known:
+        raise ValueError(f"unknown scenario {name!r}; the scenarios are {', '.join(known)} "
+                         "(docs/worlds.md)")
+    # The package is installed as plain files (setuptools, no zip), so this is a real path.
+    return Path(str(resources.files(__name__) / f"{name}{_SUFFIX}"))
+
+
 def scenario_text(name: str) -> str:
     """The scenario's TOML file as text; ValueError naming the known scenarios when there
     is none of that name.
@@ -39,11 +56,7 @@ def scenario_text(name: str) -> str:
     >>> scenario_text("low-energy").splitlines()[-1]
     'e_ca0 = 1000.0'
     """
-    known = scenario_names()
-    if not isinstance(name, str) or name not in known:
-        raise ValueError(f"unknown scenario {name!r}; the scenarios are {', '.join(known)} "
-                         "(docs/worlds.md)")
-    return (resources.files(__name__) / f"{name}{_SUFFIX}").read_text(encoding="utf-8")
+    return scenario_file(name).read_text(encoding="utf-8")
 
 
 def load_scenario(name: str) -> dict[str, Any]:
