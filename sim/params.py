@@ -83,7 +83,7 @@ class WorldParams:
         0.5, "'near' means within near_fraction * Vr (reconstruction)", "> 0, <= 1"
     )
     sensor_layout: str = param(
-        "split",
+        "other16",
         "the agents' 25 inputs (reconstruction of 'CA and EA can detect the other agent or a "
         "wall within distance Vr', with the paper's 26 network nodes): split = the other agent "
         "in 8 sectors x near/far, the 4 walls x near/far, nothing; walls8 = the other agent in "

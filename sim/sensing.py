@@ -399,7 +399,7 @@ SENSOR_LAYOUTS: dict[str, Callable[[WorldParams], SensorLayout]] = {
     "other_split_walls8": other_split_walls8,
     "other16": other16,
 }
-DEFAULT_LAYOUT = "split"
+DEFAULT_LAYOUT = "other16"
 assert tuple(SENSOR_LAYOUTS) == SENSOR_LAYOUT_NAMES, "sim.params names every layout"
 
 

@@ -2,8 +2,8 @@
 # The baseline ladder of docs/worlds.md: every scenario x task x learner (ps, q, sarsa, never
 # with the network) x SEEDS seeds, 2000 trials, one sweep folder per scenario under LADDER.
 # Resumable: a rerun skips complete runs, and more seeds extend a folder. Under round 2's
-# reading (docs/round2.toml: the defaults the ladder ran at; Fidelity III chose other16 to
-# become the default).
+# reading (docs/round2.toml: the defaults the ladder ran at; Fidelity III has made other16
+# the default since).
 #   SEEDS=5 LADDER=/work/ladder bash docs/worlds/ladder.sh [scenario ...]
 set -euo pipefail
 cd "$(dirname "$0")/../.."

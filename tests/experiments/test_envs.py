@@ -38,7 +38,7 @@ from tests.sim.oracle import PlainTrial  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The EA close enough that random walks find it and the walls within a few hundred steps.
-CLOSE = {"sim": {"ea_start": [250.0, 250.0], "e_ca0": 900.0}}
+CLOSE = {"sim": {"ea_start": [250.0, 250.0], "e_ca0": 900.0, "sensor_layout": "split"}}
 WALK_E, RUN_E, RUN_W = 3, 11, 15
 
 

@@ -62,7 +62,7 @@ def test_a_planted_table_that_runs_east_catches_the_static_ea_every_time() -> No
     run_e = ACTION_NAMES.index("run_E")
     for state in ("nothing", "other_far_E", "other_near_E"):
         table[STATE_NAMES.index(state)][run_e] = 1000.0
-    config = load_config()
+    config = load_config(overrides=['sim.sensor_layout="split"'])  # STATE_NAMES' layout
     ev = evaluate(config, 0, table, 5)
     assert [e.success for e in ev.episodes] == [True] * 5
     # 190 units between the bodies' edges at 2 units a step: 95 steps, and a last one that

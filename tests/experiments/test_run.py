@@ -78,7 +78,8 @@ def test_the_configured_layout_names_the_run_files(tmp_path: Path, layout: str) 
 
 
 def test_the_improvement_boosts_the_planted_pair_by_r_im() -> None:
-    config = _config('experiment.method="ps+bn"', "experiment.trials=4")
+    config = _config('experiment.method="ps+bn"', "experiment.trials=4",
+                     'sim.sensor_layout="split"')  # planted_memory's names
     runner = Runner(config, 3)
     runner.recorder.memory = planted_memory()
     improvement = runner.improve()
@@ -127,7 +128,8 @@ def test_a_node_whose_best_p_is_zero_is_boosted_only_when_asked() -> None:
         memory.add_trial(row, success=row[3] == -1)
     for boost_p0, expected in ((False, []), (True, [(STATE_NAMES[3], ACTION_NAMES[2], 0.0)])):
         config = _config('experiment.method="ps+bn"', "experiment.trials=4",
-                         f"learning.boost_p0={str(boost_p0).lower()}")
+                         f"learning.boost_p0={str(boost_p0).lower()}",
+                         'sim.sensor_layout="split"')  # STATE_NAMES' layout
         runner = Runner(config, 0)
         runner.recorder.memory = memory
         improvement = runner.improve()

@@ -72,14 +72,16 @@ def trajectory_of(result: TrialResult) -> Trajectory:
 
 @pytest.fixture(scope="module")
 def short_params() -> WorldParams:
-    return WorldParams(e_ca0=300.0)
+    # The trajectories these tests draw were chosen in split, rounds 1 and 2's layout.
+    return WorldParams(e_ca0=300.0, sensor_layout="split")
 
 
 @pytest.fixture(scope="module")
 def moving(short_params: WorldParams) -> TrialResult:
     """A short trial in which both bodies move: a random CA against the fleeing EA, started
     within sight of each other."""
-    params = WorldParams(e_ca0=300.0, ca_start=(200.0, 250.0), ea_start=(300.0, 250.0))
+    params = WorldParams(e_ca0=300.0, ca_start=(200.0, 250.0), ea_start=(300.0, 250.0),
+                          sensor_layout="split")
     result = random_trial(params, seed=5)
     traj = trajectory_of(result)
     assert len(set(zip(traj.ea_x, traj.ea_y, strict=True))) > 10, "the EA should move"
@@ -469,7 +471,7 @@ def test_a_drawer_extended_step_by_step_draws_the_whole_trajectorys_frames(
         params, result = capture
     else:
         params = WorldParams(arena_size=100.0, ca_start=(30.0, 50.0), ea_start=(75.0, 25.0),
-                             vr=40.0, e_ca0=1000.0, hold_limit=5)
+                             vr=40.0, e_ca0=1000.0, hold_limit=5, sensor_layout="split")
         result = run_trial(params, Rotate(), make_escape_strategy("random", params),
                            random.Random(2), record=True)
         assert sum(trajectory_of(result).wall_touches) > 3

@@ -4,6 +4,8 @@ declarations unlike any registered layout's (fewer sectors, more rings)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 from sim import WorldParams
 from sim.sensing import SENSOR_LAYOUTS, SensorLayout
 
@@ -38,3 +40,9 @@ def quad_rings(params: WorldParams) -> SensorLayout:
 EXTRA = {"quad-rings": quad_rings}
 #: Every layout the tests run: the registered ones and the test-only ones.
 ALL = {**SENSOR_LAYOUTS, **EXTRA}
+
+
+def split_params(**changes: Any) -> WorldParams:
+    """``WorldParams`` in the ``split`` layout, rounds 1 and 2's default: the tests of its
+    inputs and of what depends on them (sectors x near/far) build their worlds with it."""
+    return WorldParams(**{"sensor_layout": "split", **changes})

@@ -104,7 +104,7 @@ def test_roulette_strengths_table() -> None:
 
 
 def test_roulette_picks_over_every_current_input() -> None:
-    params = WorldParams(flee_mode="roulette")
+    params = WorldParams(sensor_layout="split", flee_mode="roulette")
     flee, rng, n = Flee(params), random.Random(5), 34000
     inputs = (2, 21)  # other_near_E (flee W) and wall_far_E (away: W too), and ...
     counts = Counter(flee.select(inputs, rng) for _ in range(n))

@@ -150,8 +150,8 @@ def test_params_are_frozen_and_defaults_match_the_design() -> None:
     assert (p.ca_start, p.ea_start) == ((150, 250), (350, 250))
     assert (p.e_ca0, p.e_run, p.e_walk, p.e_tired, p.e_wall) == (2000, 3, 1, 1, 3)
     assert p.hold_limit == 20 and p.flee_weights == (2, 1, 1) and p.flee_speed == 0.25
-    # Issue 15's readings at round 1's behaviour.
-    assert (p.sensor_layout, p.flee_mode, p.random_redraw) == ("split", "away3", "on_change")
+    # Issue 15's readings; the layout other16 since Fidelity III (split before it).
+    assert (p.sensor_layout, p.flee_mode, p.random_redraw) == ("other16", "away3", "on_change")
     # Every field documents its meaning and allowed range.
     for f in dataclasses.fields(WorldParams):
         assert f.metadata["doc"] and f.metadata["allowed"], f.name

@@ -33,7 +33,7 @@ from sim.actions import Gait, action_gait, move_action
 from sim.escape import Flee, RandomMoves, all17_weights
 from sim.sensing import SQRT_HALF, ray_thresholds
 
-P = WorldParams()  # arena 500, Vr 140, near 70
+P = WorldParams(sensor_layout="split")  # arena 500, Vr 140, near 70; round 1 and 2's layout
 S = SQRT_HALF
 FAR = (250.0, 250.0)  # the other agent here is out of sight from the scenes' corners
 #: The layouts with the 8 move directions as sectors (other16's tests: test_sim_fidelity3.py).

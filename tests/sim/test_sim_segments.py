@@ -369,7 +369,7 @@ near_edge = st.one_of(edge, edge.map(lambda v: math.nextafter(v, math.inf)),
 def test_declared_sensing_equals_round_1s(
     points: tuple[float, float, float, float], vr: float, near_fraction: float
 ) -> None:
-    params = WorldParams(vr=vr, near_fraction=near_fraction)
+    params = WorldParams(sensor_layout="split", vr=vr, near_fraction=near_fraction)
     assert Sensor(params).sense(*points) == Round1Sensor(params).sense(*points)
 
 

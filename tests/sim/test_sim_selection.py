@@ -10,6 +10,7 @@ from typing import ClassVar
 import pymunk
 import pytest
 from scipy.stats import chisquare
+from sim_layouts import split_params
 
 from sim import (
     ACTION_NAMES,
@@ -102,14 +103,14 @@ class StayingEA(EscapeStrategy):
 
 
 # CA in the middle, EA out of its sight: neither one's inputs ever change while both stay.
-QUIET = WorldParams(ca_start=(250.0, 250.0), ea_start=(450.0, 450.0), e_ca0=120.0)
+QUIET = split_params(ca_start=(250.0, 250.0), ea_start=(450.0, 450.0), e_ca0=120.0)
 
 
 @pytest.mark.parametrize("hold", [1, 7, 50, 119, 120])
 def test_unchanged_inputs_select_at_1_then_every_hold_limit_steps(
     clock: list[CountingSpace], hold: int
 ) -> None:
-    params = WorldParams(**{**QUIET.__dict__, "hold_limit": hold})
+    params = split_params(**{**QUIET.__dict__, "hold_limit": hold})
     policy, ea = Recorder(clock, "stay"), StayingEA(params, clock)
     result = run_trial(params, policy, ea, random.Random(0), world=counted(params))
     assert result.steps == 120  # 120 steps of E_tired = 1
@@ -120,7 +121,7 @@ def test_unchanged_inputs_select_at_1_then_every_hold_limit_steps(
 
 
 def test_hold_limit_zero_selects_only_once(clock: list[CountingSpace]) -> None:
-    params = WorldParams(**{**QUIET.__dict__, "hold_limit": 0, "e_ca0": 300.0})
+    params = split_params(**{**QUIET.__dict__, "hold_limit": 0, "e_ca0": 300.0})
     policy, ea = Recorder(clock, "stay"), StayingEA(params, clock)
     result = run_trial(params, policy, ea, random.Random(0), world=counted(params))
     assert result.steps == 300
@@ -134,7 +135,7 @@ def test_a_change_of_inputs_selects_and_restarts_the_hold_count(
     # Walking east at a static EA 200 away (capture at 191, see test_sim_contacts): inputs
     # nothing until the EA is within Vr after step 60, far E until within 70 after step 130.
     policy = Recorder(clock, "walk_E")
-    params = WorldParams(hold_limit=50)
+    params = split_params(hold_limit=50)
     result = run_trial(params, policy, Static(params), random.Random(0), world=counted(params))
     assert result.success and result.steps == 191
     assert policy.asked == [
@@ -149,7 +150,7 @@ def test_a_change_of_inputs_selects_and_restarts_the_hold_count(
 
 # ---- EA strategies ----
 
-PARAMS = WorldParams()
+PARAMS = split_params()
 
 
 def _flee_counts(params: WorldParams, inputs: tuple[int, ...], n: int) -> Counter[int]:
@@ -175,12 +176,12 @@ def test_flee_picks_away_or_its_neighbours_by_the_weights(sector: int, near: boo
 
 
 def test_flee_with_other_weights() -> None:
-    w = WorldParams(flee_weights=(0.0, 1.0, 3.0))
+    w = split_params(flee_weights=(0.0, 1.0, 3.0))
     counts = _flee_counts(w, (other_state(6, True),), 4000)  # CA to the west: flee east
     assert set(counts) == {move_action(Gait.WALK, 1), move_action(Gait.WALK, 3)}  # NE, SE
     assert chisquare([counts[2], counts[4]], [1000, 3000]).pvalue > 1e-3
     only_straight = _flee_counts(
-        WorldParams(flee_weights=(1.0, 0.0, 0.0)), (other_state(0, False),), 500
+        split_params(flee_weights=(1.0, 0.0, 0.0)), (other_state(0, False),), 500
     )
     assert only_straight == Counter({move_action(Gait.WALK, 4): 500})  # CA north: flee south
 
@@ -194,7 +195,7 @@ def test_flee_stays_when_the_ca_is_out_of_range(inputs: tuple[int, ...]) -> None
 
 
 def test_flee_in_a_trial_runs_to_just_beyond_vr_and_stays() -> None:
-    params = WorldParams(ca_start=(150.0, 250.0), ea_start=(250.0, 250.0), e_ca0=300.0)
+    params = split_params(ca_start=(150.0, 250.0), ea_start=(250.0, 250.0), e_ca0=300.0)
     policy = Still()
     result = run_trial(params, policy, Flee(params), random.Random(7), record=True)
     traj = result.trajectory
@@ -231,7 +232,7 @@ def test_static_never_moves() -> None:
         def reward(self, events: tuple[Event, ...]) -> None:
             pass
 
-    params = WorldParams(ca_start=(230.0, 250.0), ea_start=(250.0, 250.0), hold_limit=5)
+    params = split_params(ca_start=(230.0, 250.0), ea_start=(250.0, 250.0), hold_limit=5)
     result = run_trial(params, Wander(), Static(params), random.Random(0), record=True)
     assert result.trajectory is not None
     assert set(result.trajectory.ea_x) == {250.0} and set(result.trajectory.ea_y) == {250.0}
@@ -246,7 +247,7 @@ def test_random_moves_picks_all_17_actions_uniformly() -> None:
 
 
 def test_random_moves_in_a_trial_covers_all_17_actions() -> None:
-    params = WorldParams(ca_start=(40.0, 40.0), ea_start=(400.0, 400.0), hold_limit=1, e_ca0=400.0)
+    params = split_params(ca_start=(40.0, 40.0), ea_start=(400.0, 400.0), hold_limit=1, e_ca0=400.0)
     policy = Still()
     result = run_trial(params, policy, RandomMoves(params), random.Random(5), record=True)
     assert result.trajectory is not None

@@ -7,11 +7,12 @@ from __future__ import annotations
 import math
 
 import pytest
+from sim_layouts import split_params
 
-from sim import DIRECTIONS, N_STATES, NOTHING, STATE_NAMES, Sensor, WorldParams, inputs_of
+from sim import DIRECTIONS, N_STATES, NOTHING, STATE_NAMES, Sensor, inputs_of
 from sim.sensing import WALLS, other_state, sector_of, wall_state
 
-P = WorldParams()  # arena 500, Vr 140, near 70
+P = split_params()  # arena 500, Vr 140, near 70
 SENSOR = Sensor(P)
 C = 250.0  # the centre: 250 from every wall, so no wall is within Vr
 TINY = 1e-9
@@ -217,7 +218,7 @@ def test_walls_use_distance_to_the_wall_line_not_the_corner() -> None:
 
 
 def test_custom_vr_and_near_fraction() -> None:
-    sensor = Sensor(WorldParams(vr=60.0, near_fraction=0.25))  # near = 15
+    sensor = Sensor(split_params(vr=60.0, near_fraction=0.25))  # near = 15
     ca, _, visible = sensor.sense(C, C, C - 15.0, C)
     assert visible and names(ca) == ["other_near_W"]
     ca, _, _ = sensor.sense(C, C, C - 15.5, C)
