@@ -7,6 +7,7 @@ dependency."""
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import os
 import re
@@ -14,11 +15,23 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import ModuleType
 
 from learning import SampleMemory, SampleRows
 from sim import N_STATES, STATE_NAMES
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def load_script(relative: str) -> ModuleType:
+    """A script of the checkout (under docs/ or benchmarks/, not a package) loaded by its
+    path, as its tests call its functions."""
+    path = ROOT / relative
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    return script
 #: Files that differ from run to run by design.
 TIMINGS = {"timing.json", "paper_timing.json"}
 

@@ -3,19 +3,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 from types import ModuleType
 
-SCRIPT = Path(__file__).resolve().parents[2] / "docs" / "calibration" / "calibration3.py"
+from experiments_helpers import load_script as load_docs_script
 
 
 def load_script() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("calibration3", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
-    return script
+    return load_docs_script("docs/calibration/calibration3.py")
 
 
 def row(script: ModuleType, task: str, value: float, **keys: str) -> dict[str, str]:

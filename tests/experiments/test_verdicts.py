@@ -99,15 +99,10 @@ def test_power_far_out_is_one_not_nan() -> None:
 def test_the_registered_differences_recompute_the_published_family_table() -> None:
     """docs/prereg/differences.csv (the registered run's per-seed differences) gives, row
     for row, the family table docs/results.md publishes; and it is read back as written."""
-    import importlib.util
-    from pathlib import Path
+    from experiments_helpers import ROOT as root
+    from experiments_helpers import load_script
 
-    root = Path(__file__).resolve().parents[2]
-    spec = importlib.util.spec_from_file_location("family_table",
-                                                  root / "docs" / "prereg" / "family_table.py")
-    assert spec is not None and spec.loader is not None
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = load_script("docs/prereg/family_table.py")
     members = script.read_members(script.CSV)
     assert [len(m.differences) for m in members] == [67] * 6
     assert script.members_csv(members) == script.CSV.read_text()

@@ -3,22 +3,16 @@ at improve_at, and a run with the network is refused (issue 27: baselines only).
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 from types import ModuleType
 
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[2] / "docs" / "worlds_table.py"
+from experiments_helpers import load_script as load_docs_script
 
 
 def load_script() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("worlds_table", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
-    return script
+    return load_docs_script("docs/worlds_table.py")
 
 
 def fake_run(ladder: Path, scenario: str, method: str, seed: int, rates: list[float],
