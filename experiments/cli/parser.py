@@ -33,6 +33,7 @@ from experiments.cli.options import (
     split_list,
     written_value,
 )
+from experiments.cli.study_parser import add_study_parser
 from experiments.cli.tune_parser import add_tune_parser
 from experiments.config import with_method, with_task
 from experiments.config.methods import PAPER_METHODS, MethodSpec, Task
@@ -252,6 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_batch_parsers(sub)
     add_inspect_parsers(sub)
     add_tune_parser(sub)
+    add_study_parser(sub)
     return parser
 
 

@@ -22,6 +22,7 @@ from experiments.config.settings import (
     to_dict,
     to_record,
     toml_value,
+    with_improve_at,
     with_method,
     with_sample_rows,
     with_task,
@@ -30,4 +31,4 @@ from experiments.config.settings import (
 __all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ConfigPaths", "ExperimentParams",
            "build_config", "config_hash", "config_paths", "known_keys", "load_config",
            "parse_assignment", "plain", "read_toml", "to_dict", "to_record", "toml_value",
-           "with_method", "with_sample_rows", "with_task"]
+           "with_improve_at", "with_method", "with_sample_rows", "with_task"]

@@ -21,8 +21,8 @@ from sim.params import param
 from sim.validation import check_bool, check_int
 
 __all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash", "known_keys",
-           "plain", "to_dict", "to_record", "toml_value", "with_method", "with_sample_rows",
-           "with_task"]
+           "plain", "to_dict", "to_record", "toml_value", "with_improve_at", "with_method",
+           "with_sample_rows", "with_task"]
 
 
 #: The most trials of a run: 10^7 short ones take a day on one core; more is surely a typo.
@@ -110,6 +110,12 @@ def with_sample_rows(config: Config, rows: SampleRows | str) -> Config:
     """``config`` with ``learning.sample_rows`` set (validated)."""
     return dataclasses.replace(
         config, learning=dataclasses.replace(config.learning, sample_rows=SampleRows(rows)))
+
+
+def with_improve_at(config: Config, improve_at: int) -> Config:
+    """``config`` with ``experiment.improve_at`` set (validated)."""
+    return dataclasses.replace(
+        config, experiment=dataclasses.replace(config.experiment, improve_at=improve_at))
 
 
 def plain(value: Any) -> Any:

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from experiments.config import Config, with_method, with_sample_rows
+from experiments.config import Config, with_improve_at, with_method, with_sample_rows
 from experiments.config.methods import PAPER_METHODS, MethodSpec
 from experiments.run.runner import Runner, run
 from experiments.store.rundir import is_complete, run_dir_name, write_run
@@ -24,7 +24,9 @@ __all__ = ["Job", "JobOutcome", "continue_job", "pair_job"]
 @dataclass(frozen=True)
 class Job:
     """Run ``config`` with ``seed`` for each of ``methods`` into ``out``; a method with the
-    improvement once per definition of ``sample_rows`` (none given: the config's)."""
+    improvement once per definition of ``sample_rows`` (none given: the config's) and per
+    value of ``improve_at`` (none given: the config's; each at least the config's own, so
+    the runs without the improvement can share the prefix up to the earliest)."""
 
     config: Config
     seed: int
@@ -32,16 +34,18 @@ class Job:
     methods: tuple[MethodSpec, ...] = PAPER_METHODS
     show_trials: bool = False  # a progress bar over trials (serial runs only)
     sample_rows: tuple[SampleRows, ...] = ()
+    improve_at: tuple[int, ...] = ()
 
     def configs(self) -> list[Config]:
         """The config of every run of the job, in method (then definition) order."""
         found = []
         for method in self.methods:
             config = with_method(self.config, method)
-            if method.bn and self.sample_rows:
-                found += [with_sample_rows(config, rows) for rows in self.sample_rows]
-            else:
+            if not method.bn:
                 found.append(config)
+                continue
+            rows = [with_sample_rows(config, r) for r in self.sample_rows] or [config]
+            found += [with_improve_at(c, at) for c in rows for at in self.improve_at] or rows
         return found
 
     @property
@@ -94,7 +98,9 @@ def pair_job(job: Job) -> JobOutcome:
     shared = _sharing(todo)
     if shared:
         plain = with_method(shared[0], shared[0].experiment.method.with_bn(False))
-        split = plain.experiment.split
+        # The earliest improve_at of the runs sharing it (the paper's runs have one):
+        # each run forks before its own improvement or shadow network.
+        split = min(c.experiment.split for c in shared)
         update, close = trial_bar(split, f"{task} {plain.experiment.method}… s{job.seed} "
                                          "prefix", job.show_trials)
         try:

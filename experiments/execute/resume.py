@@ -74,13 +74,28 @@ def _check_others(out: Path, planned: Sequence[RunHead]) -> None:
     check_one_config([*planned, *others], out)
 
 
-def prepare_out(out: Path, jobs: Sequence[Job], *, one_config: bool = False) -> list[str]:
+def _check_only_planned(out: Path, planned: Sequence[RunHead]) -> None:
+    """ValueError naming the first run folder in ``out`` that is not planned (another
+    study's, other code's)."""
+    names = {head.name for head in planned}
+    others = [folder.name for folder in run_folders(out) if folder.name not in names]
+    if others:
+        raise ValueError(f"{out} holds {len(others)} run folders this command does not make "
+                         f"(e.g. {others[0]}: another study's, or other code's); give "
+                         "another --out")
+
+
+def prepare_out(out: Path, jobs: Sequence[Job], *, one_config: bool = False,
+                only_planned: bool = False) -> list[str]:
     """Before ``jobs`` run into ``out`` (held by this command): with ``one_config``, refuse
-    a folder that holds runs of another config or code; report on stderr, and remove, every
-    planned run folder that is there but incomplete or altered. Returns the removed names."""
+    a folder that holds runs of another config or code; with ``only_planned``, one that
+    holds any run folder the jobs do not make; report on stderr, and remove, every planned
+    run folder that is there but incomplete or altered. Returns the removed names."""
     planned = planned_runs(jobs)
     if one_config:
         _check_others(out, planned)
+    if only_planned:
+        _check_only_planned(out, planned)
     removed = []
     for head in planned:
         folder = out / head.name

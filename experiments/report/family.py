@@ -10,12 +10,13 @@ from collections.abc import Sequence
 from experiments.run.metrics import after, success_rate
 from experiments.stats.intervals import format_p, paired_comparison
 from experiments.stats.power import power_helps, power_no_effect
-from experiments.stats.verdicts import DELTA, Member, judge_family
+from experiments.stats.verdicts import DELTA, Member, Verdict, judge_family
 from experiments.store.rundata import RunData
 from experiments.util.text_tables import markdown_table
 from learning import SampleRows
 
-__all__ = ["definitions", "family_members", "family_section", "family_table", "main_runs"]
+__all__ = ["definitions", "family_members", "family_section", "family_table", "main_runs",
+           "verdict_cells"]
 
 
 def definitions(runs: Sequence[RunData]) -> list[SampleRows]:
@@ -66,6 +67,24 @@ def _interval(low: float, high: float) -> str:
     return f"[{low:+.4f}, {high:+.4f}]"
 
 
+def verdict_cells(v: Verdict, delta: float, level: float) -> list[str]:
+    """A judged member's cells of a family table, after its name: n, the mean, the 95% and
+    90% t-intervals, t's p and Holm p, TOST's p (at ``delta``) and Holm p, Wilcoxon's p,
+    the bootstrap interval, P(with > without), the SD, the power (of the t-test at a true
+    +delta and of TOST at a true 0, at ``level``) and the verdict."""
+    # The differences against zero: the same bootstrap and P(with > without).
+    extra = paired_comparison([0.0] * v.t.n, list(v.member.differences))
+    boot = "too few seeds" if extra.bootstrap is None else _interval(*extra.bootstrap)
+    better = "" if extra.p_improvement is None else f"{extra.p_improvement:.3f}"
+    sd = v.t.sd
+    power = ("" if sd == 0 else f"{power_helps(v.t.n, sd, delta, level):.2f} / "
+             f"{power_no_effect(v.t.n, sd, delta, level):.2f}")
+    return [str(v.t.n), f"{v.t.mean:+.4f}", _interval(*v.t.ci95), _interval(*v.t.ci90),
+            format_p(v.t.p), format_p(v.p_adjusted), format_p(v.tost_p),
+            format_p(v.tost_p_adjusted), format_p(v.wilcoxon_p), boot, better, f"{sd:.4f}",
+            power, f"**{v.verdict}**"]
+
+
 def family_section(runs: Sequence[RunData], alpha: float = 0.05,
                    delta: float = DELTA) -> list[str]:
     """The family's section (Markdown lines) of the runs' ``family_members``: its heading,
@@ -83,20 +102,7 @@ def family_table(members: Sequence[Member], alpha: float = 0.05,
         return []
     verdicts = judge_family(members, alpha=alpha, delta=delta)
     level = alpha / len(members)
-    rows = []
-    for v in verdicts:
-        # The differences against zero: the same bootstrap and P(with > without).
-        extra = paired_comparison([0.0] * v.t.n, list(v.member.differences))
-        boot = "too few seeds" if extra.bootstrap is None else _interval(*extra.bootstrap)
-        better = "" if extra.p_improvement is None else f"{extra.p_improvement:.3f}"
-        sd = v.t.sd
-        power = ("" if sd == 0 else f"{power_helps(v.t.n, sd, delta, level):.2f} / "
-                 f"{power_no_effect(v.t.n, sd, delta, level):.2f}")
-        rows.append([v.member.name, str(v.t.n), f"{v.t.mean:+.4f}", _interval(*v.t.ci95),
-                     _interval(*v.t.ci90), format_p(v.t.p), format_p(v.p_adjusted),
-                     format_p(v.tost_p), format_p(v.tost_p_adjusted),
-                     format_p(v.wilcoxon_p), boot, better, f"{sd:.4f}", power,
-                     f"**{v.verdict}**"])
+    rows = [[v.member.name, *verdict_cells(v, delta, level)] for v in verdicts]
     return ["", "## The family: every task × sample-row definition, Holm-adjusted", "",
             f"Per seed, the success rate over the trials after improve_at with the "
             f"improvement minus that without; {len(members)} comparisons judged together "

@@ -90,11 +90,17 @@ def tost_p(differences: Sequence[float], delta: float = DELTA) -> float:
 class Member:
     """One comparison of the family: its name (e.g. task and row definition) and the
     per-seed differences (with − without the improvement), and the seeds they are of, in
-    the same order (empty when not known)."""
+    the same order (empty when not known); ``margin``: its own equivalence margin Δ (None:
+    the family's ``delta``)."""
 
     name: str
     differences: tuple[float, ...]
     seeds: tuple[int, ...] = ()
+    margin: float | None = None
+
+    def delta(self, default: float = DELTA) -> float:
+        """The member's margin, or ``default`` when it has none of its own."""
+        return default if self.margin is None else self.margin
 
 
 @dataclass(frozen=True)
@@ -134,19 +140,25 @@ def _verdict(t: TTest, p_adjusted: float, tost_adjusted: float, alpha: float,
 def judge_family(members: Sequence[Member], *, alpha: float = 0.05,
                  delta: float = DELTA) -> list[Verdict]:
     """Every member's tests, Holm-adjusted across the family (the t-tests' p-values as one
-    family, the TOST p-values as another), and its verdict.
+    family, the TOST p-values as another), and its verdict; TOST and "negligibly" at each
+    member's own margin where it has one (``Member.margin``), else at ``delta``.
 
     >>> helps = Member("a", (0.10, 0.12, 0.09, 0.11, 0.10, 0.13))
     >>> flat = Member("b", (0.001, -0.002, 0.0, 0.002, -0.001, 0.001))
     >>> [v.verdict for v in judge_family([helps, flat])]
     ['helps', 'no effect']
+    >>> [v.verdict for v in judge_family([helps, Member("c", helps.differences, margin=0.2)])]
+    ['helps', 'helps, negligibly']
     """
     if not members:
         raise ValueError("members: the family is empty")
+    for m in members:
+        if m.margin is not None and not (isinstance(m.margin, float | int) and m.margin > 0):
+            raise ValueError(f"member {m.name!r}: margin = {m.margin!r}; must be > 0")
     tests = [paired_t(m.differences) for m in members]
-    tosts = [tost_p(m.differences, delta) for m in members]
+    tosts = [tost_p(m.differences, m.delta(delta)) for m in members]
     adjusted, tost_adjusted = holm([t.p for t in tests]), holm(tosts)
     return [Verdict(m, t, _wilcoxon(m.differences), pa, tp, ta,
-                    _verdict(t, pa, ta, alpha, delta))
+                    _verdict(t, pa, ta, alpha, m.delta(delta)))
             for m, t, pa, tp, ta in zip(members, tests, adjusted, tosts, tost_adjusted,
                                         strict=True)]
