@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from experiments.commands.paper import timing_summary
-from experiments.config.study_file import StudySpec, read_study
+from experiments.config.study_file import read_study
+from experiments.config.study_spec import StudySpec
 from experiments.execute.backends import open_backend
 from experiments.execute.jobs import Job
 from experiments.execute.resume import prepare_out

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -16,8 +15,9 @@ from experiments.config.loading import load_config, read_toml
 from experiments.config.methods import MethodSpec, Task
 from experiments.config.scenarios import scenario_file, scenario_names
 from experiments.config.settings import Config, known_keys, with_improve_at, with_method
+from experiments.config.study_spec import StudyLearner, StudyRung, StudySpec
 
-__all__ = ["StudyLearner", "StudyMember", "StudyRung", "StudySpec", "read_study"]
+__all__ = ["FIXED", "StudyFileError", "read_study"]
 
 #: The keys a study fixes itself: neither its config file nor a learner's ``set`` may.
 FIXED = ("experiment.task", "experiment.method", "experiment.trials", "experiment.improve_at")
@@ -27,89 +27,6 @@ TOP = ("trials", "seeds", "seed_start", "improve_at", "window", "margin", "learn
 
 class StudyFileError(ValueError):
     """A study file that cannot be run, in one line: the file, the table, the key, the fix."""
-
-
-@dataclass(frozen=True)
-class StudyLearner:
-    """A ``[[learner]]``: a method without the improvement and its config overrides."""
-
-    method: MethodSpec
-    overrides: tuple[tuple[str, Any], ...] = ()
-
-
-@dataclass(frozen=True)
-class StudyRung:
-    """A ``[[rung]]``: a scenario and task, and per learner (by method) the registered
-    baseline success b, one per improve_at."""
-
-    scenario: str
-    task: Task
-    baseline: Mapping[str, tuple[float, ...]]
-
-    @property
-    def label(self) -> str:
-        return f"{self.scenario} ({self.task})"
-
-
-@dataclass(frozen=True)
-class StudyMember:
-    """One comparison of the family: a rung, a learner, an improve_at and a window of trials
-    ``first..last``, the registered b and the TOST margin max(floor, relative · (1 − b))."""
-
-    name: str
-    rung: StudyRung
-    rung_index: int
-    learner: MethodSpec
-    improve_at: int
-    window: tuple[int, int]
-    baseline: float
-    margin: float
-
-
-@dataclass(frozen=True)
-class StudySpec:
-    """A whole study file, checked; ``configs`` holds every run's config."""
-
-    path: Path
-    trials: int
-    seeds: int
-    seed_start: int
-    improve_at: tuple[int, ...]
-    window: int
-    relative: float
-    floor: float
-    learners: tuple[StudyLearner, ...]
-    rungs: tuple[StudyRung, ...]
-    config: Path | None
-    baselines: Mapping[tuple[int, str], Config]
-
-    @property
-    def seed_range(self) -> range:
-        return range(self.seed_start, self.seed_start + self.seeds)
-
-    def windows(self, at: int) -> tuple[tuple[int, int], tuple[int, int]]:
-        """The two windows after ``at``: its ``window`` trials, then the rest of the run."""
-        return (at + 1, at + self.window), (at + self.window + 1, self.trials)
-
-    def run_configs(self, rung: int, learner: MethodSpec) -> list[Config]:
-        """The baseline's config, then per improve_at the run with the improvement there."""
-        base = self.baselines[(rung, learner.name)]
-        boosted = with_method(base, learner.with_bn(True))
-        return [base, *(with_improve_at(boosted, at) for at in self.improve_at)]
-
-    def members(self) -> list[StudyMember]:
-        """The family in order: every rung × learner × improve_at × window."""
-        found = []
-        for i, rung in enumerate(self.rungs):
-            for learner in self.learners:
-                for k, at in enumerate(self.improve_at):
-                    b = rung.baseline[learner.method.name][k]
-                    margin = max(self.floor, self.relative * (1.0 - b))
-                    for first, last in self.windows(at):
-                        found.append(StudyMember(
-                            f"{rung.label} {learner.method} @{at} t{first}-{last}", rung, i,
-                            learner.method, at, (first, last), b, margin))
-        return found
 
 
 def _fail(path: Path, table: str, key: str, fix: str) -> StudyFileError:
@@ -232,7 +149,10 @@ def read_study(path: Path) -> StudySpec:
     """The study file at ``path``, checked whole, every run's config built; a
     ``StudyFileError`` (a ValueError) in one line otherwise."""
     path = Path(path)
-    data = read_toml(path)
+    try:
+        data = read_toml(path)
+    except ValueError as exc:
+        raise StudyFileError(str(exc).replace("config file", "study file", 1)) from None
     top = "(top level)"
     _unknown(path, top, data, TOP)
     _required(path, top, data, ("trials", "seeds", "seed_start", "improve_at", "window",

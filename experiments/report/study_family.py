@@ -11,7 +11,7 @@ import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from experiments.config.study_file import StudyMember, StudySpec
+from experiments.config.study_spec import StudyMember, StudySpec
 from experiments.report.family import verdict_cells
 from experiments.run.metrics import success_rate
 from experiments.stats.verdicts import Member, judge_family

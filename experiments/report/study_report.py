@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-from experiments.config.study_file import StudySpec
+from experiments.config.study_spec import StudySpec
 from experiments.report.figures import FIGURES, band, new_figure, save_figure
 from experiments.report.study_family import (
     DIFFERENCES_FILE,

@@ -33,7 +33,7 @@ def load_script(relative: str) -> ModuleType:
     spec.loader.exec_module(script)
     return script
 #: Files that differ from run to run by design.
-TIMINGS = {"timing.json", "paper_timing.json"}
+TIMINGS = {"timing.json", "paper_timing.json", "study_timing.json"}
 
 
 def command(*argv: str) -> list[str]:
