@@ -23,7 +23,7 @@ from experiments.execute.resume import prepare_out
 from experiments.report.figures import FIGURES
 from experiments.report.study_family import RunKey, table_from_csv
 from experiments.report.study_report import REPORT_FILE, write_study_report
-from experiments.store.rundata import load_run
+from experiments.store.rundata import load_runs
 from experiments.store.rundir import run_dir_name
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import write_atomic
@@ -76,7 +76,9 @@ def run_study(spec: StudySpec, out: Path, *, workers: int, scheduler: str | None
         prepare_out(out, jobs, only_planned=True)
         outcomes = backend.run_pairs(jobs, desc="study runs", quiet=quiet)
         wall_runs = time.perf_counter() - start
-        runs = {key: load_run(out / name) for key, name in folders.items()}
+        # Every folder checked against its manifest before the report reads it.
+        loaded = {r.name: r for r in load_runs(out, folders.values())}
+        runs = {key: loaded[name] for key, name in folders.items()}
         command = f"pursuit-bn study {spec.path.name} --out {out.name}"
         report = write_study_report(spec, runs, out, command)
         timing = timing_summary(outcomes, wall_runs, backend.slots)

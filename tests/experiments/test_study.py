@@ -6,11 +6,15 @@ result of a run with the improvement is read here."""
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
-from experiments_helpers import snapshot
+from experiments_helpers import ROOT, command, snapshot
 
 from experiments.cli.parser import main
 from experiments.config.study_file import StudyFileError, read_study
@@ -247,6 +251,35 @@ def test_the_same_bytes_twice_and_after_removing_run_folders(
     assert _study_cmd(study, again, "--workers", "1") == 0
     assert "2 runs done, 10 already complete" in capsys.readouterr().out
     assert snapshot(again) == snapshot(out)
+
+
+def test_a_killed_study_resumes_to_the_same_bytes(tiny: tuple[Path, Path],
+                                                  tmp_path: Path) -> None:
+    study, out = tiny
+    again = tmp_path / "out"
+    argv = command("study", str(study), "--out", str(again), "--workers", "1", "--quiet")
+    proc = subprocess.Popen(argv, cwd=ROOT, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while not any((d / "run.json").exists() for d in again.glob("a-*")):
+            assert proc.poll() is None, "the command ended before it could be killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    done = [d for d in again.glob("a-*") if (d / "run.json").exists()]
+    assert 0 < len(done) < 12 and not (again / "report.md").exists()
+    result = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, check=True)
+    assert f"{len(done)} already complete" in result.stdout
+    assert snapshot(again) == snapshot(out)
+
+
+def test_the_example_study_file_reads(tmp_path: Path) -> None:
+    spec = read_study(ROOT / "docs" / "examples" / "study.toml")
+    assert len(spec.members()) == len(spec.rungs) * len(spec.learners) * 2 * 2
+    assert spec.run_configs(0, spec.learners[1].method)[0].learning.alpha == 0.3
 
 
 def test_a_folder_with_another_study_s_runs_is_refused(
