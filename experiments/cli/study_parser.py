@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import textwrap
 
 from experiments.cli.options import path_arg
 
@@ -59,13 +60,14 @@ def add_study_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -
     p = sub.add_parser(
         "study", help="run a registered study file: rungs x learners x improve_at, a family",
         formatter_class=argparse.RawDescriptionHelpFormatter,
-        description="Run the study a study file fixes: per rung (scenario x task), learner "
+        description=textwrap.fill(
+                    "Run the study a study file fixes: per rung (scenario x task), learner "
                     "and seed the learner alone and, per improve_at, with the network's "
                     "improvement there (sharing the baseline's trials up to it), then "
                     "judge the family (every rung x learner x improve_at x window: paired "
                     "t, Holm, TOST at each member's margin) and write DIR/report.md, "
                     "DIR/differences.csv, DIR/sets.csv, DIR/figures/. A rerun skips the "
-                    "complete runs. The file is checked whole before anything runs.",
+                    "complete runs. The file is checked whole before anything runs.", 79),
         epilog=FORMAT)
     p.add_argument("study", type=path_arg, metavar="STUDY.toml", help="the study file")
     p.add_argument("--out", type=path_arg, metavar="DIR",

@@ -25,8 +25,8 @@ __all__ = ["Job", "JobOutcome", "continue_job", "pair_job"]
 class Job:
     """Run ``config`` with ``seed`` for each of ``methods`` into ``out``; a method with the
     improvement once per definition of ``sample_rows`` (none given: the config's) and per
-    value of ``improve_at`` (none given: the config's; each at least the config's own, so
-    the runs without the improvement can share the prefix up to the earliest)."""
+    value of ``improve_at`` (none given: the config's; the runs without the improvement
+    keep the config's own). The runs share the prefix up to the earliest improve_at."""
 
     config: Config
     seed: int

@@ -102,7 +102,7 @@ def study_table(spec: StudySpec, members: Sequence[Member]) -> list[str]:
     verdicts = judge_family(members, alpha=ALPHA)
     level = ALPHA / len(members)
     b = {m.name: m.baseline for m in spec.members()}
-    rows = [[v.member.name, f"{b[v.member.name]:.2f}", f"{v.member.delta():.4f}",
+    rows = [[v.member.name, f"{b[v.member.name]:g}", f"{v.member.delta():.4f}",
              *verdict_cells(v, v.member.delta(), level)] for v in verdicts]
     return ["## The family: every rung × learner × improve_at × window, Holm-adjusted", "",
             f"Per seed, the success rate over the window with the improvement minus that "

@@ -78,7 +78,7 @@ def _baselines_table(spec: StudySpec, runs: Mapping[RunKey, RunData]) -> list[st
                                     for s in spec.seed_range])
                 b = rung.baseline[name][k]
                 rows.append([rung.label, name, str(at), f"{before[0]}–{before[1]}",
-                             f"{b:.2f}", format_estimate(measured, 3),
+                             f"{b:g}", format_estimate(measured, 3),
                              f"{max(spec.floor, spec.relative * (1 - b)):.4f}"])
     return ["## The baselines before each improve_at", "",
             f"Each learner alone: its success rate over the {SET_SIZE} trials up to "

@@ -253,6 +253,21 @@ def test_the_same_bytes_twice_and_after_removing_run_folders(
     assert snapshot(again) == snapshot(out)
 
 
+@pytest.mark.slow
+def test_a_dask_cluster_gives_the_same_bytes(tiny: tuple[Path, Path], tmp_path: Path) -> None:
+    """The continuations at each improve_at from a prefix that stays on the cluster."""
+    distributed = pytest.importorskip("distributed")
+    from experiments.commands.study import run_study
+
+    study, out = tiny
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        outcome = run_study(read_study(study), tmp_path / "out", workers=1,
+                            scheduler=cluster.scheduler_address, quiet=True)
+    assert len(outcome.ran) == 12
+    assert snapshot(tmp_path / "out") == snapshot(out)
+
+
 def test_a_killed_study_resumes_to_the_same_bytes(tiny: tuple[Path, Path],
                                                   tmp_path: Path) -> None:
     study, out = tiny
