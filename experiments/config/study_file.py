@@ -161,6 +161,9 @@ def read_study(path: Path) -> StudySpec:
     seeds = _int(path, top, "seeds", data["seeds"], 2)
     seed_start = _int(path, top, "seed_start", data["seed_start"], 0)
     window = _int(path, top, "window", data["window"], 1)
+    if window > trials - 2:  # an improve_at >= 1 and a second window >= 1 trial
+        raise _fail(path, top, "window", f"{window} leaves no room in {trials} trials; at "
+                                         f"most trials - 2 = {trials - 2}")
     at = data["improve_at"]
     if not isinstance(at, list) or not at:
         raise _fail(path, top, "improve_at", f"{at!r} must be a list of trials, e.g. [300, "

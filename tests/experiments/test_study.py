@@ -83,6 +83,8 @@ REFUSALS = [
     ("seeds = 2", "seeds = 1", "(top level): seeds: 1 must be an integer >= 2"),
     ("seed_start = 0", "seed_start = -1", "(top level): seed_start: -1 must be an integer"),
     ("window = 10", "window = 0", "(top level): window: 0 must be an integer >= 1"),
+    ("window = 10", "window = 59", "(top level): window: 59 leaves no room in 60 trials; at "
+                                   "most trials - 2 = 58"),
     ("improve_at = [20, 40]", "improve_at = []", "(top level): improve_at: [] must be a list"),
     ("improve_at = [20, 40]", "improve_at = [40, 20]", "improve_at: [40, 20] must be increasing"),
     ("improve_at = [20, 40]", "improve_at = [20, 50]",
