@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 from experiments_helpers import command, start
 
+import sim.kernel
 from experiments.cli.parser import main
 
 TINY = ["--trials", "6", "--set", "sim.e_ca0=20", "--quiet"]
@@ -92,15 +93,20 @@ def test_a_second_command_on_a_held_folder_is_refused_in_one_line(
 @pytest.mark.parametrize("place", ["file", "under a file"])
 def test_an_output_place_that_is_no_folder_is_refused_before_any_run(
         command_argv: list[str], place: str, tmp_path: Path,
-        capsys: pytest.CaptureFixture[str]) -> None:
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
     (tmp_path / "a-file").write_text("the user's")
     out = tmp_path / "a-file" if place == "file" else tmp_path / "a-file" / "sub"
-    started = time.monotonic()
+
+    def no_trial(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a trial ran before the output place was checked")
+
+    # Refused, not computed first: every trial is played by the kernel (in this process,
+    # --workers 1), so none may start. (A wall-clock bound here flaked under load.)
+    monkeypatch.setattr(sim.kernel.TrialKernel, "play", no_trial)
     assert main([*command_argv, "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "a file, not a folder" in err, err
     assert "Traceback" not in err
-    assert time.monotonic() - started < 5  # refused, not computed first
     assert (tmp_path / "a-file").read_text() == "the user's"
 
 
