@@ -27,11 +27,15 @@ def load_script(relative: str) -> ModuleType:
     """A script of the checkout (under docs/ or benchmarks/, not a package) loaded by its
     path, as its tests call its functions."""
     path = ROOT / relative
-    spec = importlib.util.spec_from_file_location(path.stem, path)
+    name = "docs_script_" + relative.replace("/", "_").removesuffix(".py")
+    spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
     script = importlib.util.module_from_spec(spec)
+    sys.modules[name] = script  # dataclasses look their module up while the script loads
     spec.loader.exec_module(script)
     return script
+
+
 #: Files that differ from run to run by design.
 TIMINGS = {"timing.json", "paper_timing.json"}
 

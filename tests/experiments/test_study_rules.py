@@ -1,0 +1,76 @@
+"""docs/study/rungs.py applies docs/preregistration-study.md's stage-2 rules as written: the
+band, the ranking, one rung per scenario, the variants, the widened band; and reads baselines
+only."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from experiments_helpers import load_script
+
+rules = load_script("docs/study/rungs.py")
+
+
+def fake_run(ladder: Path, scenario: str, task: str, method: str, seed: int,
+             rate_500: float, rate_1000: float) -> None:
+    """A complete run folder whose set 5 and set 10 succeed at the given rates (the other
+    trials fail)."""
+    folder = ladder / scenario / f"{task}-{method}-s{seed}-0000000000"
+    folder.mkdir(parents=True)
+    wins = [0] * 2000
+    for first, rate in ((401, rate_500), (901, rate_1000)):
+        for k in range(round(rate * 100)):
+            wins[first - 1 + k] = 1
+    (folder / "trials.csv").write_text(
+        "trial,success\n" + "".join(f"{i},{w}\n" for i, w in enumerate(wins, start=1)))
+    (folder / "run.json").write_text(json.dumps(
+        {"seed": seed, "config": {"experiment": {"method": method, "task": task}}}))
+    (folder / "timing.json").write_text(json.dumps({"trial_loop_seconds": 10.0}))
+    (folder / "manifest.json").write_text("{}")
+
+
+def fill(ladder: Path, scenario: str, task: str, rates: dict[str, tuple[float, float]]) -> None:
+    for method, (r5, r10) in rates.items():
+        for seed in (910, 911):
+            fake_run(ladder, scenario, task, method, seed, r5, r10)
+
+
+MID = {"ps": (0.4, 0.5), "q": (0.5, 0.6), "sarsa": (0.5, 0.5)}
+
+
+def test_the_band_the_ranking_and_one_rung_per_scenario(tmp_path: Path) -> None:
+    fill(tmp_path, "corridor", "a", MID)
+    fill(tmp_path, "corridor", "b", dict.fromkeys(MID, (0.5, 0.5)))  # at 0.5: ranked first
+    fill(tmp_path, "cluttered", "c", {**MID, "q": (0.75, 0.8)})
+    fill(tmp_path, "short-sight", "c", {**MID, "ps": (0.15, 0.5)})  # widened band only
+    fill(tmp_path, "low-energy", "a", {**MID, "q": (0.95, 0.95)})  # too easy for q
+    table = rules.qualification(rules.read_ladder(tmp_path))
+    tiers = {row: tier for row, _, _, tier in table}
+    assert tiers == {("corridor", "a"): 0, ("corridor", "b"): 0, ("cluttered", "c"): 0,
+                     ("short-sight", "c"): 1, ("low-energy", "a"): 2}
+    # Two scenarios qualify in the band: corridor's second row fills the third place.
+    assert rules.choose_rungs(table, widen=False) == [
+        ("corridor", "b"), ("cluttered", "c"), ("corridor", "a")]
+    # Widened, short-sight's row joins after the band's rows and takes a scenario's place.
+    assert rules.choose_rungs(table, widen=True) == [
+        ("corridor", "b"), ("cluttered", "c"), ("short-sight", "c")]
+    assert rules.variants_asked(table) == [
+        "short-sight (c): easier, sim.e_ca0 doubled", "low-energy (a): harder, sim.e_ca0 halved"]
+
+
+def test_a_variant_ladder_joins_as_rows_of_its_scenario(tmp_path: Path) -> None:
+    fill(tmp_path / "main", "low-energy", "a", {**MID, "q": (0.95, 0.95)})
+    fill(tmp_path / "half-energy", "low-energy", "a", MID)
+    data = rules.read_ladder(tmp_path / "main")
+    data.update(rules.read_ladder(tmp_path / "half-energy", "half-energy"))
+    table = rules.qualification(data)
+    assert rules.choose_rungs(table, widen=False) == [("low-energy+half-energy", "a")]
+    assert rules.variants_asked(table) == ["low-energy (a): harder, sim.e_ca0 halved"]
+
+
+def test_a_run_with_the_network_is_refused(tmp_path: Path) -> None:
+    fake_run(tmp_path, "corridor", "a", "ps+bn", 910, 0.5, 0.5)
+    with pytest.raises(SystemExit, match="baselines only"):
+        rules.read_ladder(tmp_path)
