@@ -1,8 +1,8 @@
 """``pursuit-bn study STUDY.toml --out DIR``: one registered family as one command
 (docs/study-command.md). Per rung × learner × seed the learner alone and, per improve_at, the
-same with the improvement there: one job whose prefix (up to the first improve_at) runs once
-and whose runs continue from it (``experiments.execute.jobs``), so each run with the
-improvement is its baseline's trials up to its improve_at. Complete run folders are skipped,
+same with the improvement there: one job whose prefix runs once, up to the last improve_at,
+and whose runs continue from it at their own improve_at (``experiments.execute.jobs``), so
+each run with the improvement is its baseline's trials up to its improve_at. Complete run folders are skipped,
 so a rerun resumes; then the report. ``--table`` recomputes the family table from a
 differences CSV and the study file alone."""
 

@@ -204,14 +204,15 @@ def _baseline_config(path: Path, rung: tuple[int, StudyRung],
                      learner: tuple[int, StudyLearner], tables: Mapping[str, Any],
                      trials: int, improve_at: tuple[int, ...]) -> Config:
     """The learner alone on the rung: the config file, under the scenario, under the
-    learner's ``set``, under the study's keys; its shadow network at the first improve_at
-    (so its prefix is the one every run with the improvement shares)."""
+    learner's ``set``, under the study's keys; its shadow network at the last improve_at
+    (so it continues from the prefix up to there, which the last run with the improvement
+    shares)."""
     (i, r), (j, entry) = rung, learner
     options = {key: (f"[[learner]] {j} set", value) for key, value in entry.overrides}
     options.update({"experiment.task": ("task", r.task.value),
                     "experiment.method": ("method", entry.method.name),
                     "experiment.trials": ("trials", trials),
-                    "experiment.improve_at": ("improve_at", improve_at[0])})
+                    "experiment.improve_at": ("improve_at", improve_at[-1])})
     try:
         base = load_config([scenario_file(r.scenario)], base=tables, options=options)
         for at in improve_at:  # the runs with the improvement are valid too

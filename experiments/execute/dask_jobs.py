@@ -21,14 +21,14 @@ __all__ = ["continue_from", "run_pairs_on_dask", "summary_of"]
 
 def summary_of(outcome: JobOutcome) -> JobOutcome:
     """A stage-1 outcome without its prefix (what the client needs to know)."""
-    return dataclasses.replace(outcome, prefix=None)
+    return dataclasses.replace(outcome, prefix=None, later=())
 
 
 def continue_from(outcome: JobOutcome, config: Config, out: Path,
                   show_trials: bool = False) -> JobOutcome:
     """``continue_job`` from the prefix a stage-1 outcome carries (run on a worker)."""
     assert outcome.prefix is not None
-    return continue_job(outcome.prefix, config, out, show_trials)
+    return continue_job(outcome.prefix_for(config), config, out, show_trials)
 
 
 def run_pairs_on_dask(client: Any, jobs: Sequence[Job], *, desc: str,

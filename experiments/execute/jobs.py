@@ -57,7 +57,8 @@ class Job:
 class JobOutcome:
     """What a job did: the run folder names (in method order), the names it actually ran,
     its wall time and its trial-loop seconds (a shared prefix counted once). ``prefix`` is
-    stage 1's Runner when continuations are still to run."""
+    stage 1's Runner when continuations are still to run (and ``later`` its copies at
+    later improve_at values: ``prefix_for``)."""
 
     folders: list[str]
     ran: list[str] = field(default_factory=list)
@@ -65,6 +66,18 @@ class JobOutcome:
     trial_loop_seconds: float = 0.0
     prefix: Runner | None = None
     continuations: tuple[Config, ...] = ()
+    #: With runs of several improve_at: the prefix at each later one (``prefix`` is at the
+    #: earliest), so the trials up to each improve_at run once.
+    later: tuple[Runner, ...] = ()
+
+    def prefix_for(self, config: Config) -> Runner:
+        """The prefix ``config`` continues from: the latest not past its improve_at."""
+        assert self.prefix is not None
+        found = self.prefix
+        for runner in self.later:
+            if runner.done <= config.experiment.split:
+                found = runner
+        return found
 
     def add(self, part: JobOutcome) -> None:
         """Add a continuation's outcome (the job's folder names come from stage 1)."""
@@ -87,7 +100,9 @@ def _sharing(todo: Sequence[Config]) -> list[Config]:
 def pair_job(job: Job) -> JobOutcome:
     """Stage 1 of a job: run into ``job.out`` whatever of its runs is not complete there.
     Runs of one learner share their prefix: it runs here, and the outcome carries the Runner:
-    stage 2 (``continue_job``, one job per run, in parallel) finishes them. A top-level
+    stage 2 (``continue_job``, one job per run, in parallel) finishes them. When they differ
+    in improve_at, the prefix runs on to the last of them and a copy is kept at each (a run
+    continues from the one at its own improve_at), so no trial runs twice. A top-level
     function, so a process pool or a Dask worker can take it."""
     start = time.perf_counter()
     configs = job.configs()
@@ -97,18 +112,23 @@ def pair_job(job: Job) -> JobOutcome:
     task = job.config.experiment.task
     shared = _sharing(todo)
     if shared:
-        plain = with_method(shared[0], shared[0].experiment.method.with_bn(False))
-        # The earliest improve_at of the runs sharing it (the paper's runs have one):
-        # each run forks before its own improvement or shadow network.
-        split = min(c.experiment.split for c in shared)
-        update, close = trial_bar(split, f"{task} {plain.experiment.method}… s{job.seed} "
-                                         "prefix", job.show_trials)
+        # Each run forks at its own improve_at, before its improvement or shadow network
+        # (the paper's runs share one). The prefix records samples up to the last of them.
+        splits = sorted({c.experiment.split for c in shared})
+        plain = with_improve_at(with_method(shared[0], shared[0].experiment.method
+                                            .with_bn(False)), splits[-1])
+        update, close = trial_bar(splits[-1], f"{task} {plain.experiment.method}… "
+                                              f"s{job.seed} prefix", job.show_trials)
         try:
             runner = Runner(plain, job.seed)
-            runner.run_trials(split, progress=update)
+            prefixes = []
+            for split in splits:
+                runner.run_trials(split, progress=update)
+                prefixes.append(runner if split == splits[-1] else runner.fork(plain))
         finally:
             close()
-        outcome.prefix, outcome.continuations = runner, tuple(shared)
+        outcome.prefix, outcome.later = prefixes[0], tuple(prefixes[1:])
+        outcome.continuations = tuple(shared)
         outcome.trial_loop_seconds = runner.trial_seconds
     for config in (c for c in todo if c not in shared):
         update, close = trial_bar(config.experiment.trials,

@@ -53,13 +53,15 @@ def run_pairs(executor: Executor, jobs: Sequence[Job], *, desc: str, slots: int,
                 outcome = future.result()  # re-raise a failed job at once
                 total = merged[index]
                 if total is None:  # stage 1: all but its continuations are done
-                    merged[index] = dataclasses.replace(outcome, prefix=None, continuations=())
+                    merged[index] = dataclasses.replace(outcome, prefix=None, later=(),
+                                                        continuations=())
                     bar.update(len(outcome.folders) - len(outcome.continuations))
                 else:
                     total.add(outcome)
                     bar.update(1)
                 if outcome.prefix is not None:
-                    ready.extend((index, outcome.prefix, m) for m in outcome.continuations)
+                    ready.extend((index, outcome.prefix_for(m), m)
+                                 for m in outcome.continuations)
         return [m for m in merged if m is not None]
     except BaseException:
         stop_and_clean(executor, (job.out for job in jobs))

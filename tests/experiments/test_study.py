@@ -161,9 +161,9 @@ def test_the_config_file_sits_under_the_scenario_and_the_learners_set(tmp_path: 
     assert (ps.sim.vr, ps.sim.e_ca0, ps.learning.alpha) == (70.0, 500.0, 0.9)  # the scenario's
     assert q.learning.alpha == 0.3  # the learner's set
     assert (q.experiment.trials, q.experiment.improve_at, str(q.experiment.method)) == (
-        60, 20, "q")
+        60, 40, "q")  # the baseline's shadow network at the last improve_at
     assert [c.experiment.improve_at for c in spec.run_configs(0, q.experiment.method)] == [
-        20, 20, 40]
+        40, 20, 40]
 
 
 def test_the_family_is_every_rung_learner_improve_at_and_window(tmp_path: Path) -> None:
@@ -228,15 +228,37 @@ def test_each_run_with_the_improvement_is_its_baseline_up_to_improve_at(
         boosted = _trial_rows(out / name)
         baseline = _trial_rows(out / folders[(0, learner, None, seed)])
         assert boosted[:1 + at] == baseline[:1 + at]  # the header and trials 1..at
-    # A forked run is the same files as that run made on its own.
-    config = spec.run_configs(0, spec.learners[1].method)[2]  # q+bn at 40
-    alone = write_run(run(config, 1), tmp_path)
-    forked = out / folders[(0, "q", 40, 1)]
-    assert alone.name == forked.name
-    names = sorted(f.name for f in alone.iterdir() if f.name != "timing.json")
-    assert names == sorted(f.name for f in forked.iterdir() if f.name != "timing.json")
-    for name in names:
-        assert (alone / name).read_bytes() == (forked / name).read_bytes(), name
+    # Every forked run is the same files as that run made on its own.
+    for learner in spec.learners:
+        for at, config in zip((None, *spec.improve_at),
+                              spec.run_configs(0, learner.method), strict=True):
+            alone = write_run(run(config, 1), tmp_path)
+            forked = out / folders[(0, learner.method.name, at, 1)]
+            assert alone.name == forked.name
+            names = sorted(f.name for f in alone.iterdir() if f.name != "timing.json")
+            assert names == sorted(f.name for f in forked.iterdir() if f.name != "timing.json")
+            for name in names:
+                assert (alone / name).read_bytes() == (forked / name).read_bytes(), name
+
+
+def test_no_trial_of_a_job_runs_twice(tiny: tuple[Path, Path], tmp_path: Path,
+                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """Per job the prefix to trial 40 (a copy kept at 20), then +bn@20 from 20, +bn@40 and
+    the baseline from 40: 40 + 40 + 20 + 20 trials, and the same files."""
+    from experiments.run.runner import Runner
+
+    study, out = tiny
+    played: list[int] = []
+    plain_run_trials = Runner.run_trials
+
+    def counting(self: Runner, upto: int, **kwargs: object) -> None:
+        played.append(upto - self.done)
+        plain_run_trials(self, upto, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Runner, "run_trials", counting)
+    assert _study_cmd(study, tmp_path / "out", "--workers", "1") == 0
+    assert sum(played) == 2 * 2 * (40 + 40 + 20 + 20)
+    assert snapshot(tmp_path / "out") == snapshot(out)
 
 
 def test_the_same_bytes_twice_and_after_removing_run_folders(
