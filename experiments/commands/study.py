@@ -2,9 +2,9 @@
 (docs/study-command.md). Per rung × learner × seed the learner alone and, per improve_at, the
 same with the improvement there: one job whose prefix runs once, up to the last improve_at,
 and whose runs continue from it at their own improve_at (``experiments.execute.jobs``), so
-each run with the improvement is its baseline's trials up to its improve_at. Complete run folders are skipped,
-so a rerun resumes; then the report. ``--table`` recomputes the family table from a
-differences CSV and the study file alone."""
+each run with the improvement is its baseline's trials up to its improve_at. Complete run
+folders are skipped, so a rerun resumes; then the report. ``--table`` recomputes the family
+table from a differences CSV and the study file alone."""
 
 from __future__ import annotations
 
