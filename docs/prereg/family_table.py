@@ -1,18 +1,24 @@
-"""The pre-registered test's family table (docs/results.md) from its per-seed paired
-differences, docs/prereg/differences.csv, so its verdicts can be re-derived without rerunning
-its 603 runs; and that CSV from the registered command's output folder.
+"""The pre-registered tests' family tables (docs/results.md) from their per-seed paired
+differences, so their verdicts can be re-derived without rerunning their runs; and each CSV
+from its registered command's output folder.
 
-    python docs/prereg/family_table.py                       # the table, from the CSV
-    python docs/prereg/family_table.py --from-folder prereg  # the CSV, from the runs
+    python docs/prereg/family_table.py                       # round 2's table, from the CSV
+    python docs/prereg/family_table.py --from-folder prereg  # round 2's CSV, from the runs
+    python docs/prereg/family_table.py --csv docs/prereg/differences-2.csv   # round 3's
 
-The registered command (docs/preregistration.md) is
+The registered commands are (docs/preregistration.md, round 2: differences.csv, 603 runs)
 
     pursuit-bn paper --sample-rows trial,episode_newest --seeds 67 --seed-start 100 \\
         --trials 2000 --out prereg
 
+and (docs/preregistration-2.md, round 3: differences-2.csv, 657 runs)
+
+    pursuit-bn paper --sample-rows trial,episode_newest --seeds 73 --seed-start 310 \\
+        --trials 2000 --out prereg2
+
 Each row of the CSV is one member (task and row definition) and seed: the second-half success
 rate with the improvement minus that without, written as Python's shortest exact float text,
-so the table below recomputes to the same bytes as the command's report.md.
+so the table recomputes to the same bytes as the command's report.md.
 """
 
 from __future__ import annotations

@@ -96,16 +96,21 @@ def test_power_far_out_is_one_not_nan() -> None:
     assert power_helps(67, 0.0119, 0.05, 0.05 / 6) == pytest.approx(1.0)
 
 
-def test_the_registered_differences_recompute_the_published_family_table() -> None:
-    """docs/prereg/differences.csv (the registered run's per-seed differences) gives, row
-    for row, the family table docs/results.md publishes; and it is read back as written."""
+@pytest.mark.parametrize(("csv_name", "seeds"), [("differences.csv", 67),
+                                                 ("differences-2.csv", 73)])
+def test_the_registered_differences_recompute_the_published_family_table(
+        csv_name: str, seeds: int) -> None:
+    """docs/prereg/differences.csv and differences-2.csv (the registered runs' per-seed
+    differences, rounds 2 and 3) give, row for row, the family tables docs/results.md
+    publishes; and each is read back as written."""
     from experiments_helpers import ROOT as root
     from experiments_helpers import load_script
 
     script = load_script("docs/prereg/family_table.py")
-    members = script.read_members(script.CSV)
-    assert [len(m.differences) for m in members] == [67] * 6
-    assert script.members_csv(members) == script.CSV.read_text()
+    path = script.CSV.with_name(csv_name)
+    members = script.read_members(path)
+    assert [len(m.differences) for m in members] == [seeds] * 6
+    assert script.members_csv(members) == path.read_text()
     rows = [line for line in script.family_table(members) if line.startswith("| (")]
     published = (root / "docs" / "results.md").read_text().splitlines()
     assert len(rows) == 6 and all(row in published for row in rows)
