@@ -74,3 +74,20 @@ def test_a_run_with_the_network_is_refused(tmp_path: Path) -> None:
     fake_run(tmp_path, "corridor", "a", "ps+bn", 910, 0.5, 0.5)
     with pytest.raises(SystemExit, match="baselines only"):
         rules.read_ladder(tmp_path)
+
+
+def test_stage_1s_point_is_the_rules_on_the_committed_studies(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """docs/study/learners.toml holds the point docs/calibration/learners_rule.py picks from
+    stage 1's two points.csv files (committed beside it)."""
+    import tomllib
+
+    from experiments_helpers import ROOT
+
+    rule = load_script("docs/calibration/learners_rule.py")
+    study = ROOT / "docs" / "study"
+    rule.main(study / "hyperparameters-q.csv", study / "hyperparameters-sarsa.csv")
+    chosen = next(line for line in capsys.readouterr().out.splitlines() if "**default**" in line)
+    values = [float(cell) for cell in chosen.strip("|").split("|")[:4]]
+    table = tomllib.loads((study / "learners.toml").read_text())["learning"]
+    assert values == [table[key.removeprefix("learning.")] for key in rule.KEYS]
