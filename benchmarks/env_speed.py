@@ -25,7 +25,11 @@ rotating order; the table shows the median over repeats and the ratios of the me
 here, one subprocess per tree (``PYTHONPATH`` at it, both pinned to one CPU), interleaved in
 short chunks with alternating order; each repeat starts fresh processes and its ratio is the
 median of its chunks' paired ratios. It prints the median ratio current / REV over the
-repeats and their spread (min..max).
+repeats and their spread (min..max). Both trees play one world, whatever their defaults:
+``--layout`` (default ``split``, the layout of every commit before ``other16`` became the
+default) is given to both as ``sim.sensor_layout``, and before timing each tree plays the
+same episodes (``digest``: observations, rewards and infos, both modes, every task); the
+comparison stops if they differ.
 
 The goal (issue 13): ``PursuitEnv.step`` within 3x of run_trial's step, compared with the
 step-by-step loop (the like-for-like figure: segment stepping skips Python for most steps,
@@ -38,6 +42,7 @@ which runs on pygame-ce); SISL's pursuit comes with PettingZoo.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib
 import json
 import os
@@ -71,14 +76,17 @@ def _actions(n: int, k: int, seed: int) -> list[int]:
     return [rng.randrange(k) for _ in range(n)]
 
 
-def env_us(task: str, *, make: bool = False, hold: bool = False) -> Measure:
-    """PursuitEnv.step with a random action every step (per world step with ``hold``)."""
+def env_us(task: str, *, make: bool = False, hold: bool = False,
+           layout: str | None = None) -> Measure:
+    """PursuitEnv.step with a random action every step (per world step with ``hold``), in
+    sensor layout ``layout`` (None: the default)."""
     import gymnasium
 
     from experiments.envs import ENV_ID, PursuitEnv
 
-    env: Any = (gymnasium.make(ENV_ID, task=task, hold_actions=hold) if make
-                else PursuitEnv(task=task, hold_actions=hold))
+    config = None if layout is None else {"sim.sensor_layout": layout}
+    env: Any = (gymnasium.make(ENV_ID, config, task=task, hold_actions=hold) if make
+                else PursuitEnv(config, task=task, hold_actions=hold))
 
     def measure(steps: int, seed: int) -> float:
         actions = _actions(steps, 17, seed)
@@ -219,11 +227,34 @@ def measurements() -> dict[str, tuple[Measure, bool]]:
     return rows
 
 
-#: What ``--baseline`` compares: a label and how to build its measurement.
-BASELINE_ROWS: dict[str, Callable[[], Measure]] = {
-    **{f"PursuitEnv.step, task {t}": (lambda t=t: env_us(t)) for t in TASKS},
-    "PursuitEnv hold_actions, per world step, task b": lambda: env_us("b", hold=True),
+#: What ``--baseline`` compares: a label and how to build its measurement in a layout.
+BASELINE_ROWS: dict[str, Callable[[str], Measure]] = {
+    **{f"PursuitEnv.step, task {t}": (lambda layout, t=t: env_us(t, layout=layout))
+       for t in TASKS},
+    "PursuitEnv hold_actions, per world step, task b":
+        lambda layout: env_us("b", hold=True, layout=layout),
 }
+
+
+def digest(layout: str, steps: int = 3000) -> str:
+    """What the environment on the path plays in ``layout``: ``steps`` seeded random actions
+    per task and mode (per step, ``hold_actions``), every observation, reward and info
+    (``repr``: every bit)."""
+    from experiments.envs import PursuitEnv
+
+    played = []
+    for task in TASKS:
+        for hold in (False, True):
+            env = PursuitEnv({"sim.sensor_layout": layout}, task=task, hold_actions=hold)
+            obs, _ = env.reset(seed=5)
+            for action in _actions(steps, 17, 5):
+                obs, reward, terminated, truncated, info = env.step(action)
+                keys = ("events", "steps", "energy", "ca_position", "ea_position", "ea_action")
+                played.append(repr((obs.tolist(), reward, terminated, truncated,
+                                    [info[k] for k in keys])))
+                if terminated or truncated:
+                    obs, _ = env.reset()
+    return hashlib.sha256("\n".join(played).encode()).hexdigest()
 
 
 def serve() -> None:
@@ -233,8 +264,11 @@ def serve() -> None:
     for line in sys.stdin:
         request = json.loads(line)
         label = request["label"]
+        if label == "digest":
+            print(json.dumps(digest(request["layout"])), flush=True)
+            continue
         if label not in built:
-            built[label] = BASELINE_ROWS[label]()
+            built[label] = BASELINE_ROWS[label](request["layout"])
         print(json.dumps(built[label](request["steps"], request["seed"])), flush=True)
 
 
@@ -248,11 +282,15 @@ class _Server:
             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
             preexec_fn=None if cpu is None else lambda: os.sched_setaffinity(0, {cpu}))
 
-    def measure(self, label: str, steps: int, seed: int) -> float:
+    def ask(self, request: dict[str, Any]) -> Any:
         assert self.proc.stdin is not None and self.proc.stdout is not None
-        self.proc.stdin.write(json.dumps({"label": label, "steps": steps, "seed": seed}) + "\n")
+        self.proc.stdin.write(json.dumps(request) + "\n")
         self.proc.stdin.flush()
-        return float(json.loads(self.proc.stdout.readline()))
+        return json.loads(self.proc.stdout.readline())
+
+    def measure(self, label: str, steps: int, seed: int, layout: str) -> float:
+        return float(self.ask({"label": label, "steps": steps, "seed": seed,
+                               "layout": layout}))
 
     def close(self) -> None:
         assert self.proc.stdin is not None
@@ -261,7 +299,7 @@ class _Server:
 
 
 def _one_repeat(trees: dict[str, Path], r: int, steps: int, chunks: int,
-                cpu: int | None) -> dict[str, tuple[float, float, float]]:
+                cpu: int | None, layout: str) -> dict[str, tuple[float, float, float]]:
     """One repeat: fresh servers, chunks taking turns; per row the median chunk time of
     each tree and the median of the chunks' paired ratios (current / baseline)."""
     names = list(trees) if r % 2 == 0 else list(reversed(trees))
@@ -272,7 +310,8 @@ def _one_repeat(trees: dict[str, Path], r: int, steps: int, chunks: int,
         for c in range(chunks):
             order = names if c % 2 == 0 else names[::-1]
             for label in BASELINE_ROWS:
-                t = {n: servers[n].measure(label, steps // chunks, r * chunks + c) for n in order}
+                t = {n: servers[n].measure(label, steps // chunks, r * chunks + c, layout)
+                     for n in order}
                 got[label].append((t["current"], t[base]))
     finally:
         for server in servers.values():
@@ -282,8 +321,9 @@ def _one_repeat(trees: dict[str, Path], r: int, steps: int, chunks: int,
                     statistics.median(a / b for a, b in pairs)) for label, pairs in got.items()}
 
 
-def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
-    """Time ``BASELINE_ROWS`` here and at ``rev`` (a temporary worktree), interleaved."""
+def compare_with(rev: str, steps: int, repeats: int, chunks: int, layout: str) -> None:
+    """Time ``BASELINE_ROWS`` here and at ``rev`` (a temporary worktree), interleaved, both
+    in sensor layout ``layout``, after checking that both play the same episodes."""
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
     cpu = cpus[-1] if cpus else None
     with tempfile.TemporaryDirectory(prefix="env-speed-") as tmp:
@@ -294,15 +334,25 @@ def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
             label = subprocess.run(["git", "-C", str(old), "rev-parse", "--short", "HEAD"],
                                    capture_output=True, text=True, check=True).stdout.strip()
             trees = {"current": ROOT, label: old}
+            servers = {name: _Server(tree, cpu) for name, tree in trees.items()}
+            played = {name: s.ask({"label": "digest", "layout": layout})
+                      for name, s in servers.items()}
+            for server in servers.values():
+                server.close()
+            if len(set(played.values())) != 1:
+                raise SystemExit(f"the trees play other episodes in layout {layout!r}: "
+                                 f"{played} (their defaults differ: pin them with --layout)")
+            print(f"same episodes in both trees (sensor layout {layout}): "
+                  f"{played['current']}", file=sys.stderr, flush=True)
             results = []
             for r in range(repeats):
-                results.append(_one_repeat(trees, r, steps, chunks, cpu))
+                results.append(_one_repeat(trees, r, steps, chunks, cpu, layout))
                 print(f"  repeat {r + 1}/{repeats} done", file=sys.stderr, flush=True)
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
                            check=False)
     print(f"us per world step, median of {repeats} repeats, each of {chunks} interleaved "
-          f"chunks of {steps // chunks} steps; random actions")
+          f"chunks of {steps // chunks} steps; random actions; sensor layout {layout}")
     print(f"{'':<50}{'current':>9}{label:>9}{'ratio':>8}  spread")
     for row in BASELINE_ROWS:
         ratios = [res[row][2] for res in results]
@@ -320,13 +370,16 @@ def main() -> None:
                         help="time PursuitEnv here against git revision REV, interleaved")
     parser.add_argument("--chunks", type=int, default=10,
                         help="with --baseline: interleaved chunks per repeat")
+    parser.add_argument("--layout", default="split",
+                        help="with --baseline: the sim.sensor_layout both trees play (default "
+                             "split: the default of every commit before other16's)")
     parser.add_argument("--serve", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.serve:
         serve()
         return
     if args.baseline:
-        compare_with(args.baseline, args.steps, args.repeats, args.chunks)
+        compare_with(args.baseline, args.steps, args.repeats, args.chunks, args.layout)
         return
     rows = measurements()
     times: dict[str, list[float]] = {label: [] for label in rows}

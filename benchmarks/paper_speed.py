@@ -5,6 +5,7 @@ output folder so nothing is skipped.
     python benchmarks/paper_speed.py [--seeds N] [--trials T] [--workers 1 2] [--keep DIR]
         [--step-by-step]
     python benchmarks/paper_speed.py --baseline REV [--seeds N] [--repeats R] [--workers W]
+        [--set KEY=VALUE ...]
 
 ``--step-by-step`` also runs the command with ``run_trial``'s step-by-step loop
 (``segments=False``) in every process, its workers included (a ``sitecustomize`` on
@@ -16,7 +17,12 @@ command there and here (``PYTHONPATH`` and the working folder at each tree), alt
 goes first, ``--repeats`` times (default 5), each in fresh folders; it prints each repeat's
 wall times and ratio current / REV, and the median ratio with its spread (min..max). The data
 files of the two trees are compared (their run folders' names carry the code's fingerprint,
-so the comparison pairs them by task, method and seed).
+so the comparison pairs them by task, method and seed). A ratio means something only when
+both trees do the same work: both get the same ``--set`` keys, by default
+``sim.sensor_layout="split"`` (the default of every commit before ``other16`` became it; the
+only default whose value changed since 5bec03f), and the comparison says whether every data
+file of every run is the same bytes ("same data files: True"); give other keys with ``--set``
+(then the default one is not added) for another baseline.
 """
 
 from __future__ import annotations
@@ -42,12 +48,20 @@ sim.trial.run_trial.__kwdefaults__["segments"] = False
 """
 
 
+#: ``--baseline``'s keys when none are given: the world of every commit before the default
+#: sensor layout became ``other16``.
+BASELINE_SETS = ['sim.sensor_layout="split"']
+
+
 def measure(seeds: int, trials: int, workers: int, out: Path,
-            step_by_step: bool = False, root: Path = ROOT) -> dict[str, float]:
-    """Run the command once into ``out`` with the code of ``root``; its timings and the
-    process's wall time."""
+            step_by_step: bool = False, root: Path = ROOT,
+            sets: tuple[str, ...] = ()) -> dict[str, float]:
+    """Run the command once into ``out`` with the code of ``root`` (and ``--set`` each of
+    ``sets``); its timings and the process's wall time."""
     argv = [sys.executable, "-m", "experiments.cli", "paper", "--seeds", str(seeds),
             "--trials", str(trials), "--workers", str(workers), "--quiet", "--out", str(out)]
+    for key in sets:
+        argv += ["--set", key]
     path = [str(root)]  # that tree's code, whatever the installed package points at
     if step_by_step:
         site = out.parent / f"{out.name}-site"
@@ -75,15 +89,21 @@ def main() -> None:
     parser.add_argument("--baseline", metavar="REV",
                         help="time the command here against git revision REV, interleaved")
     parser.add_argument("--repeats", type=int, default=5, help="with --baseline: repeats")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        dest="sets", help="a config key for the command (repeatable); with "
+                        f"--baseline, given to both trees (default: {BASELINE_SETS[0]}, so "
+                        "that both play the same world)")
     args = parser.parse_args()
     if args.baseline:
-        compare_with(args.baseline, args.seeds, args.trials, args.workers[-1], args.repeats)
+        compare_with(args.baseline, args.seeds, args.trials, args.workers[-1], args.repeats,
+                     tuple(args.sets or BASELINE_SETS))
         return
+    sets = tuple(args.sets)
     base = args.keep or Path(tempfile.mkdtemp(prefix="paper_speed_"))
     results = {}
     for workers in args.workers:
         out = base / f"w{workers}"
-        t = measure(args.seeds, args.trials, workers, out)
+        t = measure(args.seeds, args.trials, workers, out, sets=sets)
         results[workers] = t
         print(f"--seeds {args.seeds} --trials {args.trials} --workers {workers}: command "
               f"{t['command_seconds']:.1f} s (runs {t['wall_seconds']:.1f} s, report "
@@ -93,7 +113,7 @@ def main() -> None:
     if args.step_by_step:
         workers = args.workers[-1]
         out = base / f"w{workers}-step-by-step"
-        t = measure(args.seeds, args.trials, workers, out, step_by_step=True)
+        t = measure(args.seeds, args.trials, workers, out, step_by_step=True, sets=sets)
         segments = results[workers]
         print(f"step by step, --workers {workers}: command {t['command_seconds']:.1f} s (runs "
               f"{t['wall_seconds']:.1f} s); trial loops {t['trial_loop_seconds']:.1f} s; "
@@ -112,9 +132,10 @@ def main() -> None:
         shutil.rmtree(base, ignore_errors=True)
 
 
-def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int) -> None:
+def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int,
+                 sets: tuple[str, ...]) -> None:
     """The command here and at ``rev`` (a temporary worktree), alternating, ``repeats``
-    times; the ratios of the command's wall times."""
+    times, both with ``--set`` each of ``sets``; the ratios of the command's wall times."""
     with tempfile.TemporaryDirectory(prefix="paper-speed-") as tmp:
         old = Path(tmp) / "baseline"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "--quiet",
@@ -128,8 +149,8 @@ def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int) 
                 got = {}
                 for name in names:
                     out = Path(tmp) / f"r{r}-{'old' if name == rev else 'new'}"
-                    got[name] = measure(seeds, trials, workers, out,
-                                        root=trees[name])["command_seconds"]
+                    got[name] = measure(seeds, trials, workers, out, root=trees[name],
+                                        sets=sets)["command_seconds"]
                     times[name].append(got[name])
                 same = same and _same_data(Path(tmp) / f"r{r}-new", Path(tmp) / f"r{r}-old")
                 ratios.append(got["current"] / got[rev])
@@ -138,7 +159,8 @@ def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int) 
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
                            check=False)
-    print(f"pursuit-bn paper --seeds {seeds} --trials {trials} --workers {workers}, "
+    setting = "".join(f" --set {key}" for key in sets)
+    print(f"pursuit-bn paper --seeds {seeds} --trials {trials} --workers {workers}{setting}, "
           f"{repeats} interleaved repeats: current {statistics.median(times['current']):.1f} s, "
           f"{rev} {statistics.median(times[rev]):.1f} s (medians); ratio current / {rev} "
           f"{statistics.median(ratios):.3f} (spread {min(ratios):.3f}..{max(ratios):.3f})")

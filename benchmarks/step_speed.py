@@ -22,12 +22,16 @@ from random starts (``sim.starts.trial_starts``), and prints the ratio step-by-s
 same measurements there and here, in one subprocess per tree (``PYTHONPATH`` pointing at it),
 interleaved in short chunks, and prints the median of each and the ratio current / REV per
 EA. Run it with ``PYTHONPATH`` at this checkout (the installed package may
-point at another one).
+point at another one). Both trees play one world, whatever their defaults: ``--layout``
+(default ``split``, the layout of every commit before ``other16`` became the default) is
+given to both as ``sim.sensor_layout``, and before timing each tree plays the same trials
+(``digest``); the comparison stops if their results differ (the trees would do other work).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import random
@@ -111,13 +115,30 @@ def raw_us_per_step(params: WorldParams, steps: int) -> float:
     return (time.perf_counter() - start) / steps * 1e6
 
 
-def measure(what: str, steps: int, seed: int) -> float:
+def measure(what: str, steps: int, seed: int, layout: str) -> float:
     """One measurement with the ``sim`` that is on the path: ``bare`` or an EA's name
-    (``run_trial`` with a random CA policy)."""
-    params = WorldParams()
+    (``run_trial`` with a random CA policy), in sensor layout ``layout``."""
+    params = WorldParams(sensor_layout=layout)
     if what == "bare":
         return bare_us_per_step(params, steps)
     return trial_us_per_step(params, what, steps, seed)
+
+
+def digest(layout: str, trials: int = 20) -> str:
+    """What the ``sim`` on the path plays: ``trials`` trials per EA with a seeded random CA
+    policy, their steps, energies, events and final centres (``repr``: every bit)."""
+    params = WorldParams(sensor_layout=layout)
+    played = []
+    for task in TASKS:
+        escape, ea_rng = make_escape_strategy(task, params), random.Random(7)
+        for trial in range(trials):
+            result = run_trial(params, RandomPolicy(random.Random(trial)), escape, ea_rng,
+                               record=True)
+            traj = result.trajectory
+            assert traj is not None
+            played.append(repr((result.steps, result.energy_left, result.events,
+                                traj.ca_x[-1], traj.ca_y[-1], traj.ea_x[-1], traj.ea_y[-1])))
+    return hashlib.sha256("\n".join(played).encode()).hexdigest()
 
 
 def serve() -> None:
@@ -125,8 +146,11 @@ def serve() -> None:
     process a baseline comparison keeps open in each tree)."""
     for line in sys.stdin:
         request = json.loads(line)
-        print(json.dumps(measure(request["what"], request["steps"], request["seed"])),
-              flush=True)
+        if request["what"] == "digest":
+            print(json.dumps(digest(request["layout"])), flush=True)
+            continue
+        print(json.dumps(measure(request["what"], request["steps"], request["seed"],
+                                 request["layout"])), flush=True)
 
 
 class _Server:
@@ -141,11 +165,14 @@ class _Server:
             preexec_fn=None if cpu is None else lambda: os.sched_setaffinity(0, {cpu}),
         )
 
-    def measure(self, what: str, steps: int, seed: int) -> float:
+    def ask(self, request: dict[str, Any]) -> Any:
         assert self.proc.stdin is not None and self.proc.stdout is not None
-        self.proc.stdin.write(json.dumps({"what": what, "steps": steps, "seed": seed}) + "\n")
+        self.proc.stdin.write(json.dumps(request) + "\n")
         self.proc.stdin.flush()
-        return float(json.loads(self.proc.stdout.readline()))
+        return json.loads(self.proc.stdout.readline())
+
+    def measure(self, what: str, steps: int, seed: int, layout: str) -> float:
+        return float(self.ask({"what": what, "steps": steps, "seed": seed, "layout": layout}))
 
     def close(self) -> None:
         assert self.proc.stdin is not None
@@ -153,7 +180,7 @@ class _Server:
         self.proc.wait()
 
 
-def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
+def compare_with(rev: str, steps: int, repeats: int, chunks: int, layout: str) -> None:
     """Time this checkout against ``rev`` (a temporary worktree) and print the medians and
     their ratio.
 
@@ -162,7 +189,8 @@ def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
     turns chunk by chunk, with which one goes first alternating; a repeat's ratio is the
     median of its chunks' paired ratios, and the result is the median over repeats. Each
     repeat starts fresh processes, in alternating order, both pinned to one CPU: a process's
-    memory layout, start order and core alone can shift its speed by a few per cent.
+    memory layout, start order and core alone can shift its speed by a few per cent. Both
+    trees run in sensor layout ``layout`` and must play the same trials (``digest``).
     """
     keys = ("bare", *TASKS)
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
@@ -176,6 +204,17 @@ def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
             label = subprocess.run(["git", "-C", str(old), "rev-parse", "--short", "HEAD"],
                                    capture_output=True, text=True, check=True).stdout.strip()
             trees = {"current": ROOT, label: old}
+            servers = {name: _Server(trees[name], cpu) for name in trees}
+            played = {name: s.ask({"what": "digest", "layout": layout})
+                      for name, s in servers.items()}
+            for server in servers.values():
+                server.close()
+            servers = {}
+            if len(set(played.values())) != 1:
+                raise SystemExit(f"the trees play other trials in layout {layout!r}: "
+                                 f"{played} (their defaults differ: pin them with --layout)")
+            print(f"same trials in both trees (sensor layout {layout}): {played['current']}",
+                  file=sys.stderr, flush=True)
             ratios: dict[str, list[float]] = {k: [] for k in keys}
             times: dict[str, dict[str, list[float]]] = {
                 name: {k: [] for k in keys} for name in trees}
@@ -188,7 +227,8 @@ def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
                 for c in range(chunks):
                     order = names if c % 2 == 0 else names[::-1]
                     for k in keys:
-                        got = {name: servers[name].measure(k, steps // chunks, r * chunks + c)
+                        got = {name: servers[name].measure(k, steps // chunks, r * chunks + c,
+                                                                 layout)
                                for name in order}
                         chunk_ratios[k].append(got["current"] / got[label])
                         for name in trees:
@@ -207,7 +247,8 @@ def compare_with(rev: str, steps: int, repeats: int, chunks: int) -> None:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(old)],
                            check=False)
     print(f"us/step, median of {repeats} repeats, each of {chunks} interleaved chunks of "
-          f"{steps // chunks} steps; random CA policy; 'bare' = 2 velocity writes + space.step")
+          f"{steps // chunks} steps; random CA policy; sensor layout {layout}; 'bare' = 2 "
+          "velocity writes + space.step")
     print(f"{'':<8}{'current':>9}{label:>9}{'ratio':>8}   ratio per repeat")
     for k in keys:
         each = " ".join(f"{x:.3f}" for x in ratios[k])
@@ -309,6 +350,9 @@ def main() -> None:
                         help="also time git revision REV (temporary worktree), interleaved")
     parser.add_argument("--chunks", type=int, default=20,
                         help="with --baseline: interleaved chunks per repeat")
+    parser.add_argument("--layout", default="split",
+                        help="with --baseline: the sim.sensor_layout both trees play (default "
+                             "split: the default of every commit before other16's)")
     parser.add_argument("--readings", action="store_true",
                         help="time issue 15's readings against round 1's")
     parser.add_argument("--obstacles", action="store_true",
@@ -325,7 +369,7 @@ def main() -> None:
         obstacle_report(args.steps, args.repeats)
         return
     if args.baseline:
-        compare_with(args.baseline, args.steps, args.repeats, args.chunks)
+        compare_with(args.baseline, args.steps, args.repeats, args.chunks, args.layout)
         return
     report(args.steps, args.repeats)
 
