@@ -85,7 +85,7 @@ class TrialRules:
     #: ``sim.wall_touch_trigger = "per_step"``: a wall-touch event at every step in contact.
     touch_each: bool = False
     #: Worlds of finished trials, to be reset and reused (``World.reset``): a new World
-    #: costs ~150 µs, a reset one ~40. A stack, so threads never share a world.
+    #: costs ~150 µs, a reset one ~30. A stack, so threads never share a world.
     idle_worlds: list[World] = field(default_factory=list, compare=False, repr=False)
 
     def world(self, starts: Starts | None = None) -> World:

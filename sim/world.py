@@ -175,21 +175,28 @@ class World:
 
     def reset(self, starts: Starts | None = None) -> None:
         """Make this world as a fresh one: both bodies at ``starts`` (by default the params'
-        fixed starts), at rest, no contact, an empty log; cheaper than a new World (~40 µs
-        instead of ~150 µs).
+        fixed starts), at rest, no contact, an empty log; cheaper than a new World (~150 µs)
+        and than new bodies.
 
-        The bodies are new ones (a pymunk body keeps solver state that pymunk does not
-        expose, e.g. its bias velocity after a contact); removing the old ones removes every
-        contact (arbiter) they had, so the space holds what a fresh one holds: the walls, the
-        collision handlers, and two bodies added in the same order. A test compares trials
-        in reset worlds with trials in fresh ones.
+        The bodies are taken out of the space and put back: removing them removes every
+        contact (arbiter) they had, and adding them again in the same order gives their
+        shapes new ids as new shapes get, so the space holds what a fresh one holds. The one
+        piece of a body's state that a step can leave and pymunk does not expose is
+        Chipmunk's bias velocity (set by the contact solver, spent and zeroed by the next
+        position update): ``update_position(body, 0.0)`` spends it moving nothing. Tests
+        compare trials in reset worlds with trials in fresh ones (after captures and wall
+        contacts) and check the bias is gone.
         """
         space = self.space
-        for body in (self.ca, self.ea):
+        bodies = (self.ca, self.ea)
+        for body in bodies:
             space.remove(body, *body.shapes)  # may call separate callbacks: cleared below
         self.starts = (self.params.ca_start, self.params.ea_start) if starts is None else starts
-        self.ca = self._add_body(self.starts[0], CollisionType.CA)
-        self.ea = self._add_body(self.starts[1], CollisionType.EA)
+        for body, start in zip(bodies, self.starts, strict=True):
+            pymunk.Body.update_position(body, 0.0)  # p += (v + v_bias) * 0.0; v_bias = 0
+            body.position = start
+            body.velocity = (0.0, 0.0)
+            space.add(body, *body.shapes)
         self.log.clear()
 
     def raw(self) -> RawAccess:

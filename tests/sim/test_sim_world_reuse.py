@@ -47,6 +47,10 @@ def test_a_reset_world_is_at_its_start() -> None:
     assert tuple(world.ea.position) == params.ea_start
     assert (world.log.ca_contacts, world.log.wall_touches, world.log.captured) == (0, 0, False)
     assert len(world.space.bodies) == 2 and len(world.space.shapes) == 6
+    # The bodies are kept: the contact solver's bias velocity from the wall contact is gone
+    # (a body at rest does not move).
+    world.space.step(1.0)
+    assert tuple(world.ca.position) == (8.0, 250.0) and tuple(world.ca.velocity) == (0.0, 0.0)
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
