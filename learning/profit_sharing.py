@@ -4,13 +4,13 @@ pairs, and credit ``S_i += r * gamma**(i-1)`` shared back along it at every rewa
 
 from __future__ import annotations
 
-import bisect
 import copy
 import math
 import random
+from bisect import bisect_right
 from collections import deque
 from collections.abc import Iterable, Sequence
-from itertools import accumulate
+from itertools import accumulate, chain
 from typing import Any
 
 import numpy as np
@@ -87,15 +87,17 @@ class ProfitSharing:
         if self._frozen:
             return self._select_frozen(inputs)
         strengths = self.strengths
+        # The strengths of every pair of the inputs, in order, summed as they come (the same
+        # floats as summing a list of them; chain and map: no list built first).
         if len(inputs) == 1:
-            weights: list[float] = strengths[inputs[0]]
+            cumulative = list(accumulate(strengths[inputs[0]]))
         else:
-            weights = [w for state in inputs for w in strengths[state]]
-        cumulative = list(accumulate(weights))
-        index = bisect.bisect_right(cumulative, self.rng.random() * cumulative[-1])
-        index = min(index, len(cumulative) - 1)  # guards a draw equal to the total
-        state, action = inputs[index // N_ACTIONS], index % N_ACTIONS
-        pair = self.last_pair = (state, action)
+            cumulative = list(accumulate(chain.from_iterable(map(strengths.__getitem__, inputs))))
+        last = len(cumulative) - 1
+        # hi = last: a draw rounded up to the total still picks the last pair.
+        row, action = divmod(bisect_right(cumulative, self.rng.random() * cumulative[last],
+                                          0, last), N_ACTIONS)
+        pair = self.last_pair = (inputs[row], action)
         self.episode.append(pair)
         return action
 
@@ -105,7 +107,7 @@ class ProfitSharing:
             index = max(range(len(weights)), key=weights.__getitem__)  # the first best
         else:
             cumulative = list(accumulate(weights))
-            index = bisect.bisect_right(cumulative, self.rng.random() * cumulative[-1])
+            index = bisect_right(cumulative, self.rng.random() * cumulative[-1])
             index = min(index, len(cumulative) - 1)
         self.last_pair = (inputs[index // N_ACTIONS], index % N_ACTIONS)
         return self.last_pair[1]

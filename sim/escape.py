@@ -154,6 +154,9 @@ class Flee(EscapeStrategy):
         self._sums: dict[tuple[int, ...], tuple[float, ...]] = {}
         straight, left, right = params.flee_weights
         self._cumulative = (straight, straight + left, straight + left + right)
+        #: away3: the walk towards each direction (move_action's, looked up: it runs at every
+        #: selection of task (b)).
+        self._walks = tuple(move_action(Gait.WALK, d) for d in range(8))
         #: all17: per away direction, the cumulative weights of the 17 actions.
         self._tables = tuple(tuple(accumulate(all17_weights(a))) for a in range(8))
 
@@ -169,12 +172,13 @@ class Flee(EscapeStrategy):
                     table = self._tables[away]
                     # hi: a product rounded up to the total still picks an action.
                     return bisect_right(table, rng.random() * table[-1], 0, N_ACTIONS - 1)
-                pick = rng.random() * self._cumulative[2]
-                if pick < self._cumulative[0]:
-                    return move_action(Gait.WALK, away)
-                if pick < self._cumulative[1]:
-                    return move_action(Gait.WALK, away - 1)
-                return move_action(Gait.WALK, away + 1)
+                cumulative, walks = self._cumulative, self._walks
+                pick = rng.random() * cumulative[2]
+                if pick < cumulative[0]:
+                    return walks[away]
+                if pick < cumulative[1]:
+                    return walks[(away - 1) % 8]
+                return walks[(away + 1) % 8]
         return STAY
 
     def _sum(self, inputs: tuple[int, ...]) -> tuple[float, ...]:
