@@ -7,13 +7,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import TYPE_CHECKING
 
+from sim import Event
 from sim.params import param
 from sim.validation import Flag, Interval, check_declared, check_number
-
-if TYPE_CHECKING:
-    from sim import Event
 
 #: The highest s_max (and the largest reward, boost and q0): a roulette over the pairs of every
 #: input (25 x 17 of them) sums at most 425 strengths, and a value learner's update adds a
@@ -26,6 +23,9 @@ BOOST_REFERENCE = 275.0
 #: The constraints several fields share.
 UNIT_OPEN_LOW = Interval(0.0, 1.0, low_open=True)
 POSITIVE = Interval(0.0, low_open=True)
+#: ``Event.positive`` by event value: a tuple index instead of a property call per event
+#: (``summed_reward`` runs at every step with reward events, twice while samples are kept).
+_POSITIVE: tuple[bool, ...] = tuple(Event(i).positive for i in range(len(Event)))
 
 __all__ = ["LearningParams", "SampleRows"]
 
@@ -120,7 +120,8 @@ class LearningParams:
     def summed_reward(self, events: Iterable[Event]) -> float:
         """One step's reward before any scaling (docs/design.md §2 step 6): ``positive_reward`` per
         positive event (capture, detect), ``negative_reward`` per other one, summed."""
-        return sum(self.positive_reward if e.positive else self.negative_reward for e in events)
+        positive, negative = self.positive_reward, self.negative_reward
+        return sum(positive if _POSITIVE[e] else negative for e in events)
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__

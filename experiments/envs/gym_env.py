@@ -170,7 +170,8 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
     ) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         """Play ``action`` (0..16, ``sim.ACTION_NAMES``) for one world step, or with
         ``hold_actions`` until the paper's rule asks for a new selection."""
-        check_actions_started(self._started)
+        if not self._started:  # (a call saved per step: this runs at every world step)
+            check_actions_started(False)
         trial, rewards, frames = self._trial, self._rewards, self._frames
         action = operator.index(action)
         steps, touches = trial.steps, trial.wall_touches
