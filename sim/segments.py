@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
+from math import inf, sqrt  # plain names: plan runs at every step that needs Python
 
 from sim.obstacles import ObstacleField
 from sim.params import WorldParams
@@ -65,7 +66,7 @@ class SegmentPlanner:
     and its opposite, which is conservative for both agents).
     """
 
-    __slots__ = ("_cells", "delta", "lines", "normals", "obstacles", "radii", "reach")
+    __slots__ = ("_cells", "_rings", "delta", "lines", "normals", "obstacles", "radii", "reach")
 
     def __init__(self, params: WorldParams, layout: SensorLayout) -> None:
         arena, radius = params.arena_size, params.radius
@@ -76,6 +77,7 @@ class SegmentPlanner:
         radii = {2.0 * radius, params.vr, *layout.other_distances}
         #: Radii of the circles around the offset's origin, sorted.
         self.radii: tuple[float, ...] = tuple(sorted(radii))
+        self._rings = (*self.radii, inf)  # the circle above the largest: none
         self.reach = layout.reach if layout.sectors else 0.0
         seen: set[float] = set()
         normals = []
@@ -187,24 +189,24 @@ class SegmentPlanner:
         wx = vex - vcx
         wy = vey - vcy
         d2 = dx * dx + dy * dy
-        dist = math.sqrt(d2)
-        radii = self.radii
-        j = bisect_right(radii, dist)
+        dist = sqrt(d2)
+        rings = self._rings
+        j = bisect_right(rings, dist)
         if j == 0:
             return 0  # within the contact distance: no segment
-        below = radii[j - 1] + delta
-        above = radii[j] - delta if j < len(radii) else math.inf
+        below = rings[j - 1] + delta
+        above = rings[j] - delta  # inf beyond the largest circle
         if dist <= below or dist >= above:
             return 0
         w2 = wx * wx + wy * wy
         if w2:
             dw = dx * wx + dy * wy
-            if above < math.inf:
+            if above < inf:
                 room = above * above - d2  # > 0
-                root = math.sqrt(dw * dw + w2 * room)
+                root = sqrt(dw * dw + w2 * room)
                 n = (root - dw) / w2 if dw < 0.0 else room / (dw + root)
             else:  # beyond the largest circle: only the inner one
-                n = math.inf
+                n = inf
             # The closest approach may be inside (with slack for its rounding): then the
             # inner circle is not reached before the Lipschitz bound (the distance changes by
             # at most |w| a step), nor before the first root of |d + s w| = pad, the circle
@@ -214,13 +216,13 @@ class SegmentPlanner:
             # 2**-49 (dw^2 + w2 (c + d2))): a larger disc gives an earlier root, never a later
             # one; a disc that stays negative even so means the padded circle is never met.
             if dw < 0.0 and d2 - dw * dw / w2 <= below * below + d2 * 2.0**-48:
-                inner = (dist - below) / math.sqrt(w2)
+                inner = (dist - below) / sqrt(w2)
                 pad = below + delta
                 c = d2 - pad * pad
                 if c > 0.0:
                     disc = dw * dw - w2 * c
                     disc += (dw * dw + w2 * (c + d2)) * 2.0**-46
-                    root = c / (math.sqrt(disc) - dw) if disc >= 0.0 else math.inf
+                    root = c / (sqrt(disc) - dw) if disc >= 0.0 else inf
                     if root > inner:
                         inner = root
                 if inner < n:
@@ -232,11 +234,14 @@ class SegmentPlanner:
         if dist < self.reach:
             for nx, ny in self.normals:
                 side = nx * dx + ny * dy
-                if abs(side) <= delta:
-                    return 0
                 rate = nx * wx + ny * wy
-                if side * rate < 0.0:
-                    n = (abs(side) - delta) / abs(rate)
+                if side < 0.0:  # the normal turned towards the offset: the same distances
+                    side = -side
+                    rate = -rate
+                if side <= delta:
+                    return 0
+                if rate < 0.0:  # approaching the line
+                    n = (side - delta) / -rate
                     if n < k:
                         if n < 1.0:
                             return 0
