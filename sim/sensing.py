@@ -438,6 +438,7 @@ class Sensor:
 
     __slots__ = (
         "_arena",
+        "_bands",
         "_half",
         "_nothing",
         "_other",
@@ -463,7 +464,7 @@ class Sensor:
         ts = layout.wall_distances
         self._wall_ts = list(ts)
         self._wall_max = ts[-1] if ts else -math.inf
-        b = len(ts) + 1
+        self._bands = b = len(ts) + 1  # per wall: nearer than each distance, or beyond all
         # Every combination of the four bands, indexed ((N * b + E) * b + S) * b + W.
         self._walls = tuple(
             layout.wall_inputs((i // b**3, i // b**2 % b, i // b % b, i % b)) for i in range(b**4)
@@ -500,7 +501,7 @@ class Sensor:
         """(CA's input mask, EA's input mask, whether they see each other)."""
         # ``walls`` inlined for both agents: this runs at every step that needs Python.
         ts, top, arena, b, table = (
-            self._wall_ts, self._wall_max, self._arena, len(self._wall_ts) + 1, self._walls)
+            self._wall_ts, self._wall_max, self._arena, self._bands, self._walls)
         if cx > top and cy > top and arena - cx > top and arena - cy > top:
             ca_mask = self._wall_far
         else:
