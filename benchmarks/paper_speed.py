@@ -15,7 +15,9 @@ times and their ratio; the two outputs must be the same bytes, and are compared.
 ``--baseline REV`` checks out REV (any git revision) into a temporary worktree and runs the
 command there and here (``PYTHONPATH`` and the working folder at each tree), alternating which
 goes first, ``--repeats`` times (default 5), each in fresh folders; it prints each repeat's
-wall times and ratio current / REV, and the median ratio with its spread (min..max). The data
+wall times and ratio current / REV, and the median ratio with its spread (min..max), and the
+same for the runs' trial loops (``paper_timing.json``'s ``trial_loop_seconds``: the loops alone,
+without the job schedule, the start-up and the report). The data
 files of the two trees are compared (their run folders' names carry the code's fingerprint,
 so the comparison pairs them by task, method and seed). A ratio means something only when
 both trees do the same work: both get the same ``--set`` keys, by default
@@ -143,15 +145,17 @@ def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int,
         try:
             trees = {"current": ROOT, rev: old}
             ratios, times = [], {name: [] for name in trees}
+            loops: dict[str, list[float]] = {name: [] for name in trees}
             same = True
             for r in range(repeats):
                 names = list(trees) if r % 2 == 0 else list(reversed(trees))
                 got = {}
                 for name in names:
                     out = Path(tmp) / f"r{r}-{'old' if name == rev else 'new'}"
-                    got[name] = measure(seeds, trials, workers, out, root=trees[name],
-                                        sets=sets)["command_seconds"]
+                    timing = measure(seeds, trials, workers, out, root=trees[name], sets=sets)
+                    got[name] = timing["command_seconds"]
                     times[name].append(got[name])
+                    loops[name].append(timing["trial_loop_seconds"])
                 same = same and _same_data(Path(tmp) / f"r{r}-new", Path(tmp) / f"r{r}-old")
                 ratios.append(got["current"] / got[rev])
                 print(f"  repeat {r + 1}/{repeats}: current {got['current']:.1f} s, {rev} "
@@ -164,6 +168,11 @@ def compare_with(rev: str, seeds: int, trials: int, workers: int, repeats: int,
           f"{repeats} interleaved repeats: current {statistics.median(times['current']):.1f} s, "
           f"{rev} {statistics.median(times[rev]):.1f} s (medians); ratio current / {rev} "
           f"{statistics.median(ratios):.3f} (spread {min(ratios):.3f}..{max(ratios):.3f})")
+    loop_ratios = [a / b for a, b in zip(loops["current"], loops[rev], strict=True)]
+    print(f"trial loops (CPU seconds summed over the runs, paper_timing.json): current "
+          f"{statistics.median(loops['current']):.1f} s, {rev} {statistics.median(loops[rev]):.1f}"
+          f" s (medians); ratio {statistics.median(loop_ratios):.3f} (spread "
+          f"{min(loop_ratios):.3f}..{max(loop_ratios):.3f})")
     print("same data files:", same)
 
 
