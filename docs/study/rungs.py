@@ -25,6 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # this checkout first
 
 from experiments.power import power_helps, power_no_effect, seeds_needed
+from experiments.util.atomic import write_atomic
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -160,9 +161,9 @@ def registered_floor() -> float:
     return max(statistics.stdev(d) for d in members.values())
 
 
-def seeds_table(data: dict[tuple[Row, str], Runs], rungs: list[Row]) -> None:
+def seeds_table(data: dict[tuple[Row, str], Runs], rungs: list[Row]) -> int:
     """Stage 3: per member its b, margin, planning SD and the seeds its power asks for; then
-    N under the caps, and the power each member reaches at N if a cap binds."""
+    N under the caps (returned), and the power each member reaches at N if a cap binds."""
     floor = registered_floor()
     members = []
     for row in rungs:
@@ -200,6 +201,42 @@ def seeds_table(data: dict[tuple[Row, str], Runs], rungs: list[Row]) -> None:
             print(f"- {scenario} ({task}) {learner} {at} {name}: "
                   f"{power_helps(n_final, sd, delta, level):.2f} / "
                   f"{power_no_effect(n_final, sd, delta, level):.2f}")
+    return n_final
+
+
+def study_file(data: dict[tuple[Row, str], Runs], rungs: list[Row], seeds: int) -> str:
+    """The study file of docs/preregistration-study.md's stage 3 for ``pursuit-bn study``
+    (docs/study-command.md): the rungs with their registered b, the learners, the design."""
+    lines = [
+        "# The study registered in docs/preregistration-study.md, written by",
+        "# `python docs/study/rungs.py LADDER --write docs/study/study.toml` from stage 2's",
+        "# baselines. Run: pursuit-bn study docs/study/study.toml --out study",
+        f"trials = {TRIALS}",
+        f"seeds = {seeds}",
+        "seed_start = 1000",
+        f"improve_at = [{', '.join(str(at) for at in IMPROVE_AT)}]",
+        f"window = {WINDOW}",
+        'config = "learners.toml"   # stage 1\'s hyperparameters of q and sarsa',
+        "",
+        "[margin]",
+        f"relative = {RELATIVE}",
+        f"floor = {FLOOR}",
+    ]
+    for learner in LEARNERS:
+        lines += ["", "[[learner]]", f'method = "{learner}"']
+    for row in rungs:
+        if "+" in row[0]:
+            sys.exit(f"{row[0]}: a variant's rung needs its keys in the study file; write "
+                     "it by hand")
+        def registered(learner: str, row: Row = row) -> str:
+            values = [statistics.fmean(data[row, learner].rate(*set_before(at)))
+                      for at in IMPROVE_AT]
+            return f"{learner} = [{', '.join(f'{v:.3f}' for v in values)}]"
+
+        b = ", ".join(registered(m) for m in LEARNERS)
+        lines += ["", "[[rung]]", f'scenario = "{row[0]}"', f'task = "{row[1]}"',
+                  f"baseline = {{ {b} }}"]
+    return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -209,6 +246,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="a variant's ladder folder (stage 2's one round of variants)")
     parser.add_argument("--widen", action="store_true",
                         help="stage 2's last fallback: the widened band (after the variants)")
+    parser.add_argument("--write", type=Path, metavar="STUDY.toml",
+                        help="also write the study file of the rungs and seeds found")
     args = parser.parse_args(argv)
     data = read_ladder(args.ladder)
     for ladder in args.variant:
@@ -232,7 +271,10 @@ def main(argv: list[str] | None = None) -> int:
         print("\n".join(f"- {v}" for v in variants_asked(table)) or "- none")
     if not rungs:
         return 0
-    seeds_table(data, rungs)
+    seeds = seeds_table(data, rungs)
+    if args.write:
+        write_atomic(args.write, study_file(data, rungs, seeds))
+        print(f"\nwrote {args.write}")
     return 0
 
 

@@ -91,3 +91,23 @@ def test_stage_1s_point_is_the_rules_on_the_committed_studies(
     values = [float(cell) for cell in chosen.strip("|").split("|")[:4]]
     table = tomllib.loads((study / "learners.toml").read_text())["learning"]
     assert values == [table[key.removeprefix("learning.")] for key in rule.KEYS]
+
+
+def test_the_written_study_file_is_one_the_study_command_reads(tmp_path: Path) -> None:
+    """rungs.py --write gives a study file `pursuit-bn study` accepts, with the registered
+    design and each rung's b as the baselines' mean success in the set before improve_at."""
+    import shutil
+
+    from experiments_helpers import ROOT
+
+    from experiments.config.study_file import read_study
+
+    fill(tmp_path / "ladder", "corridor", "b", MID)
+    data = rules.read_ladder(tmp_path / "ladder")
+    path = tmp_path / "study.toml"
+    path.write_text(rules.study_file(data, [("corridor", "b")], seeds=12))
+    shutil.copy(ROOT / "docs" / "study" / "learners.toml", tmp_path / "learners.toml")
+    spec = read_study(path)
+    assert (spec.seed_range, spec.improve_at) == (range(1000, 1012), (500, 1000))
+    assert [learner.method.name for learner in spec.learners] == ["ps", "q", "sarsa"]
+    assert "q = [0.500, 0.600]" in path.read_text()
