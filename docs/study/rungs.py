@@ -58,6 +58,7 @@ class Runs:
 
     wins: dict[int, list[int]]
     seconds: dict[int, float]
+    e_ca0: float = 0.0  # the runs' energy (what a stage-2 variant changes)
 
     def rate(self, first: int, last: int) -> list[float]:
         """Per seed, the success rate over trials first..last (1-based, inclusive)."""
@@ -82,6 +83,7 @@ def read_ladder(ladder: Path, variant: str = "") -> dict[tuple[Row, str], Runs]:
             wins = [int(r["success"]) for r in csv.DictReader(f)]
         runs = found[((folder.parent.name + suffix, exp["task"]), exp["method"])]
         runs.wins[info["seed"]] = wins
+        runs.e_ca0 = info["config"]["sim"]["e_ca0"]
         runs.seconds[info["seed"]] = json.loads(
             (folder / "timing.json").read_text())["trial_loop_seconds"]
     return dict(found)
@@ -225,17 +227,16 @@ def study_file(data: dict[tuple[Row, str], Runs], rungs: list[Row], seeds: int) 
     for learner in LEARNERS:
         lines += ["", "[[learner]]", f'method = "{learner}"']
     for row in rungs:
-        if "+" in row[0]:
-            sys.exit(f"{row[0]}: a variant's rung needs its keys in the study file; write "
-                     "it by hand")
         def registered(learner: str, row: Row = row) -> str:
             values = [statistics.fmean(data[row, learner].rate(*set_before(at)))
                       for at in IMPROVE_AT]
             return f"{learner} = [{', '.join(f'{v:.3f}' for v in values)}]"
 
         b = ", ".join(registered(m) for m in LEARNERS)
-        lines += ["", "[[rung]]", f'scenario = "{row[0]}"', f'task = "{row[1]}"',
-                  f"baseline = {{ {b} }}"]
+        lines += ["", "[[rung]]", f'scenario = "{row[0].split("+")[0]}"', f'task = "{row[1]}"']
+        if "+" in row[0]:  # a stage-2 variant: its scenario with another energy
+            lines.append(f'set = {{ "sim.e_ca0" = {data[row, LEARNERS[0]].e_ca0!r} }}')
+        lines.append(f"baseline = {{ {b} }}")
     return "\n".join(lines) + "\n"
 
 

@@ -92,22 +92,27 @@ def _learner(path: Path, i: int, entry: Any) -> StudyLearner:
     if method.bn:
         raise _fail(path, where, "method", f"{method.name!r}: give the learner without "
                                            f"+bn ({method.learner}); the study adds it")
+    return StudyLearner(method, _overrides(path, where, entry))
+
+
+def _overrides(path: Path, where: str, entry: Mapping[str, Any]) -> tuple[tuple[str, Any], ...]:
+    """An entry's optional ``set`` table of config keys, flattened: {"learning.alpha" = 0.3}
+    and {learning.alpha = 0.3} (a nested table) alike."""
     given = _table(path, where, "set", entry.get("set", {}), ("section.key",))
-    # {"learning.alpha" = 0.3} and {learning.alpha = 0.3} (a nested table) alike:
     overrides = {}
     for key, value in given.items():
         nested = value.items() if isinstance(value, dict) else [("", value)]
         overrides.update({f"{key}.{sub}".rstrip("."): v for sub, v in nested})
     for key in overrides:
         _settable(path, f"{where} set", key)
-    return StudyLearner(method, tuple(overrides.items()))
+    return tuple(overrides.items())
 
 
 def _rung(path: Path, i: int, entry: Any, methods: list[str], n_at: int) -> StudyRung:
     where = f"[[rung]] {i}"
     keys = ("scenario", "task", "baseline")
     entry = _table(path, "[[rung]]", str(i), entry, keys)
-    _unknown(path, where, entry, keys)
+    _unknown(path, where, entry, (*keys, "set"))
     _required(path, where, entry, keys)
     if entry["scenario"] not in scenario_names():
         raise _fail(path, where, "scenario", f"{entry['scenario']!r} is no scenario; the "
@@ -127,7 +132,7 @@ def _rung(path: Path, i: int, entry: Any, methods: list[str], n_at: int) -> Stud
                         "per improve_at")
         values[method] = tuple(_fraction(path, f"{where} baseline", f"{method}[{k}]", v,
                                          zero=True) for k, v in enumerate(b))
-    return StudyRung(entry["scenario"], task, values)
+    return StudyRung(entry["scenario"], task, values, _overrides(path, where, entry))
 
 
 def _config_file(path: Path, value: Any) -> tuple[Path, dict[str, Any]]:
@@ -208,7 +213,12 @@ def _baseline_config(path: Path, rung: tuple[int, StudyRung],
     (so it continues from the prefix up to there, which the last run with the improvement
     shares)."""
     (i, r), (j, entry) = rung, learner
-    options = {key: (f"[[learner]] {j} set", value) for key, value in entry.overrides}
+    options = {key: (f"[[rung]] {i} set", value) for key, value in r.overrides}
+    for key, value in entry.overrides:
+        if key in options:
+            raise _fail(path, f"[[learner]] {j} set", key, f"[[rung]] {i} sets it too; set "
+                        "a key in one of them")
+        options[key] = (f"[[learner]] {j} set", value)
     options.update({"experiment.task": ("task", r.task.value),
                     "experiment.method": ("method", entry.method.name),
                     "experiment.trials": ("trials", trials),

@@ -26,16 +26,19 @@ class StudyLearner:
 
 @dataclass(frozen=True)
 class StudyRung:
-    """A ``[[rung]]``: a scenario and task, and per learner (by method) the registered
-    baseline success b, one per improve_at."""
+    """A ``[[rung]]``: a scenario and task, per learner (by method) the registered baseline
+    success b, one per improve_at, and optional config keys over the scenario's (a variant
+    of it, e.g. less energy)."""
 
     scenario: str
     task: Task
     baseline: Mapping[str, tuple[float, ...]]
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     @property
     def label(self) -> str:
-        return f"{self.scenario} ({self.task})"
+        variant = ", ".join(f"{key}={value}" for key, value in self.overrides)
+        return f"{self.scenario}{f' [{variant}]' if variant else ''} ({self.task})"
 
 
 @dataclass(frozen=True)

@@ -166,6 +166,20 @@ def test_the_config_file_sits_under_the_scenario_and_the_learners_set(tmp_path: 
         40, 20, 40]
 
 
+def test_a_rung_s_set_is_a_variant_of_its_scenario(tmp_path: Path) -> None:
+    """A rung's ``set`` sits over its scenario (stage 2's variants: less energy), names the
+    rung, and may not set a key a learner's ``set`` sets too."""
+    text = TINY.replace('task = "a"\n', 'task = "a"\nset = { "sim.e_ca0" = 500.0 }\n')
+    spec = read_study(_study(tmp_path, text))
+    assert spec.baselines[(0, "ps")].sim.e_ca0 == 500.0  # over low-energy's 1000
+    assert spec.rungs[0].label == "low-energy [sim.e_ca0=500.0] (a)"
+    both = text.replace('set = { "learning.alpha" = 0.3 }',
+                        'set = { "learning.alpha" = 0.3, "sim.e_ca0" = 400.0 }')
+    with pytest.raises(StudyFileError, match=r"\[\[learner\]\] 2 set: sim.e_ca0: .*"
+                                             r"\[\[rung\]\] 1 sets it too"):
+        read_study(_study(tmp_path, both))
+
+
 def test_the_family_is_every_rung_learner_improve_at_and_window(tmp_path: Path) -> None:
     spec = read_study(_study(tmp_path))
     members = spec.members()

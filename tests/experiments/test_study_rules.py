@@ -26,7 +26,8 @@ def fake_run(ladder: Path, scenario: str, task: str, method: str, seed: int,
     (folder / "trials.csv").write_text(
         "trial,success\n" + "".join(f"{i},{w}\n" for i, w in enumerate(wins, start=1)))
     (folder / "run.json").write_text(json.dumps(
-        {"seed": seed, "config": {"experiment": {"method": method, "task": task}}}))
+        {"seed": seed, "config": {"experiment": {"method": method, "task": task},
+                                  "sim": {"e_ca0": 1000.0}}}))
     (folder / "timing.json").write_text(json.dumps({"trial_loop_seconds": 10.0}))
     (folder / "manifest.json").write_text("{}")
 
@@ -103,11 +104,15 @@ def test_the_written_study_file_is_one_the_study_command_reads(tmp_path: Path) -
     from experiments.config.study_file import read_study
 
     fill(tmp_path / "ladder", "corridor", "b", MID)
+    fill(tmp_path / "half", "low-energy", "a", MID)
     data = rules.read_ladder(tmp_path / "ladder")
+    data.update(rules.read_ladder(tmp_path / "half", "half"))
     path = tmp_path / "study.toml"
-    path.write_text(rules.study_file(data, [("corridor", "b")], seeds=12))
+    path.write_text(rules.study_file(data, [("corridor", "b"), ("low-energy+half", "a")],
+                                     seeds=12))
     shutil.copy(ROOT / "docs" / "study" / "learners.toml", tmp_path / "learners.toml")
     spec = read_study(path)
     assert (spec.seed_range, spec.improve_at) == (range(1000, 1012), (500, 1000))
     assert [learner.method.name for learner in spec.learners] == ["ps", "q", "sarsa"]
     assert "q = [0.500, 0.600]" in path.read_text()
+    assert [r.label for r in spec.rungs] == ["corridor (b)", "low-energy [sim.e_ca0=1000.0] (a)"]
