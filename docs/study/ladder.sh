@@ -2,8 +2,9 @@
 # Stage 2 of docs/preregistration-study.md: the candidate rows re-measured with stage 1's
 # learners (docs/study/learners.toml), baselines only (ps, q, sarsa), 2000 trials, seeds
 # 910-914, at the package's defaults; one sweep folder per scenario under LADDER.
-# Resumable: a rerun skips complete runs. Extra `--set` arguments (a stage-2 variant) go in
-# SET, e.g. SET='sim.e_ca0=500.0' with a LADDER of its own.
+# Resumable: a rerun skips complete runs. A stage-2 variant: its `--set` in SET and its tasks
+# in TASKS, into a LADDER of its own, e.g.
+#   SET=sim.e_ca0=1000.0 TASKS=a,c LADDER=study-variants/harder bash docs/study/ladder.sh corridor
 #   LADDER=study-ladder bash docs/study/ladder.sh [scenario ...]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -16,7 +17,7 @@ scenarios=("$@")
                                            corridor cluttered)
 for s in "${scenarios[@]}"; do
     # sim.flee_speed is inert outside task b (docs/worlds.md): literal-flee runs task b only.
-    tasks=a,b,c
+    tasks=${TASKS:-a,b,c}
     [[ $s == literal-flee ]] && tasks=b
     # sweep needs an axis: a one-value one at the default (the runs are those of `run`).
     pursuit-bn sweep --config docs/study/learners.toml --scenario "$s" --task "$tasks" \
