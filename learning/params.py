@@ -10,7 +10,7 @@ from enum import StrEnum
 from typing import TYPE_CHECKING
 
 from sim.params import param
-from sim.validation import Flag, Interval, check_declared, check_number
+from sim.validation import Choice, Flag, Interval, check_declared
 
 if TYPE_CHECKING:
     from sim import Event
@@ -60,10 +60,12 @@ class LearningParams:
     BN; docs/learners.md).
     """
 
-    s_min: float = param(1.0, "lowest strength S_min (paper)", "> 0, <= s0")
+    s_min: float = param(1.0, "lowest strength S_min (paper)", POSITIVE, "<= s0")
     s_max: float = param(20000.0, "highest strength S_max (paper)",
-                         ">= s0, <= 1e300 (a roulette sum over every pair stays finite)")
-    s0: float = param(200.0, "initial strength S_0 of every pair (paper)", "s_min..s_max")
+                         Interval(0.0, MAX_STRENGTH, low_open=True),
+                         ">= s0 (the bound 1e300 keeps a roulette sum over every pair finite)")
+    s0: float = param(200.0, "initial strength S_0 of every pair (paper)", POSITIVE,
+                      "s_min..s_max")
     gamma: float = param(0.9, "credit decay gamma along the episode (paper)", UNIT_OPEN_LOW)
     c: int = param(5, "episode capacity C, selected pairs (paper)", Interval(1, integer=True))
     positive_reward: float = param(5.0, "reward for detect and capture (paper)",
@@ -89,7 +91,7 @@ class LearningParams:
         "what becomes a BN sample row (reconstruction, calibrated on Table 4: "
         "docs/reconstruction.md; DESIGN's default is episode_newest): "
         + ", ".join(r.value for r in SampleRows),
-        ", ".join(r.value for r in SampleRows),
+        Choice(tuple(r.value for r in SampleRows)),
     )
     alpha: float = param(0.05, "q, sarsa: step size alpha of the TD update (calibrated: "
                          "docs/learners.md)", UNIT_OPEN_LOW)
@@ -107,7 +109,8 @@ class LearningParams:
         "(calibrated)", UNIT_OPEN_LOW,
     )
     temperature_min: float = param(
-        0.01, "q, sarsa: tau never falls below this (not searched)", "> 0, <= temperature"
+        0.01, "q, sarsa: tau never falls below this (not searched)", POSITIVE,
+        "<= temperature"
     )
     boost_reference: float = param(
         BOOST_REFERENCE,
@@ -123,19 +126,14 @@ class LearningParams:
         return sum(self.positive_reward if e.positive else self.negative_reward for e in events)
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(self, "s_min", check_number("learning.s_min", self.s_min, low=0.0, low_open=True))
-        set_(self, "s_max", check_number("learning.s_max", self.s_max, low=self.s_min,
-                                         high=MAX_STRENGTH))
-        set_(self, "s0", check_number("learning.s0", self.s0, low=self.s_min, high=self.s_max))
         check_declared(self, "learning")  # every field declared with a constraint
-        set_(self, "temperature_min", check_number("learning.temperature_min",
-                                                   self.temperature_min, low=0.0,
-                                                   high=self.temperature, low_open=True))
-        try:
-            set_(self, "sample_rows", SampleRows(self.sample_rows))
-        except ValueError:
-            allowed = ", ".join(r.value for r in SampleRows)
-            raise ValueError(
-                f"learning.sample_rows = {self.sample_rows!r}: must be one of {allowed}"
-            ) from None
+        # Cross-field: the strengths' order, S_min <= S_0 <= S_max.
+        if not self.s_min <= self.s0 <= self.s_max:
+            raise ValueError(f"learning.s0 = {self.s0:g}: must be >= s_min = {self.s_min:g} "
+                             f"and <= s_max = {self.s_max:g}")
+        # Cross-field: tau's floor below its start.
+        if not self.temperature_min <= self.temperature:
+            raise ValueError(f"learning.temperature_min = {self.temperature_min:g}: must be "
+                             f"<= temperature = {self.temperature:g}")
+        # The declared choice passed: store the enum.
+        object.__setattr__(self, "sample_rows", SampleRows(self.sample_rows))

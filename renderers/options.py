@@ -1,15 +1,16 @@
 """What a video shows and how it is encoded: two small frozen, validated dataclasses, the
 colours, and the arithmetic of frame sizes and frame steps. Imports no pygame, so anything
 (the CLI, a config loader) can use it cheaply. The fields are checked by the project's
-``sim.validation`` helpers, so the messages read as everywhere else
+``sim.validation`` constraints each field declares, so the messages read as everywhere else
 (``video.fps = 0: must be > 0 and <= 240``)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from sim.validation import check_bool, check_int, check_number
+from sim.params import param
+from sim.validation import Choice, Flag, Interval, check_declared
 
 __all__ = [
     "BACKGROUND_COLOR",
@@ -77,15 +78,16 @@ class VideoLabel:
 
     task: str
     method: str
-    seed: int
-    trial: int
+    # No default (``param`` gives one): the constraint alone, which check_declared reads.
+    seed: int = field(metadata={"constraint": Interval(0, integer=True)})
+    trial: int = field(metadata={"constraint": Interval(0, integer=True)})
 
     def __post_init__(self) -> None:
+        # Any string: nothing to declare but the type.
         for name in ("task", "method"):
             if not isinstance(getattr(self, name), str):
                 raise ValueError(f"label.{name} = {getattr(self, name)!r}: must be a string")
-        check_int("label.seed", self.seed, low=0)
-        check_int("label.trial", self.trial, low=0)
+        check_declared(self, "label")
 
     @property
     def text(self) -> str:
@@ -118,24 +120,16 @@ class VideoOptions:
         quarter of its file size (``benchmarks/render_speed.py``). MP4 only.
     """
 
-    fps: float = 30.0
-    frame_skip: int = 1
-    scale: float = 1.0
-    trail: int = 150
-    overlay: bool = True
-    crf: int = 23
-    preset: str = "veryfast"
+    fps: float = param(30.0, "frames per second", Interval(0, 240, low_open=True))
+    frame_skip: int = param(1, "draw every k-th step", Interval(1, 10_000, integer=True))
+    scale: float = param(1.0, "pixels per world unit", Interval(0, 8, low_open=True))
+    trail: int = param(150, "trail length in steps", Interval(0, integer=True))
+    overlay: bool = param(True, "the text strip under the arena", Flag())
+    crf: int = param(23, "libx264 constant rate factor", Interval(0, 51, integer=True))
+    preset: str = param("veryfast", "libx264 preset", Choice(PRESETS))
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(self, "fps", check_number("video.fps", self.fps, low=0, high=240, low_open=True))
-        check_int("video.frame_skip", self.frame_skip, low=1, high=10_000)
-        set_(self, "scale", check_number("video.scale", self.scale, low=0, high=8, low_open=True))
-        check_int("video.trail", self.trail, low=0)
-        check_bool("video.overlay", self.overlay)
-        check_int("video.crf", self.crf, low=0, high=51)
-        if not isinstance(self.preset, str) or self.preset not in PRESETS:
-            raise ValueError(f"video.preset = {self.preset!r}: must be one of {', '.join(PRESETS)}")
+        check_declared(self, "video")
 
 
 def _even(x: float) -> int:

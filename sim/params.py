@@ -10,11 +10,11 @@ from typing import Any
 
 from sim.obstacles import Obstacle, check_obstacles
 from sim.validation import (
+    Choice,
     Constraint,
-    check_bool,
-    check_choice,
-    check_int,
-    check_number,
+    Flag,
+    Interval,
+    check_declared,
     check_point,
     check_weights,
 )
@@ -48,15 +48,25 @@ WALL_TOUCH_TRIGGERS: tuple[str, ...] = ("begin", "per_step")
 SENSOR_LAYOUT_NAMES: tuple[str, ...] = ("split", "walls8", "other_split_walls8", "other16")
 #: Where the bodies start (``sim.starts``).
 STARTS: tuple[str, ...] = ("fixed", "random")
+#: The constraint most numbers share (every per-step cost > 0, so every trial ends).
+POSITIVE = Interval(0.0, low_open=True)
 
 
-def param(default: Any, doc: str, allowed: str | Constraint, *,
+def param(default: Any, doc: str, allowed: str | Constraint, also: str = "", *,
           omit_default: bool = False) -> Any:
     """A dataclass field with its one-line meaning and allowed range (``pursuit-bn config``):
-    a text, or a constraint (``sim.validation.Interval``, ...) giving the text and the check
-    (``check_declared``). ``omit_default``: a key added after the golden digests (issue 26's
-    readings) is left out of a run's resolved config while it has its default."""
-    rule, text = (None, allowed) if isinstance(allowed, str) else (allowed, allowed.allowed)
+    a constraint (``sim.validation.Interval``, ...) giving the text and the check
+    (``check_declared``), or a text alone for a structured value checked by hand. ``also``:
+    the text of a cross-field rule the class checks by hand (``"< radius"``), appended to the
+    constraint's (after a space when it opens with a parenthesis, else after a comma).
+    ``omit_default``: a key added after the golden digests (issue 26's readings) is left out of
+    a run's resolved config while it has its default."""
+    if isinstance(allowed, str):
+        rule, text = None, allowed
+    else:
+        rule, text = allowed, allowed.allowed
+    if also:
+        text += f" {also}" if also.startswith("(") else f", {also}"
     return field(default=default, metadata={"doc": doc, "allowed": text, "constraint": rule,
                                             "omit_default": omit_default})
 
@@ -69,18 +79,23 @@ class WorldParams:
     Coordinates: origin at the south-west corner, y up (north).
     """
 
-    arena_size: float = param(500.0, "side of the square arena (paper)", "> 2 * radius")
-    radius: float = param(5.0, "radius of the CA and EA bodies (paper)", "> 0, < arena_size / 2")
-    walk_speed: float = param(1.0, "low speed, units per step (paper: 1)", "> 0, < radius")
+    arena_size: float = param(500.0, "side of the square arena (paper)", POSITIVE,
+                             "> 2 * radius")
+    radius: float = param(5.0, "radius of the CA and EA bodies (paper)", POSITIVE,
+                         "< arena_size / 2")
+    walk_speed: float = param(1.0, "low speed, units per step (paper: 1)", POSITIVE,
+                             "< radius")
     run_speed: float = param(
         2.0,
         "high speed, units per step (reconstruction: the paper gives none; 3 is a candidate, "
         "E_run = 3 * E_walk)",
-        "> 0, < radius",
+        POSITIVE,
+        "< radius",
     )
-    vr: float = param(140.0, "sensor range Vr (paper)", "> 0")
+    vr: float = param(140.0, "sensor range Vr (paper)", POSITIVE)
     near_fraction: float = param(
-        0.5, "'near' means within near_fraction * Vr (reconstruction)", "> 0, <= 1"
+        0.5, "'near' means within near_fraction * Vr (reconstruction)",
+        Interval(0.0, 1.0, low_open=True),
     )
     sensor_layout: str = param(
         "other16",
@@ -91,7 +106,7 @@ class WorldParams:
         "other_split_walls8 = the other agent in 8 sectors x near/far, a wall within Vr along "
         "each of the 8 directions, nothing; other16 = the other agent in 16 sectors (no "
         "near/far), the 4 walls x near/far, nothing (docs/reconstruction.md, Readings)",
-        "split, walls8, other_split_walls8, other16",
+        Choice(SENSOR_LAYOUT_NAMES),
     )
     ca_start: tuple[float, float] = param(
         (150.0, 250.0), "CA start position, every trial (reconstruction)", "inside the arena"
@@ -99,30 +114,31 @@ class WorldParams:
     ea_start: tuple[float, float] = param(
         (350.0, 250.0), "EA start position, every trial (reconstruction)", "inside the arena"
     )
-    e_ca0: float = param(2000.0, "CA's initial energy E_ca0 (paper)", "> 0")
-    e_run: float = param(3.0, "energy per step running E_run (paper)", "> 0")
-    e_walk: float = param(1.0, "energy per step walking E_walk (paper)", "> 0")
-    e_tired: float = param(1.0, "energy per step staying E_tired (paper)", "> 0")
-    e_wall: float = param(3.0, "extra energy per step in contact with a wall E_- (paper)", ">= 0")
+    e_ca0: float = param(2000.0, "CA's initial energy E_ca0 (paper)", POSITIVE)
+    e_run: float = param(3.0, "energy per step running E_run (paper)", POSITIVE)
+    e_walk: float = param(1.0, "energy per step walking E_walk (paper)", POSITIVE)
+    e_tired: float = param(1.0, "energy per step staying E_tired (paper)", POSITIVE)
+    e_wall: float = param(3.0, "extra energy per step in contact with a wall E_- (paper)",
+                          Interval(0.0))
     hold_limit: int = param(
         20,
         "select anew after this many steps with unchanged inputs; 0 = never (reconstruction, "
         "calibrated: docs/reconstruction.md)",
-        "integer >= 0",
+        Interval(0, integer=True),
     )
-    reward_capture: bool = param(True, "positive reward on capture (paper)", "true/false")
+    reward_capture: bool = param(True, "positive reward on capture (paper)", Flag())
     reward_detect: bool = param(
-        True, "positive reward when the EA comes within Vr (reconstruction)", "true/false"
+        True, "positive reward when the EA comes within Vr (reconstruction)", Flag()
     )
     reward_wall_touch: bool = param(
-        True, "negative reward when a CA-wall contact begins (reconstruction)", "true/false"
+        True, "negative reward when a CA-wall contact begins (reconstruction)", Flag()
     )
     detect_trigger: str = param(
         "enter",
         "what triggers the detect reward (reconstruction of 'positive reward when it detects "
         "... a target'): enter = every time the EA comes within Vr; first = only the first "
         "time in a trial",
-        "enter, first",
+        Choice(DETECT_TRIGGERS),
         omit_default=True,
     )
     wall_touch_trigger: str = param(
@@ -130,11 +146,11 @@ class WorldParams:
         "what triggers the wall-touch reward (reconstruction of 'negative reward when it "
         "touches a wall'): begin = once when a CA-wall contact begins; per_step = at every "
         "step the CA is in contact with a wall (once a step)",
-        "begin, per_step",
+        Choice(WALL_TOUCH_TRIGGERS),
         omit_default=True,
     )
     reward_lose_sight: bool = param(
-        True, "negative reward when the EA leaves Vr (reconstruction)", "true/false"
+        True, "negative reward when the EA leaves Vr (reconstruction)", Flag()
     )
     flee_mode: str = param(
         "away3",
@@ -146,7 +162,7 @@ class WorldParams:
         "running at 2 * flee_speed; roulette = the paper's roulette over the EA's own fixed "
         "strength table of (input, action) pairs, every current input included (walls too), "
         "walking at flee_speed and running at 2 * flee_speed (sim.escape.roulette_strengths)",
-        "away3, all17, roulette",
+        Choice(FLEE_MODES),
     )
     flee_weights: tuple[float, float, float] = param(
         (2.0, 1.0, 1.0),
@@ -159,21 +175,23 @@ class WorldParams:
         "flee EA: walking speed while fleeing, units per step; all17 and roulette run at "
         "twice it, and so does the random EA at random_speed = flee (reconstruction, "
         "calibrated: docs/reconstruction.md; the literal reading is the walk speed 1)",
-        "> 0, < radius (all17, roulette, random_speed flee: 2 * flee_speed < radius)",
+        POSITIVE,
+        "< radius (all17, roulette, random_speed flee: 2 * flee_speed < radius)",
     )
     random_redraw: str = param(
         "on_change",
         "random EA (task c; reconstruction of 'it selects actions randomly'): on_change = a new "
         "uniform action when its inputs change or at the hold limit (the paper's rule for every "
         "agent); every_step = a new uniform action every step",
-        "on_change, every_step",
+        Choice(RANDOM_REDRAWS),
     )
     random_speed: str = param(
         "ca",
         "random EA (task c): its speeds (reconstruction of 'every agent has high speed, low "
         "speed and staying'): ca = the CA's, walk_speed and run_speed; flee = the flee EA's, "
         "walking at flee_speed and running at 2 * flee_speed",
-        "ca, flee (flee: 2 * flee_speed < radius)",
+        Choice(RANDOM_SPEEDS),
+        "(flee: 2 * flee_speed < radius)",
         omit_default=True,
     )
     random_actions: str = param(
@@ -181,7 +199,7 @@ class WorldParams:
         "random EA (task c): the actions it draws from, uniformly: all17 = all 17 (stay, walk "
         "and run in 8 directions); walk9 = stay or walk in 8 directions (never runs, as the "
         "away3 flee EA)",
-        "all17, walk9",
+        Choice(RANDOM_ACTIONS),
         omit_default=True,
     )
 
@@ -199,82 +217,44 @@ class WorldParams:
         "fixed = every trial at ca_start and ea_start (the paper); random = each trial's starts "
         "drawn uniformly from a stream of their own, clear of the obstacles and at least "
         "start_distance apart (recorded in trials.csv)",
-        "fixed, random",
+        Choice(STARTS),
         omit_default=True,
     )
     start_distance: float = param(
         0.0, "random starts: the least distance between the two centres (and always more "
-        "than 2 * radius)", ">= 0, < arena_size", omit_default=True,
+        "than 2 * radius)", Interval(0.0), "< arena_size", omit_default=True,
     )
 
     def __post_init__(self) -> None:
-        set_ = object.__setattr__
-        set_(
-            self,
-            "arena_size",
-            check_number("sim.arena_size", self.arena_size, low=0.0, low_open=True),
-        )
-        set_(
-            self,
-            "radius",
-            check_number(
-                "sim.radius",
-                self.radius,
-                low=0.0,
-                high=self.arena_size / 2,
-                low_open=True,
-                high_open=True,
-            ),
-        )
-        # Faster than the radius per step and a body could pass through a wall in one step.
+        check_declared(self, "sim")  # every field declared with a constraint
+        # What is left is checked by hand: rules across fields, and structured values.
+        # Cross-field: the body must fit in the arena.
+        if not self.radius < self.arena_size / 2:
+            raise ValueError(f"sim.radius = {self.radius:g}: must be < arena_size / 2 = "
+                             f"{self.arena_size / 2:g}")
+        # Cross-field: faster than the radius per step and a body could pass through a wall in
+        # one step.
         for name in ("walk_speed", "run_speed", "flee_speed"):
-            set_(
-                self,
-                name,
-                check_number(
-                    f"sim.{name}",
-                    getattr(self, name),
-                    low=0.0,
-                    high=self.radius,
-                    low_open=True,
-                    high_open=True,
-                ),
-            )
-        set_(self, "vr", check_number("sim.vr", self.vr, low=0.0, low_open=True))
-        set_(
-            self,
-            "near_fraction",
-            check_number("sim.near_fraction", self.near_fraction, low=0.0, high=1.0, low_open=True),
-        )
+            if not getattr(self, name) < self.radius:
+                raise ValueError(f"sim.{name} = {getattr(self, name):g}: must be < radius = "
+                                 f"{self.radius:g}")
+        # Structured (a point inside the arena, which depends on arena_size and radius).
         inside = (self.radius, self.arena_size - self.radius)
         ca = check_point("sim.ca_start", self.ca_start, low=inside[0], high=inside[1])
         ea = check_point("sim.ea_start", self.ea_start, low=inside[0], high=inside[1])
+        # Cross-field: the two starts apart.
         if math.dist(ca, ea) <= 2 * self.radius:
             raise ValueError(
                 f"sim.ca_start = {list(ca)} and sim.ea_start = {list(ea)}: the bodies must not "
                 f"touch at the start (centres more than 2 * radius = {2 * self.radius:g} apart)"
             )
+        set_ = object.__setattr__
         set_(self, "ca_start", ca)
         set_(self, "ea_start", ea)
         self._check_layout(ca, ea)
-        set_(self, "e_ca0", check_number("sim.e_ca0", self.e_ca0, low=0.0, low_open=True))
-        # Every per-step cost > 0, so every trial ends.
-        for name in ("e_run", "e_walk", "e_tired"):
-            set_(
-                self, name, check_number(f"sim.{name}", getattr(self, name), low=0.0, low_open=True)
-            )
-        set_(self, "e_wall", check_number("sim.e_wall", self.e_wall, low=0.0))
-        check_int("sim.hold_limit", self.hold_limit, low=0)
-        for name in ("reward_capture", "reward_detect", "reward_wall_touch", "reward_lose_sight"):
-            check_bool(f"sim.{name}", getattr(self, name))
+        # Structured (a list of weights).
         set_(self, "flee_weights", check_weights("sim.flee_weights", self.flee_weights, length=3))
-        check_choice("sim.sensor_layout", self.sensor_layout, SENSOR_LAYOUT_NAMES)
-        check_choice("sim.flee_mode", self.flee_mode, FLEE_MODES)
-        check_choice("sim.random_redraw", self.random_redraw, RANDOM_REDRAWS)
-        check_choice("sim.random_speed", self.random_speed, RANDOM_SPEEDS)
-        check_choice("sim.random_actions", self.random_actions, RANDOM_ACTIONS)
-        check_choice("sim.detect_trigger", self.detect_trigger, DETECT_TRIGGERS)
-        check_choice("sim.wall_touch_trigger", self.wall_touch_trigger, WALL_TOUCH_TRIGGERS)
+        # Cross-field: an EA that runs runs at twice flee_speed.
         for key, value, running in (("flee_mode", self.flee_mode, ("all17", "roulette")),
                                     ("random_speed", self.random_speed, ("flee",))):
             if value in running and not 2 * self.flee_speed < self.radius:
@@ -285,14 +265,14 @@ class WorldParams:
                 )
 
     def _check_layout(self, ca: tuple[float, float], ea: tuple[float, float]) -> None:
-        """The obstacles (sim.obstacles validates them) and the starts' keys."""
-        set_ = object.__setattr__
-        fixed = check_choice("sim.starts", self.starts, STARTS) == "fixed"
-        starts = {"sim.ca_start": ca, "sim.ea_start": ea} if fixed else {}
-        set_(self, "obstacles", check_obstacles("sim.obstacles", self.obstacles, self.arena_size,
-                                                self.radius, starts))
-        set_(self, "start_distance", check_number("sim.start_distance", self.start_distance,
-                                                  low=0.0, high=self.arena_size, high_open=True))
+        """The obstacles (structured: sim.obstacles validates them against the arena and the
+        fixed starts) and start_distance (cross-field: below arena_size)."""
+        starts = {"sim.ca_start": ca, "sim.ea_start": ea} if self.starts == "fixed" else {}
+        object.__setattr__(self, "obstacles", check_obstacles(
+            "sim.obstacles", self.obstacles, self.arena_size, self.radius, starts))
+        if not self.start_distance < self.arena_size:
+            raise ValueError(f"sim.start_distance = {self.start_distance:g}: must be < "
+                             f"arena_size = {self.arena_size:g}")
 
     @property
     def near(self) -> float:

@@ -18,7 +18,7 @@ from learning import LearningParams, SampleRows
 from sim import WorldParams
 from sim.obstacles import Obstacle
 from sim.params import param
-from sim.validation import check_bool, check_int
+from sim.validation import Choice, Flag, Interval, check_declared, check_int
 
 __all__ = ["MAX_TRIALS", "SECTIONS", "Config", "ExperimentParams", "config_hash", "known_keys",
            "plain", "to_dict", "to_record", "toml_value", "with_improve_at", "with_method",
@@ -34,10 +34,11 @@ class ExperimentParams:
     """What a run does: which task, which method, how many trials."""
 
     task: Task = param(Task.A, "a = static EA, b = fleeing EA, c = random EA (paper)",
-                       "a, b, c")
+                       Choice(tuple(t.value for t in Task)))
     method: MethodSpec = param(PS, "ps = profit sharing (PM), ps+bn = with the BN (PM1)",
                                "ps, ps+bn")
-    trials: int = param(2000, "trials per run (paper: 2000)", f"1..{MAX_TRIALS}")
+    trials: int = param(2000, "trials per run (paper: 2000)",
+                        Interval(1, MAX_TRIALS, integer=True))
     improve_at: int | None = param(
         None, "the BN improvement after this trial; default trials // 2 (paper: 1000)",
         "1..trials-1",
@@ -45,16 +46,16 @@ class ExperimentParams:
     shadow_bn: bool = param(
         True, "without the BN: still learn the network at improve_at, but never apply it "
         "(run.json's shadow_bn block and samples.csv: what the BN would have boosted)",
-        "true/false",
+        Flag(),
     )
 
     def __post_init__(self) -> None:
+        check_declared(self, "experiment")  # every field declared with a constraint
         set_ = object.__setattr__
-        set_(self, "task", Task.parse(self.task))
+        set_(self, "task", Task(self.task))  # the declared choice passed: store the enum
+        # Not a fixed choice: a built-in learner or any package.module:Class, imported here.
         set_(self, "method", MethodSpec.parse(self.method))
-        check_bool("experiment.shadow_bn", self.shadow_bn)
-        if check_int("experiment.trials", self.trials, low=1) > MAX_TRIALS:
-            raise ValueError(f"experiment.trials = {self.trials}: at most {MAX_TRIALS} a run")
+        # Cross-field: optional, its range set by trials and the method.
         if self.improve_at is None:
             set_(self, "improve_at", self.trials // 2)
         if self.method.bn and self.trials < 2:

@@ -21,6 +21,7 @@ from experiments.config import (
     read_toml,
     toml_value,
 )
+from sim.validation import Constraint, Interval
 
 __all__ = ["OBJECTIVE_TABLE", "Dimension", "SearchSpace", "read_space"]
 
@@ -133,8 +134,21 @@ class SearchSpace:
         return {d.key: d.value(params[d.key]) for d in self.dimensions}
 
 
-def _default_kind(key: str) -> str:
-    """``int``, ``float`` or ``other`` from the type of the key's default value."""
+def _constraint(key: str) -> Constraint | None:
+    """The key's declared constraint (``sim.params.param``), or None (``bayes``' keys and the
+    structured values declare none)."""
+    section, _, name = key.partition(".")
+    field = next(f for f in dataclasses.fields(SECTIONS[section]) if f.name == name)
+    return field.metadata.get("constraint")
+
+
+def _kind(key: str) -> str:
+    """``int``, ``float`` or ``other``: from the key's declared constraint, else from the type
+    of its default value. The ends' bounds are the constraint's too: ``read_space`` tries
+    each end on the config, whose check is the declared one (and the cross-field rules)."""
+    rule = _constraint(key)
+    if rule is not None:
+        return ("int" if rule.integer else "float") if isinstance(rule, Interval) else "other"
     section, _, name = key.partition(".")
     default = getattr(getattr(Config(), section), name)
     if isinstance(default, bool):
@@ -167,7 +181,7 @@ def _choices(where: str, key: str, table: Mapping[str, Any]) -> Dimension:
 
 
 def _range(where: str, key: str, table: Mapping[str, Any]) -> Dimension:
-    kind = _default_kind(key)
+    kind = _kind(key)
     if kind == "other":
         raise ValueError(f"{where} {key} is not a number: give choices = [...]")
     unknown = set(table) - RANGE_FIELDS

@@ -20,13 +20,13 @@ BAD = [
     ("vr", True, r"sim\.vr = True: must be a number"),
     ("vr", "140", r"sim\.vr = '140': must be a number"),
     ("arena_size", -500.0, r"sim\.arena_size = -500: must be > 0"),
-    ("radius", 0.0, r"sim\.radius = 0: must be > 0 and < 250"),
-    ("radius", 250.0, r"sim\.radius = 250: must be > 0 and < 250"),  # = arena / 2
+    ("radius", 0.0, r"sim\.radius = 0: must be > 0$"),
+    ("radius", 250.0, r"sim\.radius = 250: must be < arena_size / 2 = 250$"),  # = arena / 2
     ("radius", 300.0, r"sim\.radius = 300"),
-    ("walk_speed", 5.0, r"sim\.walk_speed = 5: must be > 0 and < 5"),  # = radius
-    ("walk_speed", 0.0, r"sim\.walk_speed = 0: must be > 0 and < 5"),
-    ("run_speed", 7.5, r"sim\.run_speed = 7.5: must be > 0 and < 5"),
-    ("flee_speed", 5.0, r"sim\.flee_speed = 5: must be > 0 and < 5"),
+    ("walk_speed", 5.0, r"sim\.walk_speed = 5: must be < radius = 5$"),  # = radius
+    ("walk_speed", 0.0, r"sim\.walk_speed = 0: must be > 0$"),
+    ("run_speed", 7.5, r"sim\.run_speed = 7.5: must be < radius = 5$"),
+    ("flee_speed", 5.0, r"sim\.flee_speed = 5: must be < radius = 5$"),
     ("flee_speed", -1.0, r"sim\.flee_speed = -1"),
     ("near_fraction", 0.0, r"sim\.near_fraction = 0: must be > 0 and <= 1"),
     ("near_fraction", 1.5, r"sim\.near_fraction = 1.5: must be > 0 and <= 1"),
@@ -96,9 +96,9 @@ def test_starts_touching_each_other_are_rejected(
 def test_limits_follow_the_other_fields() -> None:
     # speed < radius is checked against the radius given, not the default one
     WorldParams(radius=10.0, walk_speed=9.0, run_speed=9.5, flee_speed=9.9)
-    with pytest.raises(ValueError, match=r"^sim\.run_speed = 2: must be > 0 and < 2"):
+    with pytest.raises(ValueError, match=r"^sim\.run_speed = 2: must be < radius = 2$"):
         WorldParams(radius=2.0, walk_speed=1.0)
-    with pytest.raises(ValueError, match=r"^sim\.radius = 50: must be > 0 and < 50"):
+    with pytest.raises(ValueError, match=r"^sim\.radius = 50: must be < arena_size / 2 = 50$"):
         WorldParams(arena_size=100.0, radius=50.0)
     with pytest.raises(ValueError, match=r"^sim\.ca_start\[0\] = 150: must be >= 5 and <= 95"):
         WorldParams(arena_size=100.0)
