@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from oracle import PlainTrial
-from test_sim_segments import Logged
+from sim_helpers import Logged
 
 from sim import SENSOR_LAYOUTS, RandomPolicy, WorldParams, make_escape_strategy, run_trial
 from sim.obstacles import Obstacle, nearest_point, parse_obstacle

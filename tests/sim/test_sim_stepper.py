@@ -10,7 +10,7 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_sim_segments import READINGS, Logged, configs, play
+from sim_helpers import READINGS, Logged, configs, play
 
 from sim import (
     NOTHING,

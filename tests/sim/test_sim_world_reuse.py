@@ -9,7 +9,7 @@ import random
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_sim_segments import Logged, configs
+from sim_helpers import Logged, configs
 
 from sim import WorldParams, make_escape_strategy, run_trial
 from sim.world import World
