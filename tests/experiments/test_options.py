@@ -113,7 +113,7 @@ def test_run_refuses_upto_beyond_the_runs_trials() -> None:
 
 @pytest.mark.parametrize(("argv", "match"), [
     (["run", "--trials", "1000000000000"],
-     "experiment.trials = 1000000000000: at most 10000000 a run"),
+     "experiment.trials = 1000000000000: must be an integer >= 1 and <= 10000000"),
     (["paper", "--seeds", "1000000000"], "--seeds 1000000000: must be an integer in"),
     (["paper", "--workers", "100000"], "--workers 100000: at most"),
 ])
@@ -176,7 +176,7 @@ def test_several_config_files_merge_in_order(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("argv", "message"), [
     (["run", "--set", "sim.vr=100", "--set", "sim.vr=120"],
-     "--set sim.vr=100 and --set sim.vr=120 disagree"),
+     "--set sim.vr=100 and sim.vr=120 disagree"),
     (["sweep", "--trials", "20", "--sweep", "experiment.trials=[10,20]", *QUICK],
      "--sweep experiment.trials and --trials 20 both set experiment.trials"),
     (["paper", "--sample-rows", "trial", "--set", 'learning.sample_rows="episode_newest"',

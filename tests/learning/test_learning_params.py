@@ -11,7 +11,7 @@ from learning import LearningParams
 def test_strengths_are_bounded_so_a_roulette_sum_stays_finite() -> None:
     """s0 = 1e308 with s_max = 1.7e308 was accepted: the roulette sum overflowed to inf and
     every trial was the same."""
-    with pytest.raises(ValueError, match=r"learning.s_max = 1.7e\+308: must be .*<= 1e\+300"):
+    with pytest.raises(ValueError, match=r"learning.s_max = 1.7e\+308: must be .*<= 1e300"):
         LearningParams(s0=1e308, s_max=1.7e308)
     assert LearningParams(s0=1e300, s_max=1e300).s_max * 425 < float("inf")
 
