@@ -19,6 +19,7 @@ from experiments.cli.options import (
     single_run_config,
 )
 from experiments.config import Config
+from experiments.util.errors import ArgumentError
 
 __all__ = ["add_inspect_parsers"]
 
@@ -71,6 +72,8 @@ def cmd_bn(args: argparse.Namespace) -> None:
             bn_command(args.csv, args.out, config.bayes, target=args.target,
                        positive=args.positive, missing=args.missing,
                        max_states=args.max_states or None, from_run=args.from_run)
+        except ArgumentError:
+            raise  # as_usage_error spells it as its option
         except ValueError as exc:
             raise ValueError(_cli_spelling(str(exc), args.missing)) from None
 

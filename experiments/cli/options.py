@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
@@ -53,13 +53,20 @@ class UsageError(Exception):
     """A problem with what the user asked for: printed as one line, exit code 2."""
 
 
+#: The library's arguments the command line spells otherwise than ``--name``.
+SPELLINGS = {"overrides": "--set"}
+
+
 @contextmanager
-def as_usage_error() -> Iterator[None]:
-    """A ValueError raised while checking what the user asked for is a usage error."""
+def as_usage_error(spellings: Mapping[str, str] | None = None) -> Iterator[None]:
+    """A ValueError raised while checking what the user asked for is a usage error; a
+    library function's ``ArgumentError`` is spelled as its option (``--name``, or as
+    ``SPELLINGS`` and ``spellings`` give it, e.g. ``{"folder": "DIR"}``)."""
     try:
         yield
     except ArgumentError as exc:  # a library function's argument, as its option
-        raise UsageError(exc.as_option()) from None
+        spelling = {**SPELLINGS, **(spellings or {})}.get(exc.name)
+        raise UsageError(exc.as_option(spelling)) from None
     except ValueError as exc:
         raise UsageError(str(exc)) from None
 

@@ -51,7 +51,7 @@ def cmd_run(args: argparse.Namespace) -> None:
         if args.record is not None:
             from experiments.run.recording import parse_trials
 
-            parse_trials(args.record, config.experiment.trials, "--record")
+            parse_trials(args.record, config.experiment.trials, "record")
         run_command(config, check_seed(args.seed), args.out, quiet=args.quiet,
                     record=args.record)
 
@@ -92,7 +92,7 @@ def cmd_report(args: argparse.Namespace) -> None:
     from experiments.commands.report import report_command
     from experiments.report.build import HTML_FILE, REPORT_FILE
 
-    with as_usage_error():
+    with as_usage_error({"folder": "DIR"}):
         written = report_command(args.dir, figures=not args.no_figures)
     print(f"wrote {len(written)} files; {args.dir / REPORT_FILE}, {args.dir / HTML_FILE}")
 

@@ -25,6 +25,7 @@ from bayes import (
 )
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import atomic_path
+from experiments.util.errors import ArgumentError
 
 __all__ = ["CsvNetwork", "RunSamples", "bn_command", "learn_csv", "run_samples"]
 
@@ -63,8 +64,8 @@ def run_samples(run_dir: Path) -> RunSamples:
 
     csv = run_dir / "samples.csv"
     if not csv.is_file():
-        raise ValueError(f"--from-run {run_dir}: no samples.csv (a ps+bn run folder, or one "
-                         "with experiment.shadow_bn, has one)")
+        raise ArgumentError("from_run", str(run_dir), "no samples.csv (a ps+bn run folder, "
+                            "or one with experiment.shadow_bn, has one)")
     head = load_head(run_dir)
     declared = SampleMemory.states(state_names(head.config.sim))
     states = {str(name): tuple(str(v) for v in values) for name, values in declared.items()}
@@ -81,16 +82,16 @@ def learn_csv(path: Path, search: SearchParams, *, target: str | None = None,
     ValueError with one line for a bad CSV, an unknown target or a value the target never
     takes."""
     if (target is None) != (positive is None):
-        raise ValueError("--target and --positive go together")
+        raise ArgumentError("target", target, "and positive go together", show_value=False)
     data = DiscreteData.from_csv(path, states, missing=missing, max_states=max_states)
     if target is not None:
         if target not in data.names:
-            raise ValueError(f"--target {target!r}: {path} has no such column (columns: "
-                             f"{', '.join(data.names)})")
+            raise ArgumentError("target", target, f"{path} has no such column (columns: "
+                                f"{', '.join(data.names)})")
         values = data.states[data.names.index(target)]
         if positive not in values:
-            raise ValueError(f"--positive {positive!r}: column {target!r} takes "
-                             f"{', '.join(map(str, values))}")
+            raise ArgumentError("positive", positive, f"column {target!r} takes "
+                                f"{', '.join(map(str, values))}")
     dag = learn_structure(data, max_parents=search.max_parents or None,
                           tabu_length=search.tabu_length, max_iter=search.max_iter,
                           seed=seed)

@@ -11,6 +11,7 @@ from experiments.config import Config
 from experiments.config.toml_text import describe_keys, to_toml
 from experiments.store.workspace import check_writable
 from experiments.util.atomic import write_atomic
+from experiments.util.errors import ArgumentError
 
 __all__ = ["config_command"]
 
@@ -27,8 +28,11 @@ def config_command(toml: Path | None, resolved: Config | None = None) -> None:
             sys.stdout.write(text)
         else:
             if toml.is_dir():
-                raise ValueError(f"--toml {toml} is a folder; give a file name")
-            check_writable(toml.parent, f"--toml {toml}: folder")
+                raise ArgumentError("toml", str(toml), "is a folder; give a file name")
+            try:
+                check_writable(toml.parent, "toml")
+            except ArgumentError as exc:  # the problem is the file's folder's
+                raise ArgumentError("toml", str(toml), f"folder {exc.problem}") from None
             write_atomic(toml, text)
             print(f"wrote {toml}")
         return

@@ -23,6 +23,7 @@ from experiments.report.videos import VIDEOS, record_report_videos
 from experiments.store.rundata import load_runs
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import write_atomic
+from experiments.util.errors import ArgumentError
 from learning import SampleRows
 
 __all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",
@@ -90,7 +91,7 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
     ``videos``, the first and last successful trial of each task x method (its lowest seed)
     are replayed into ``out/videos`` and shown in report.html."""
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise ValueError(f"--seeds {seeds!r}: must be an integer >= 1")
+        raise ArgumentError("seeds", seeds, "must be an integer >= 1")
     for task in TASK_ORDER:  # every run's config is valid before anything is written
         for method in methods:
             with_method(with_task(base, task), method)

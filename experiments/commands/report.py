@@ -8,6 +8,7 @@ from pathlib import Path
 from experiments.report.build import build_report
 from experiments.report.figures import FIGURES
 from experiments.store.workspace import output_folder
+from experiments.util.errors import ArgumentError
 
 __all__ = ["report_command"]
 
@@ -17,6 +18,7 @@ def report_command(folder: Path, *, figures: bool = True) -> list[Path]:
     if not folder.exists():
         raise ValueError(f"no complete run folders in {folder} (it does not exist)")
     if not folder.is_dir():
-        raise ValueError(f"DIR {folder} is a file, not a folder of run folders")
-    with output_folder(folder, option="DIR", subfolders=[FIGURES]):
+        raise ArgumentError("folder", folder, f"{folder} is a file, not a folder of run "
+                            "folders", show_value=False)
+    with output_folder(folder, "folder", subfolders=[FIGURES]):
         return build_report(folder, figures=figures)

@@ -52,7 +52,7 @@ def run_command(config: Config, seed: int, out: Path, *, quiet: bool = False,
     again, unless ``record`` (trials as in ``record --trials``) asks for the videos of the
     chosen trials, which go to ``out/videos`` from the same pass."""
     exp = config.experiment
-    items = None if record is None else parse_trials(record, exp.trials, "--record")
+    items = None if record is None else parse_trials(record, exp.trials, "record")
     with output_folder(out, subfolders=["videos"]):
         folder = out / run_dir_name(config, seed)
         if _complete(folder) and items is None:

@@ -33,6 +33,7 @@ from experiments.store.rundata import load_head, load_runs, run_folders
 from experiments.store.rundir import run_dir_name, run_problem
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import write_atomic
+from experiments.util.errors import ArgumentError
 from experiments.util.text_tables import csv_text
 
 __all__ = ["DEFINITION_FILE", "SWEEP_FILE", "TABLE_FILE", "SweepPoint", "claim_folder",
@@ -62,23 +63,26 @@ def expand_grid(sweeps: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
 
 
 def parse_sweeps(texts: Sequence[str], fixed: Sequence[str] = ()) -> dict[str, list[Any]]:
-    """``KEY=TOML_ARRAY`` texts as {key: values}; ValueError names what is wrong. ``fixed``
-    holds the ``--set`` texts (a key cannot be both fixed and swept)."""
+    """``KEY=TOML_ARRAY`` texts as {key: values}; ``ArgumentError`` (a ValueError) names what
+    is wrong. ``fixed`` holds the overrides' ``KEY=VALUE`` texts (a key cannot be both fixed
+    and swept)."""
     fixed_keys = {t.partition("=")[0].strip() for t in fixed}
     sweeps: dict[str, list[Any]] = {}
     for text in texts:
         key, values = parse_assignment(text)
         if key in NOT_SWEPT:
-            raise ValueError(f"--sweep {key}: use --{key.split('.')[1]} a,b to run several")
+            raise ArgumentError("sweep", key, f"give several {key.split('.')[1]}s (a list) to "
+                                "run several")
         if not isinstance(values, list) or not values:
-            raise ValueError(f"--sweep {text!r}: the values must be a non-empty TOML array, "
-                             f"e.g. {key}=[60, 100, 140]")
+            raise ArgumentError("sweep", text, "the values must be a non-empty TOML array, "
+                                f"e.g. {key}=[60, 100, 140]")
         if key in sweeps:
-            raise ValueError(f"--sweep {key} is given twice")
+            raise ArgumentError("sweep", key, f"{key} is given twice", show_value=False)
         if key in fixed_keys:
-            raise ValueError(f"{key} is both fixed by --set and swept by --sweep")
+            raise ArgumentError("sweep", key, f"{key} is both fixed by an override and swept",
+                                show_value=False)
         if len({same_value_key(v) for v in values}) != len(values):
-            raise ValueError(f"--sweep {key}: the values repeat")
+            raise ArgumentError("sweep", key, "the values repeat")
         sweeps[key] = values
     return sweeps
 
@@ -99,15 +103,16 @@ def sweep_points(sweeps: Mapping[str, Sequence[Any]], tasks: Sequence[Task | str
     anything runs)."""
     for key in sweeps:
         if key in (options or {}):
-            raise ValueError(f"--sweep {key} and {(options or {})[key][0]} both set {key}; "
-                             "give one of them")
+            raise ArgumentError("sweep", key, f"{key} and {(options or {})[key][0]} both set "
+                                f"{key}; give one of them", show_value=False)
     points = []
     for params in expand_grid(sweeps):
         for task in tasks:
-            swept = {k: (f"--sweep {k}", v) for k, v in params.items()}
+            swept = {k: (f"sweep {k}", v) for k, v in params.items()}
             try:
                 config = load_config(config_path, overrides, defaults=defaults, options={
-                    **(options or {}), **swept, "experiment.task": ("--task", Task.parse(task))})
+                    **(options or {}), **swept,
+                    "experiment.task": (f"task {task}", Task.parse(task))})
             except ValueError as exc:
                 shown = ", ".join(f"{k}={toml_value(v)}" for k, v in params.items())
                 raise ValueError(f"sweep point {shown}: {exc}") from None
@@ -135,12 +140,12 @@ def read_definition(path: Path) -> dict[str, Any]:
         raise ValueError(f"{path} cannot be read ({exc.strerror})") from None
     except (ValueError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path} is not JSON ({exc}); remove it to start the sweep in this "
-                         "folder afresh, or give another --out") from None
+                         "folder afresh, or give another output folder") from None
     if not (isinstance(held, dict) and isinstance(held.get("keys"), list)
             and isinstance(held.get("fixed"), dict)):
         raise ValueError(f"{path} is not a sweep definition (it holds {json.dumps(held)[:40]}, "
                          "not {\"keys\": [...], \"fixed\": {...}}); remove it to start the "
-                         "sweep in this folder afresh, or give another --out")
+                         "sweep in this folder afresh, or give another output folder")
     return held
 
 
@@ -201,10 +206,10 @@ def claim_folder(out: Path, definition: Mapping[str, Any]) -> None:
         held = read_definition(path)
         if held != json.loads(json.dumps(definition)):
             what = ("over " + ", ".join(held["keys"]) if held["keys"] != definition["keys"]
-                    else "of the same keys with another fixed config (--set, --config or "
-                    "--trials)")
-            raise ValueError(f"--out {out} holds another sweep, {what}; give another --out, "
-                             f"or rerun that sweep there (its runs are reused)")
+                    else "of the same keys with another fixed config (overrides, config files "
+                    "or trials)")
+            raise ArgumentError("out", str(out), f"holds another sweep, {what}; give another "
+                                "folder, or rerun that sweep there (its runs are reused)")
         return
     write_atomic(path, json.dumps(definition, indent=1, sort_keys=True) + "\n")
 
@@ -216,7 +221,7 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
     sweep.csv, sweep.md and the plots of ``metric`` (a key of ``METRICS``); return the files
     written."""
     if metric not in METRICS:
-        raise ValueError(f"--metric {metric!r}: must be one of {', '.join(METRICS)}")
+        raise ArgumentError("metric", metric, f"must be one of {', '.join(METRICS)}")
     for point in points:  # validate every (point, method) before anything runs
         for method in methods:
             with_method(point.config, method)

@@ -67,7 +67,7 @@ def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
     def raw(values: Mapping[str, Any], task: Task) -> Config:
         given = {k: (f"space {k}", v) for k, v in values.items()}
         return load_config(config_path, overrides, defaults=defaults, options={
-            **(options or {}), **given, "experiment.task": ("--task", task)})
+            **(options or {}), **given, "experiment.task": (f"task {task}", task)})
 
     def build(values: Mapping[str, Any], task: Task) -> Config:
         try:
@@ -81,7 +81,7 @@ def prepare_tune(space_path: Path, objective_name: str, seeds: Sequence[int],
 
     def check(key: str, value: Any) -> None:
         if key in fixed:
-            raise ValueError(f"{key} is both fixed by --set and searched")
+            raise ValueError(f"{key} is both fixed by an override and searched")
         raw({key: value}, first)
 
     space = read_space(space_path, check)

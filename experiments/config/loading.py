@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from experiments.config.settings import SECTIONS, Config, known_keys, plain, toml_value
+from experiments.util.errors import ArgumentError
 
 __all__ = ["ConfigPaths", "build_config", "config_paths", "load_config", "parse_assignment",
            "read_toml"]
@@ -132,14 +133,15 @@ def load_config(
     for text in overrides:
         key, value = parse_assignment(text)
         if key in assigned and plain(assigned[key]) != plain(value):
-            raise ValueError(f"--set {key}={toml_value(assigned[key])} and --set "
-                             f"{key}={toml_value(value)} disagree; give one of them")
+            raise ArgumentError("overrides", value, f"{key}={toml_value(assigned[key])} and "
+                                f"{key}={toml_value(value)} disagree; give one of them",
+                                show_value=False)
         assigned[key] = value
-        _merge(raw, _nest({key: value}), "--set")
+        _merge(raw, _nest({key: value}), "override")
     for key, (option, value) in (options or {}).items():
         if key in assigned and assigned[key] != plain(value):
-            raise ValueError(f"{option} and --set {key}={toml_value(assigned[key])} disagree; "
-                             "give one of them")
+            raise ArgumentError("overrides", value, f"{key}={toml_value(assigned[key])} and "
+                                f"{option} disagree; give one of them", show_value=False)
         _merge(raw, _nest({key: value}), option)
     return build_config(raw)
 

@@ -48,14 +48,14 @@ def check_one_config(runs: Sequence[RunData | RunHead], out: Path) -> None:
                          for key, value in table.items() if shared[0][section][key] != value})
         n = len({json.dumps(s, sort_keys=True) for s in shared})
         raise ValueError(f"{out} holds runs of {n} different configs (they differ in "
-                         f"{', '.join(differ)}); give each config its own --out folder")
+                         f"{', '.join(differ)}); give each config its own output folder")
     seen: dict[tuple[Task, MethodSpec, SampleRows | None, int], str] = {}
     for r in runs:
         twin = seen.setdefault((r.task, *arm(r.config), r.seed), r.name)
         if twin != r.name:
             raise ValueError(f"{out} holds two runs of task {r.task}, {r.method}, seed "
                              f"{r.seed}: {twin} and {r.name} (from different code "
-                             "versions?); give each its own --out folder")
+                             "versions?); give each its own output folder")
 
 
 def _check_others(out: Path, planned: Sequence[RunHead]) -> None:
@@ -69,7 +69,7 @@ def _check_others(out: Path, planned: Sequence[RunHead]) -> None:
         problem = run_problem(folder)
         if problem is not None:
             raise ValueError(f"{out} holds {folder.name}, which is not a complete run folder "
-                             f"({problem}); remove it or give another --out")
+                             f"({problem}); remove it or give another output folder")
         others.append(load_head(folder))
     check_one_config([*planned, *others], out)
 
@@ -82,7 +82,7 @@ def _check_only_planned(out: Path, planned: Sequence[RunHead]) -> None:
     if others:
         raise ValueError(f"{out} holds {len(others)} run folders this command does not make "
                          f"(e.g. {others[0]}: another study's, or other code's); give "
-                         "another --out")
+                         "another output folder")
 
 
 def prepare_out(out: Path, jobs: Sequence[Job], *, one_config: bool = False,

@@ -19,6 +19,7 @@ from experiments.config import Config
 from experiments.run.runner import TrialRecord
 from experiments.run.trial_log import TrialLog
 from experiments.stats.intervals import Estimate, mean_ci, proportion_ci
+from experiments.util.errors import ArgumentError
 from learning import Learner, Mode, make_learner
 from sim import Trajectory, make_escape_strategy, run_trial
 from sim.starts import trial_starts
@@ -121,12 +122,12 @@ class Evaluation:
 
 
 def check_counts(episodes: int, record: int) -> None:
-    """ValueError naming the option when ``episodes`` is not >= 1 or ``record`` not in
-    0..episodes."""
+    """``ArgumentError`` (a ValueError) naming the argument when ``episodes`` is not >= 1 or
+    ``record`` not in 0..episodes."""
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
-        raise ValueError(f"--episodes {episodes!r}: must be an integer >= 1")
+        raise ArgumentError("episodes", episodes, "must be an integer >= 1")
     if isinstance(record, bool) or not isinstance(record, int) or not 0 <= record <= episodes:
-        raise ValueError(f"--record {record!r}: must be in 0..episodes = {episodes}")
+        raise ArgumentError("record", record, f"must be in 0..episodes = {episodes}")
 
 
 def evaluate(config: Config, run_seed: int, strengths: Sequence[Sequence[float]],

@@ -12,6 +12,7 @@ from typing import Any
 
 from experiments.config import Config
 from experiments.run.runner import Runner, RunResult, TrialRecord
+from experiments.util.errors import ArgumentError
 from learning import make_learner
 from sim import Trajectory, run_trial
 
@@ -67,9 +68,10 @@ SELECTORS: dict[str, Selector] = {
 }
 
 
-def parse_trials(text: str, trials: int, option: str = "--trials") -> list[int | str]:
+def parse_trials(text: str, trials: int, name: str = "trials") -> list[int | str]:
     """Parse ``1,1000,2000`` or selectors such as ``last-success`` (mixed freely); errors
-    name ``option`` (``run --record`` takes the same list as ``record --trials``).
+    (``ArgumentError``) name the argument ``name`` (``run``'s ``record`` takes the same list
+    as ``record``'s ``trials``).
 
     >>> parse_trials("1, 20,last-success", 100)
     [1, 20, 'last-success']
@@ -82,21 +84,22 @@ def parse_trials(text: str, trials: int, option: str = "--trials") -> list[int |
         try:
             number = int(part)
         except ValueError:
-            raise ValueError(
-                f"{option} {text!r}: {part!r} is neither a trial number nor one of "
-                f"{', '.join(SELECTORS)}"
+            raise ArgumentError(
+                name, text, f"{text!r}: {part!r} is neither a trial number nor one of "
+                f"{', '.join(SELECTORS)}", show_value=False
             ) from None
         if not 1 <= number <= trials:
-            raise ValueError(f"{option} {text!r}: trial {number} is outside 1..{trials} "
-                             "(the run's trials)")
+            raise ArgumentError(name, text, f"{text!r}: trial {number} is outside 1..{trials} "
+                                "(the run's trials)", show_value=False)
         items.append(number)
     if not items:
-        raise ValueError(f"{option}: name at least one trial")
+        raise ArgumentError(name, text, "name at least one trial")
     return items
 
 
 def _no_match(item: str) -> ValueError:
-    return ValueError(f"--trials: no trial is a {SELECTORS[item].outcome} in this run")
+    return ArgumentError("trials", item, f"no trial is a {SELECTORS[item].outcome} in this "
+                         "run")
 
 
 def resolve_trials(items: Sequence[int | str], records: Sequence[TrialRecord]) -> list[int]:

@@ -17,6 +17,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from experiments.util.atomic import is_temporary, temp_name
+from experiments.util.errors import ArgumentError
 from experiments.util.folder_lock import FolderLock
 
 __all__ = ["FolderInUse", "check_writable", "clean_stray_temp",
@@ -24,7 +25,7 @@ __all__ = ["FolderInUse", "check_writable", "clean_stray_temp",
 
 
 
-class FolderInUse(ValueError):
+class FolderInUse(ArgumentError):
     """Another command holds the output folder."""
 
 
@@ -52,36 +53,39 @@ def clean_stray_temp(folder: Path) -> list[Path]:
     return removed
 
 
-def check_writable(folder: Path, option: str = "--out", subfolders: Sequence[str] = (),
+def check_writable(folder: Path, name: str = "out", subfolders: Sequence[str] = (),
                    *, create: bool = True) -> None:
     """Make ``folder`` (and its parents) and check that a file can be written there and that
-    none of ``subfolders`` is a file; ValueError in one line naming the place otherwise.
-    Without ``create`` nothing is made: only no file may stand where a folder goes."""
+    none of ``subfolders`` is a file; ``ArgumentError`` (a ValueError) in one line naming the
+    argument ``name`` and the place otherwise. Without ``create`` nothing is made: only no
+    file may stand where a folder goes."""
+    def bad(problem: str) -> ArgumentError:  # "out FOLDER is ...", "--out FOLDER is ..."
+        return ArgumentError(name, folder, f"{folder}{problem}", show_value=False)
+
     for parent in (folder, *folder.parents):
         if parent.is_symlink() and not parent.exists():
             what = "is" if parent == folder else f"is under {parent}, which is"
-            raise ValueError(f"{option} {folder} {what} a symbolic link to "
-                             f"{os.readlink(parent)}, which does not exist: create that "
-                             f"folder, or give another {option}")
+            raise bad(f" {what} a symbolic link to {os.readlink(parent)}, which does not "
+                      "exist: create that folder, or give another folder")
         if parent.exists() and not parent.is_dir():
             what = "is" if parent == folder else f"is under {parent}, which is"
-            raise ValueError(f"{option} {folder} {what} a file, not a folder")
+            raise bad(f" {what} a file, not a folder")
     if not create:
         return
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ValueError(f"{option} {folder}: cannot create it ({exc.strerror})") from None
+        raise bad(f": cannot create it ({exc.strerror})") from None
     try:
         prefix, suffix = temp_name("write-check")
-        fd, name = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
+        fd, temp = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=suffix)
         os.close(fd)
-        os.unlink(name)
+        os.unlink(temp)
     except OSError as exc:
-        raise ValueError(f"{option} {folder}: cannot write there ({exc.strerror})") from None
+        raise bad(f": cannot write there ({exc.strerror})") from None
     for sub in subfolders:
         if (folder / sub).exists() and not (folder / sub).is_dir():
-            raise ValueError(f"{option} {folder}: {folder / sub} is a file, not a folder")
+            raise bad(f": {folder / sub} is a file, not a folder")
 
 
 def command_line() -> str:
@@ -93,18 +97,18 @@ def command_line() -> str:
 
 
 @contextmanager
-def output_folder(folder: Path, option: str = "--out",
+def output_folder(folder: Path, name: str = "out",
                   subfolders: Sequence[str] = ()) -> Iterator[Path]:
     """Hold ``folder`` for the block: checked writable (and its ``subfolders`` folders, when
     there), locked against every other command of this program (``FolderInUse``, saying in
     one line who holds it), and cleaned of this program's stray temporaries (in it and in
     its ``subfolders``)."""
-    check_writable(folder, option, subfolders)
+    check_writable(folder, name, subfolders)
     lock = FolderLock(folder)
     since = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime())
     if not lock.acquire(f"pid {os.getpid()} ({command_line()}), since {since}"):
-        raise FolderInUse(f"{option} {folder} is in use by {lock.holder()}; wait for it "
-                          f"to end or give another {option}")
+        raise FolderInUse(name, folder, f"{folder} is in use by {lock.holder()}; wait for it "
+                          "to end or give another folder", show_value=False)
     try:
         for place in (folder, *(folder / sub for sub in subfolders)):
             clean_stray_temp(place)

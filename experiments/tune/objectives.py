@@ -28,6 +28,7 @@ from experiments.config.methods import PS, Task
 from experiments.config.paper_reference import PAPER_EDGES_AT_R, PAPER_STEPS
 from experiments.run.metrics import after, before, mean_steps_success, success_rate
 from experiments.store.rundata import RunData
+from experiments.util.errors import ArgumentError
 from learning import UserCodeError, call_user
 
 __all__ = [
@@ -142,11 +143,11 @@ def _check_paper(config: Config) -> None:
     exp = config.experiment
     if exp.method != PS:
         raise ValueError(f"objective paper-pm measures the baseline (ps) against the paper's "
-                         f"PM, never the improvement: use --method ps, not {exp.method}")
+                         f"PM, never the improvement: use the method ps, not {exp.method}")
     if (exp.trials, exp.split) != (PAPER_TRIALS, PAPER_SPLIT):
         raise ValueError(f"objective paper-pm compares with the paper's {PAPER_TRIALS} trials "
                          f"split at {PAPER_SPLIT}; these runs have {exp.trials} split at "
-                         f"{exp.split} (use --trials {PAPER_TRIALS})")
+                         f"{exp.split} (use {PAPER_TRIALS} trials)")
     if not exp.shadow_bn:
         raise ValueError("objective paper-pm needs experiment.shadow_bn = true (Table 4's "
                          "edges at R come from the network a ps run learns at improve_at)")
@@ -169,15 +170,15 @@ def _user(name: str) -> Objective:
     try:
         fn = getattr(importlib.import_module(module_name), attr)
     except Exception as exc:  # the user's module: any failure to load it is one line
-        raise ValueError(f"--objective {name}: cannot load it ({type(exc).__name__}: "
-                         f"{exc})") from None
+        raise ArgumentError("objective", name, f"cannot load it ({type(exc).__name__}: "
+                            f"{exc})") from None
     direction = getattr(fn, "direction", "minimize")
     if not callable(fn) or direction not in ("minimize", "maximize"):
-        raise ValueError(f"--objective {name}: must be a function of the runs with "
-                         "direction = 'minimize' or 'maximize'")
+        raise ArgumentError("objective", name, "must be a function of the runs with "
+                            "direction = 'minimize' or 'maximize'")
 
     def value(runs: Runs) -> float:
-        return finite_value(f"--objective {name}", call_user(f"--objective {name}", fn, runs))
+        return finite_value(f"objective {name}", call_user(f"objective {name}", fn, runs))
 
     return Objective(name, direction, value, partial=bool(getattr(fn, "partial", False)))
 
@@ -243,8 +244,8 @@ def make_objective(name: str, table: Mapping[str, Any] | None = None,
             terms=lambda runs: paper_pm_terms(runs, weights, edges_c))
     if ":" in name:
         return _user(name)
-    raise ValueError(f"--objective {name!r}: must be one of {', '.join(BUILTIN)} or "
-                     "package.module:function")
+    raise ArgumentError("objective", name, f"must be one of {', '.join(BUILTIN)} or "
+                        "package.module:function")
 
 
 def truncated(runs: Runs, trials: int) -> list[RunData]:

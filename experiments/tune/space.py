@@ -219,7 +219,7 @@ def _dimension(where: str, key: str, table: Any) -> Dimension:
             raise ValueError(f"{where.rstrip(':')}: {exc}") from None
     if key.startswith("experiment."):
         raise ValueError(f"{where} experiment keys describe the schedule, not the world or "
-                         "the learner: set them with --task, --method, --trials or --set")
+                         "the learner: set them as the tasks, methods, trials or fixed overrides")
     if not isinstance(table, Mapping):
         raise ValueError(f"{where} must be a table: [{key}] with choices = [...] or low/high")
     return (_choices if "choices" in table else _range)(where, key, table)

@@ -10,6 +10,8 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from experiments.util.errors import ArgumentError
+
 __all__ = ["JOURNAL_FILE", "PRUNE_AFTER_POINTS", "counts_toward_budget", "first_prunable_set",
            "make_sampler", "open_study", "recover_running"]
 
@@ -58,8 +60,8 @@ def make_sampler(name: str, grid: Mapping[str, list[Any]] | None, seed: int) -> 
 
     if name == "grid":
         if grid is None:
-            raise ValueError("--sampler grid needs a finite space: choices, int ranges or "
-                             "ranges with a step")
+            raise ArgumentError("sampler", name, "needs a finite space: choices, int "
+                                "ranges or ranges with a step")
 
         class Grid(optuna.samplers.GridSampler):
             def after_trial(self, *args: Any, **kwargs: Any) -> None:
@@ -69,7 +71,7 @@ def make_sampler(name: str, grid: Mapping[str, list[Any]] | None, seed: int) -> 
         return Grid(dict(grid), seed=seed)
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed)
-    raise ValueError(f"--sampler {name!r}: must be grid or tpe")
+    raise ArgumentError("sampler", name, "must be grid or tpe")
 
 
 def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: Any,
@@ -86,8 +88,8 @@ def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: 
     journal = out / JOURNAL_FILE
     if journal.is_symlink() or (journal.exists() and not journal.is_file()):
         what = "a symbolic link" if journal.is_symlink() else "not a file"
-        raise ValueError(f"{journal} is {what}, not this program's study journal: remove it, "
-                         "or give another --out")
+        raise ArgumentError("out", str(out), f"{journal} is {what}, not this program's study "
+                            "journal: remove it, or give another folder")
     _repair(journal)
     pruner: optuna.pruners.BasePruner = (
         optuna.pruners.MedianPruner(n_startup_trials=PRUNE_AFTER_POINTS,
@@ -101,17 +103,18 @@ def open_study(out: Path, direction: Any, setup: Mapping[str, Any], *, sampler: 
     except (ValueError, KeyError, TypeError) as exc:  # a damaged line inside the journal
         if isinstance(exc, optuna.exceptions.DuplicatedStudyError):
             raise
-        raise ValueError(f"{journal} is damaged ({type(exc).__name__}: {exc}); it cannot be "
-                         "resumed: move it away to start the study afresh (its points' runs "
-                         "are reused), or give another --out") from None
+        raise ArgumentError("out", str(out), f"{journal} is damaged ({type(exc).__name__}: "
+                            f"{exc}); it cannot be resumed: move it away to start the study "
+                            "afresh (its points' runs are reused), or give another "
+                            "folder") from None
     plain = json.loads(json.dumps(setup))
     stored = study.user_attrs.get(SETUP_ATTR)
     if stored is None:
         study.set_user_attr(SETUP_ATTR, plain)
     elif stored != plain:
         differ = ", ".join(_differences(stored, plain))
-        raise ValueError(f"{out} holds a study with another {differ}; give a new --out, or "
-                         "the options it was started with")
+        raise ArgumentError("out", str(out), f"holds a study with another {differ}; give a "
+                            "new folder, or the settings it was started with")
     return study
 
 

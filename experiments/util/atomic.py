@@ -81,7 +81,7 @@ def named(exc: OSError, path: Path) -> OSError:
     if exc.filename is not None and not any(is_temporary(Path(part))
                                             for part in Path(exc.filename).parts):
         return exc
-    hint = "; free some space, or give another --out" if exc.errno in _FULL else ""
+    hint = "; free some space, or give another output folder" if exc.errno in _FULL else ""
     return type(exc)(exc.errno, f"{exc.strerror or exc} while writing{hint}", str(path))
 
 

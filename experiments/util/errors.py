@@ -22,8 +22,13 @@ class ArgumentError(ValueError):
         self.name, self.value, self.problem, self.show_value = name, value, problem, show_value
         super().__init__(f"{name} = {value!r}: {problem}" if show_value else f"{name} {problem}")
 
-    def as_option(self) -> str:
-        """The same error as the command line's option ``--name`` spells it."""
-        option = "--" + self.name.replace("_", "-")
+    def as_option(self, spelling: str | None = None) -> str:
+        """The same error as the command line's option ``--name`` spells it (or as
+        ``spelling``, e.g. a positional's ``DIR``).
+
+        >>> ArgumentError("folder", "a.csv", "is a file", show_value=True).as_option("DIR")
+        'DIR a.csv: is a file'
+        """
+        option = spelling or "--" + self.name.replace("_", "-")
         return f"{option} {self.value}: {self.problem}" if self.show_value else (
             f"{option} {self.problem}")

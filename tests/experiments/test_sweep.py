@@ -32,7 +32,7 @@ def test_parse_sweeps_reads_toml_arrays() -> None:
     (["sim.vr=[1,"], [], "not a TOML value"),
     (["sim.vr=[1,1]"], [], "repeat"),
     (["sim.vr=[1,2]", "sim.vr=[3]"], [], "twice"),
-    (["experiment.task=[\"a\"]"], [], "--task"),
+    (["experiment.task=[\"a\"]"], [], "several tasks"),
     (["sim.vr=[1,2]"], ["sim.vr=3"], "both fixed"),
 ])
 def test_parse_sweeps_rejects_bad_input(texts: list[str], fixed: list[str], match: str) -> None:

@@ -128,10 +128,10 @@ def test_the_same_seed_proposes_the_same_points(tmp_path: Path) -> None:
     ("[sim.hold_limit]\nlow = 1.5\nhigh = 20\n", [], "integers"),
     ("[sim.reward_detect]\nlow = 0\nhigh = 1\n", [], "choices"),
     ("[sim]\nvr = 100.0\n", [], "must be a table"),
-    ("[experiment.trials]\nchoices = [100, 200]\n", [], "--trials"),
+    ("[experiment.trials]\nchoices = [100, 200]\n", [], "tasks, methods, trials"),
     ("[simulation.vr]\nchoices = [100.0]\n", [], "unknown section"),
     ("[objective]\nw_s = 1.0\n", [], "no key to search"),
-    ("[sim.vr]\nchoices = [100.0]\n", ["--set", "sim.vr=120"], "both fixed by --set"),
+    ("[sim.vr]\nchoices = [100.0]\n", ["--set", "sim.vr=120"], "both fixed by an override"),
     ("[sim.vr]\nchoices = [100.0]\n[objective]\nw_s = 2.0\n", [], "takes none"),
     ("[sim.vr]\nchoices = [100.0]\n", ["--objective", "paper-pm", "--trials", "600"],
      "2000 trials"),
@@ -361,7 +361,7 @@ def test_a_user_objective_that_fails_fails_its_point_and_ends_the_study(
                  "3", "--seeds", "1", "--trials", "100", "--no-figures", *NEAR)
     err = capsys.readouterr().err.strip()
     assert code == 1 and len(err.splitlines()) == 1, err
-    assert f"--objective bad_objectives:{name} {shown}" in err
+    assert f"objective bad_objectives:{name} {shown}" in err
     study = optuna.load_study(study_name="tune", storage=optuna.storages.JournalStorage(
         optuna.storages.journal.JournalFileBackend(str(out / JOURNAL_FILE))))
     (trial,) = study.get_trials()
