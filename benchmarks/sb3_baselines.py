@@ -39,6 +39,13 @@ from experiments.config import Config, load_config, with_method, with_task
 
 METHODS = ("ppo", "dqn", "ps", "q")
 TASKS = ("a", "b", "c")
+#: A run stops when its episodes have ended (a callback), so ``learn`` gets a budget it never
+#: reaches. SB3 sets DQN's epsilon schedule from that budget (1 to 0.05 over its first 10%):
+#: at this budget epsilon would stay near 1, a random policy, for the whole run. So DQN's
+#: schedule is SB3's default for a run of SCHEDULE_STEPS_PER_EPISODE env steps per episode
+#: (50 000 steps of exploration over 2000 episodes). PPO's defaults depend on no budget.
+LEARN_BUDGET = 10**9
+SCHEDULE_STEPS_PER_EPISODE = 250
 
 
 @dataclass(frozen=True)
@@ -117,12 +124,27 @@ def run_sb3(config: Config, method: str, task: str, seed: int,
 
     env = PursuitEnv(with_task(config, task), hold_actions=True)
     model_class = PPO if method == "ppo" else DQN
-    model = model_class("MlpPolicy", env, seed=seed, device="cpu", verbose=0)
+    model = model_class("MlpPolicy", env, seed=seed, device="cpu", verbose=0,
+                        **schedule_settings(method, episodes))
     # A logger with no outputs: SB3's default one makes a /tmp/SB3-<time> folder per run.
     model.set_logger(Logger(folder=None, output_formats=[]))
     counter = Episodes()
-    model.learn(total_timesteps=10**9, callback=counter)
+    model.learn(total_timesteps=LEARN_BUDGET, callback=counter)
     return counter.successes[:episodes], counter.world_steps
+
+
+def schedule_settings(method: str, episodes: int) -> dict[str, float]:
+    """The settings that make SB3's default schedules those of a run of
+    ``SCHEDULE_STEPS_PER_EPISODE * episodes`` env steps (not of ``LEARN_BUDGET``).
+
+    >>> schedule_settings("dqn", 2000)["exploration_fraction"] * LEARN_BUDGET
+    50000.0
+    >>> schedule_settings("ppo", 2000)
+    {}
+    """
+    if method != "dqn":
+        return {}
+    return {"exploration_fraction": 0.1 * SCHEDULE_STEPS_PER_EPISODE * episodes / LEARN_BUDGET}
 
 
 def one_run(config: Config, method: str, task: str, seed: int, episodes: int) -> RunRow:

@@ -138,3 +138,26 @@ def test_sb3_baselines_runs_resumes_per_run_and_repeats(tmp_path: Path,
     again = json.loads((tmp_path / "runs" / "ppo-a-s0.json").read_text())
     assert {k: v for k, v in again.items() if k != "seconds"} == {
         k: v for k, v in first["ppo-a-s0.json"].items() if k != "seconds"}
+
+
+def test_dqn_explores_over_its_schedule_not_over_the_learn_budget() -> None:
+    """A run stops by episodes, so learn() gets a budget it never reaches; DQN's epsilon must
+    still fall over SB3's default 10% of a run of SCHEDULE_STEPS_PER_EPISODE steps per
+    episode, not over 10% of that budget (which kept it near 1: a random policy)."""
+    bench = _baselines()
+    model = _dqn(bench, episodes=40)
+    steps = 0.1 * bench.SCHEDULE_STEPS_PER_EPISODE * 40
+    assert model.exploration_schedule(1 - steps / bench.LEARN_BUDGET) == pytest.approx(
+        model.exploration_final_eps)
+    assert model.exploration_schedule(1 - steps / 2 / bench.LEARN_BUDGET) > 0.5
+
+
+def _dqn(bench: Any, episodes: int) -> Any:
+    from stable_baselines3 import DQN
+
+    from experiments.config import load_config
+    from experiments.envs import PursuitEnv
+
+    env = PursuitEnv(load_config(), hold_actions=True)
+    return DQN("MlpPolicy", env, seed=0, device="cpu",
+               **bench.schedule_settings("dqn", episodes))
