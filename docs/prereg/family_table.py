@@ -24,48 +24,28 @@ so the table recomputes to the same bytes as the command's report.md.
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # this checkout first
 
-from experiments.report.family import family_members, family_table
+from experiments.report.family import (
+    family_members,
+    family_table,
+    members_csv,
+    read_differences,
+)
 from experiments.stats.verdicts import Member
 from experiments.store.rundata import load_runs
 from experiments.util.atomic import write_atomic
 
 CSV = Path(__file__).with_name("differences.csv")
-HEADER = ["member", "seed", "difference"]
-
-
-def members_csv(members: list[Member]) -> str:
-    """The members' per-seed differences as CSV, in the family's order."""
-    text = io.StringIO()
-    writer = csv.writer(text, lineterminator="\n")
-    writer.writerow(HEADER)
-    for m in members:
-        writer.writerows([m.name, seed, repr(d)] for seed, d in zip(m.seeds, m.differences,
-                                                                     strict=True))
-    return text.getvalue()
 
 
 def read_members(path: Path) -> list[Member]:
     """The members of a CSV written by ``members_csv``, in its order."""
-    rows: dict[str, list[tuple[int, float]]] = {}
-    with path.open(newline="") as f:
-        reader = csv.reader(f)
-        if next(reader, None) != HEADER:
-            raise ValueError(f"{path}: the header is not {','.join(HEADER)}")
-        for line, (name, seed, difference) in enumerate(reader, start=2):
-            try:
-                rows.setdefault(name, []).append((int(seed), float(difference)))
-            except ValueError:
-                raise ValueError(f"{path}:{line}: seed {seed!r} or difference "
-                                 f"{difference!r} is not a number") from None
     return [Member(name, tuple(d for _, d in pairs), tuple(s for s, _ in pairs))
-            for name, pairs in rows.items()]
+            for name, pairs in read_differences(path).items()]
 
 
 def main(argv: list[str] | None = None) -> int:

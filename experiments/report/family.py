@@ -5,7 +5,10 @@ observed SDs and the power the seeds achieved."""
 
 from __future__ import annotations
 
+import csv
+import io
 from collections.abc import Sequence
+from pathlib import Path
 
 from experiments.run.metrics import after, success_rate
 from experiments.stats.intervals import format_p, paired_comparison
@@ -15,8 +18,12 @@ from experiments.store.rundata import RunData
 from experiments.util.text_tables import markdown_table
 from learning import SampleRows
 
-__all__ = ["definitions", "family_members", "family_section", "family_table", "main_runs",
-           "verdict_cells"]
+__all__ = ["DIFFERENCES_HEADER", "definitions", "family_members", "family_section",
+           "family_table", "main_runs", "members_csv", "read_differences", "verdict_cells"]
+
+#: The header of a family's per-seed differences as CSV (docs/prereg/differences*.csv, a
+#: study's differences.csv).
+DIFFERENCES_HEADER = ["member", "seed", "difference"]
 
 
 def definitions(runs: Sequence[RunData]) -> list[SampleRows]:
@@ -118,3 +125,35 @@ def family_table(members: Sequence[Member], alpha: float = 0.05,
                              "t p", "Holm p", "TOST p", "Holm TOST p", "Wilcoxon p",
                              "95% bootstrap", "P(with > without)", "SD",
                              "power helps / no effect", "verdict"], rows)]
+
+
+def members_csv(members: Sequence[Member]) -> str:
+    """The members' per-seed differences as CSV (``member,seed,difference``), in the
+    family's order, each difference as Python's shortest exact float text (``repr``), so
+    the table recomputes from the file to the same bytes."""
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(DIFFERENCES_HEADER)
+    for m in members:
+        writer.writerows([m.name, seed, repr(d)] for seed, d in zip(m.seeds, m.differences,
+                                                                     strict=True))
+    return text.getvalue()
+
+
+def read_differences(path: Path) -> dict[str, list[tuple[int, float]]]:
+    """A ``members_csv`` file's rows: per member (in the file's order) its (seed,
+    difference) pairs; ValueError naming the file and line of a malformed row."""
+    rows: dict[str, list[tuple[int, float]]] = {}
+    with Path(path).open(newline="") as f:
+        reader = csv.reader(f)
+        if next(reader, None) != DIFFERENCES_HEADER:
+            raise ValueError(f"{path}: the header is not {','.join(DIFFERENCES_HEADER)}")
+        for line, row in enumerate(reader, start=2):
+            if len(row) != 3:
+                raise ValueError(f"{path}:{line}: expected 3 fields, got {len(row)}")
+            try:
+                rows.setdefault(row[0], []).append((int(row[1]), float(row[2])))
+            except ValueError:
+                raise ValueError(f"{path}:{line}: seed {row[1]!r} or difference "
+                                 f"{row[2]!r} is not a number") from None
+    return rows

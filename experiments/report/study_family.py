@@ -6,24 +6,21 @@ that CSV alone (with the study file's margins), byte for byte as report.md has i
 
 from __future__ import annotations
 
-import csv
-import io
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from experiments.config.study_spec import StudyMember, StudySpec
-from experiments.report.family import verdict_cells
+from experiments.report.family import members_csv, read_differences, verdict_cells
 from experiments.run.metrics import success_rate
 from experiments.stats.verdicts import Member, judge_family
 from experiments.store.rundata import RunData
 from experiments.util.text_tables import markdown_table
 
-__all__ = ["ALPHA", "DIFFERENCES_FILE", "HEADER", "RunKey", "members_csv", "read_members",
+__all__ = ["ALPHA", "DIFFERENCES_FILE", "RunKey", "members_csv", "read_members",
            "study_members", "study_table", "table_from_csv", "window_success"]
 
 ALPHA = 0.05
 DIFFERENCES_FILE = "differences.csv"
-HEADER = ["member", "seed", "difference"]
 #: A study's run: rung index, learner (method without +bn), improve_at (None: the
 #: baseline), seed.
 RunKey = tuple[int, str, int | None, int]
@@ -51,34 +48,10 @@ def study_members(spec: StudySpec, runs: Mapping[RunKey, RunData]) -> list[Membe
     return members
 
 
-def members_csv(members: Sequence[Member]) -> str:
-    """The members' per-seed differences as CSV (``member,seed,difference``), in the
-    family's order, each difference as Python's shortest exact float text (``repr``)."""
-    text = io.StringIO()
-    writer = csv.writer(text, lineterminator="\n")
-    writer.writerow(HEADER)
-    for m in members:
-        writer.writerows([m.name, seed, repr(d)] for seed, d in zip(m.seeds, m.differences,
-                                                                     strict=True))
-    return text.getvalue()
-
-
 def read_members(path: Path, spec: StudySpec) -> list[Member]:
     """The members of a ``members_csv`` file, in the study's order and with its margins;
     ValueError naming the file when a member is missing, unknown or has other seeds."""
-    rows: dict[str, list[tuple[int, float]]] = {}
-    with Path(path).open(newline="") as f:
-        reader = csv.reader(f)
-        if next(reader, None) != HEADER:
-            raise ValueError(f"{path}: the header is not {','.join(HEADER)}")
-        for line, row in enumerate(reader, start=2):
-            if len(row) != 3:
-                raise ValueError(f"{path}:{line}: expected 3 fields, got {len(row)}")
-            try:
-                rows.setdefault(row[0], []).append((int(row[1]), float(row[2])))
-            except ValueError:
-                raise ValueError(f"{path}:{line}: seed {row[1]!r} or difference "
-                                 f"{row[2]!r} is not a number") from None
+    rows = read_differences(path)
     planned: dict[str, StudyMember] = {m.name: m for m in spec.members()}
     unknown = sorted(set(rows) - set(planned))
     if unknown:
