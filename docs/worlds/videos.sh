@@ -7,7 +7,7 @@ cd "$(dirname "$0")/../.."
 LADDER=${LADDER:-ladder}
 scenarios=("$@")
 [[ ${#scenarios[@]} -gt 0 ]] || scenarios=(paper literal-flee short-sight low-energy
-                                           random-starts corridor cluttered rooms)
+                                           random-starts corridor cluttered rooms shared-room)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for s in "${scenarios[@]}"; do

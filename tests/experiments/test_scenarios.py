@@ -23,9 +23,9 @@ from experiments.runner import run
 ROOT = Path(__file__).resolve().parents[2]
 FOLDER = ROOT / "experiments" / "config" / "scenarios"
 #: The library issue 27 asks for: the paper's world, three obstacle worlds, four harder
-#: settings of the paper's own.
+#: settings of the paper's own, and a rung between `paper` and `rooms` (its layout, one room).
 EXPECTED = {"paper", "corridor", "rooms", "cluttered", "literal-flee", "short-sight",
-            "low-energy", "random-starts"}
+            "low-energy", "random-starts", "shared-room"}
 #: Short trials (3 of at most 300 energy) with no shadow network: a scenario runs, quickly.
 SHORT = ["experiment.trials=3", "experiment.shadow_bn=false", "sim.e_ca0=300"]
 
@@ -71,7 +71,7 @@ def test_the_literal_flee_speed_leaves_tasks_a_and_c_as_they_were() -> None:
 
 def test_an_unknown_scenario_is_refused_naming_the_known_ones() -> None:
     with pytest.raises(ValueError, match=r"unknown scenario 'room'; the scenarios are "
-                                         r"cluttered, corridor, .*rooms, short-sight"):
+                                         r"cluttered, corridor, .*rooms, shared-room, short-sight"):
         load_scenario("room")
     with pytest.raises(ValueError, match="unknown scenario '../pyproject'"):
         scenario_text("../pyproject")
