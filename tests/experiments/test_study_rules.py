@@ -116,3 +116,20 @@ def test_the_written_study_file_is_one_the_study_command_reads(tmp_path: Path) -
     assert [learner.method.name for learner in spec.learners] == ["ps", "q", "sarsa"]
     assert "q = [0.500, 0.600]" in path.read_text()
     assert [r.label for r in spec.rungs] == ["corridor (b)", "low-energy [sim.e_ca0=1000.0] (a)"]
+
+
+def test_the_summary_finds_every_members_planning_sd_in_the_registration(
+        tmp_path: Path) -> None:
+    # docs/study/summary.py puts each member's planning SD (stage 3's table) beside the SD
+    # observed; here on made-up differences (0.01 · seed parity: SD about 0.005).
+    summary = load_script("docs/study/summary.py")
+    spec = summary.read_study(summary.ROOT / "docs" / "study" / "study.toml")
+    csv = tmp_path / "differences.csv"
+    csv.write_text("member,seed,difference\n" + "".join(
+        f"{m.name},{s},{0.01 * (s % 2)!r}\n" for m in spec.members() for s in spec.seed_range))
+    lines = summary.summary(spec, csv, summary.REGISTRATION.read_text())
+    assert len(lines) == 2 + 36
+    assert lines[2].split(" | ")[6:] == ["0.0050", "0.0909", "1.00 / 1.00 |"]
+    assert lines[6].split(" | ")[6:] == ["0.0050", "0.2469", "0.26 / 0.00 |"]  # q @500 W1
+    with pytest.raises(ValueError, match="no planning SD"):
+        summary.summary(spec, csv, "")
