@@ -86,13 +86,20 @@ def success_curves(runs: Sequence[RunData], task: Task, path: Path) -> Path:
         band(ax, list(range(1, n_sets + 1)), values, color(method), method.label)
     ax.axvline(split / SET_SIZE + 0.5, color="gray", linestyle="--",
                label=f"improve_at = {split}")
+    return save_success_figure(
+        fig, ax, f"Fig. {FIGURE_NUMBER[task]}: success rate, task ({task}), mean ± 95% CI", path)
+
+
+def save_success_figure(fig: Any, ax: Any, title: str, path: Path) -> Path:
+    """Finish a figure of success per set (``success_curves``' axes, title and legend) and
+    save it to ``path``."""
     from matplotlib.ticker import MaxNLocator
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # sets are whole numbers
     ax.set_xlabel(f"set ({SET_SIZE} trials)")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
-    ax.set_title(f"Fig. {FIGURE_NUMBER[task]}: success rate, task ({task}), mean ± 95% CI")
+    ax.set_title(title)
     ax.legend(loc="lower right", fontsize="small")
     fig.tight_layout()
     return save_figure(fig, path)

@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from experiments.config.study_spec import StudySpec
-from experiments.report.figures import FIGURES, band, new_figure, save_figure
+from experiments.report.figures import FIGURES, band, new_figure, save_success_figure
 from experiments.report.study_family import (
     DIFFERENCES_FILE,
     RunKey,
@@ -55,16 +55,8 @@ def _figure(spec: StudySpec, runs: Mapping[RunKey, RunData], rung: int, learner:
         if at is not None:
             ax.axvline(at / SET_SIZE + 0.5, color=CURVE_COLORS[k % len(CURVE_COLORS)],
                        linestyle="--", linewidth=0.8)
-    from matplotlib.ticker import MaxNLocator
-
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.set_xlabel(f"set ({SET_SIZE} trials)")
-    ax.set_ylabel("success rate")
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_title(f"{spec.rungs[rung].label}, {learner}: success rate, mean ± 95% CI")
-    ax.legend(loc="lower right", fontsize="small")
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return save_success_figure(
+        fig, ax, f"{spec.rungs[rung].label}, {learner}: success rate, mean ± 95% CI", path)
 
 
 def _baselines_table(spec: StudySpec, runs: Mapping[RunKey, RunData]) -> list[str]:
