@@ -17,6 +17,7 @@ import pytest
 from experiments_helpers import ROOT, command, snapshot
 
 from experiments.cli.parser import main
+from experiments.commands.report import report_command
 from experiments.config.study_file import StudyFileError, read_study
 from experiments.report.study_family import (
     members_csv,
@@ -227,6 +228,11 @@ def test_a_tiny_study_writes_its_runs_report_and_csvs(tiny: tuple[Path, Path]) -
         "study-low-energy-a-ps.png", "study-low-energy-a-q.png"]
     assert (out / "differences.csv").read_text().count("\n") == 1 + 8 * 2
     assert (out / "sets.csv").read_text().count("\n") == 1 + 12  # 60 trials: one set a run
+    # `pursuit-bn report` (one config's report) points at the study command instead.
+    before = report
+    with pytest.raises(ValueError, match=r"a study's folder .*pursuit-bn study STUDY.toml"):
+        report_command(out)
+    assert (out / "report.md").read_text() == before
 
 
 def test_each_run_with_the_improvement_is_its_baseline_up_to_improve_at(
