@@ -16,6 +16,7 @@ import numpy as np
 from experiments.config import Config, load_config, with_task
 from experiments.config.scenarios import load_scenario
 from renderers import FrameDrawer, VideoOptions
+from renderers.window import Window
 from sim import N_STATES, Event, Trajectory, TrialStepper, WorldParams
 from sim.sensing import state_names as layout_state_names
 from sim.starts import draw_starts
@@ -230,15 +231,35 @@ def step_info(trial: TrialStepper, events: tuple[Event, ...], touches: int,
 
 
 class LiveFrames:
-    """The episode so far as a ``sim.Trajectory`` and its latest state as an ``rgb_array``
-    frame, drawn by ``renderers.FrameDrawer`` (arena, bodies, sensor circle, trails, markers
-    and the text strip of the project's videos)."""
+    """An environment's rendering: the episode so far as a ``sim.Trajectory``, its latest
+    state as an ``rgb_array`` frame drawn by ``renderers.FrameDrawer`` (arena, bodies, sensor
+    circle, trails, markers and the text strip of the project's videos) and, with
+    ``render_mode="human"``, the window that shows each new frame (``window_fps`` given)."""
 
-    def __init__(self, params: WorldParams, options: VideoOptions | None = None) -> None:
+    def __init__(self, params: WorldParams, options: VideoOptions | None = None,
+                 window_fps: int | None = None) -> None:
         self.params = params
         self.options = options if options is not None else VideoOptions()
         self.trajectory = Trajectory()
         self._drawer: FrameDrawer | None = None
+        self.window = None if window_fps is None else Window("pursuit-bn", window_fps)
+
+    def show(self) -> None:
+        """Draw the latest state into the window, if there is one."""
+        if self.window is not None:
+            self.window.show(self.frame())
+
+    def render(self) -> np.ndarray | None:
+        """An env's ``render()``: the latest frame, or None when it is shown in the window."""
+        if self.window is not None:
+            self.show()
+            return None
+        return self.frame()
+
+    def close(self) -> None:
+        """Close the window, if one is open."""
+        if self.window is not None:
+            self.window.close()
 
     def start(self, trial: TrialStepper) -> None:
         """A new episode: the start state."""

@@ -30,7 +30,6 @@ from experiments.envs.common import (
     step_info,
 )
 from renderers import VideoOptions
-from renderers.window import Window
 from sim import N_ACTIONS, N_STATES, Event, TrialStepper, make_escape_strategy
 from sim.kernel import NO_LIMIT
 
@@ -133,9 +132,9 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         # when every world step is drawn.
         self._trial = TrialStepper(params, make_escape_strategy(self.task.escape, params),
                                    segments=self.hold_actions and render_mode is None)
-        self._frames = LiveFrames(params, render_options) if render_mode is not None else None
-        self._window = (Window("pursuit-bn", self.metadata["render_fps"])
-                        if render_mode == "human" else None)
+        self._frames = (LiveFrames(params, render_options, self.metadata["render_fps"]
+                                   if render_mode == "human" else None)
+                        if render_mode is not None else None)
         self._started = False
         self.action_space = spaces.Discrete(N_ACTIONS)
         inputs = spaces.MultiBinary(N_STATES)
@@ -162,7 +161,7 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         self._started = True
         if self._frames is not None:
             self._frames.start(self._trial)
-            self._show()
+            self._frames.show()
         return self._observation(), step_info(self._trial, (), 0, 0)
 
     def step(
@@ -202,12 +201,8 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
         if captured or truncated:
             info["is_success"] = captured
         if frames is not None:
-            self._show()
+            frames.show()
         return self._observation(), reward, captured, truncated, info
-
-    def _show(self) -> None:
-        if self._window is not None and self._frames is not None:
-            self._window.show(self._frames.frame())
 
     def render(self) -> np.ndarray | None:
         """The latest state as an H x W x 3 ``uint8`` array (``render_mode="rgb_array"``);
@@ -217,15 +212,12 @@ class PursuitEnv(gymnasium.Env[Observation, np.int64]):
             gymnasium.logger.warn("render() called without a render mode: create the "
                                   "environment with render_mode='rgb_array'")
             return None
-        if self._window is not None:
-            self._show()
-            return None
-        return self._frames.frame()
+        return self._frames.render()
 
     def close(self) -> None:
         """Close the window of ``render_mode="human"`` (if one is open)."""
-        if self._window is not None:
-            self._window.close()
+        if self._frames is not None:
+            self._frames.close()
 
 
 if ENV_ID not in gymnasium.registry:

@@ -29,7 +29,6 @@ from experiments.envs.common import (
     step_info,
 )
 from renderers import VideoOptions
-from renderers.window import Window
 from sim import ESCAPE_STRATEGIES, N_ACTIONS, N_STATES, Event, TrialStepper, make_escape_strategy
 
 __all__ = ["EA_CHOICES", "PursuitParallelEnv", "env", "parallel_env"]
@@ -119,9 +118,9 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self._rewards = rewards
         self._ea_rewards = tuple(0.0 if e is Event.WALL_TOUCH else -rewards[e] for e in Event)
         self._inputs = InputObservations()
-        self._frames = LiveFrames(params, render_options) if render_mode is not None else None
-        self._window = (Window("pursuit-bn", self.metadata["render_fps"])
-                        if render_mode == "human" else None)
+        self._frames = (LiveFrames(params, render_options, self.metadata["render_fps"]
+                                   if render_mode == "human" else None)
+                        if render_mode is not None else None)
         self._started = False
         #: The ``Box`` of ``state()``.
         self.state_space = spaces.Box(*state_bounds(self._trial), dtype=np.float64)
@@ -177,7 +176,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
         self._started = True
         if self._frames is not None:
             self._frames.start(self._trial)
-            self._show()
+            self._frames.show()
         return self._observe(), self._infos((), 0, 0)
 
     def step(self, actions: dict[str, int]) -> tuple[
@@ -199,7 +198,7 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
             rewards["ea"] = sum([self._ea_rewards[e] for e in events], 0.0)
         if self._frames is not None:
             self._frames.add(trial, events, touches)
-            self._show()
+            self._frames.show()
         captured = trial.captured
         limit = self.max_cycles
         truncated = not captured and (trial.done or (limit is not None and trial.steps >= limit))
@@ -227,10 +226,6 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
             raise ValueError(f"actions = {actions!r}: {', '.join(map(repr, extra))} not "
                              f"among this episode's agents ({', '.join(self.agents)})")
 
-    def _show(self) -> None:
-        if self._window is not None and self._frames is not None:
-            self._window.show(self._frames.frame())
-
     def render(self) -> np.ndarray | None:
         """The latest state as an H x W x 3 ``uint8`` array (``render_mode="rgb_array"``);
         None with ``"human"`` (the window is drawn at every step) or without a render mode."""
@@ -238,15 +233,12 @@ class PursuitParallelEnv(ParallelEnv[str, np.ndarray, int]):
             logger.warn("render() called without a render mode: create the env with "
                         "render_mode='rgb_array'")
             return None
-        if self._window is not None:
-            self._show()
-            return None
-        return self._frames.frame()
+        return self._frames.render()
 
     def close(self) -> None:
         """Close the window of ``render_mode="human"`` (if one is open)."""
-        if self._window is not None:
-            self._window.close()
+        if self._frames is not None:
+            self._frames.close()
 
 
 def parallel_env(**kwargs: Any) -> PursuitParallelEnv:
