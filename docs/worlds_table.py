@@ -27,7 +27,7 @@ from typing import Any
 DOCS = Path(__file__).resolve().parent
 #: The rungs in the order the ladder lists them (others follow, sorted).
 ORDER = ("paper", "literal-flee", "short-sight", "low-energy", "random-starts", "corridor",
-         "rooms", "cluttered")
+         "rooms", "shared-room", "cluttered")
 LEARNERS = ("ps", "q", "sarsa")
 BEGIN, END = "<!-- ladder:begin -->", "<!-- ladder:end -->"
 

@@ -6,6 +6,8 @@
 # in TASKS, into a LADDER of its own, e.g.
 #   SET=sim.e_ca0=1000.0 TASKS=a,c LADDER=study-variants/harder bash docs/study/ladder.sh corridor
 #   LADDER=study-ladder bash docs/study/ladder.sh [scenario ...]
+# The rows stage 2 left out (paper, rooms) and later scenarios, into a LADDER of their own:
+#   LADDER=ladder-extra bash docs/study/ladder.sh paper rooms shared-room
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 LADDER=${LADDER:-study-ladder}
