@@ -133,3 +133,19 @@ def test_the_summary_finds_every_members_planning_sd_in_the_registration(
     assert lines[6].split(" | ")[6:] == ["0.0050", "0.2469", "0.26 / 0.00 |"]  # q @500 W1
     with pytest.raises(ValueError, match="no planning SD"):
         summary.summary(spec, csv, "")
+
+
+def test_docs_study_md_holds_the_family_table_of_the_committed_differences() -> None:
+    # docs/study.md's family table is `pursuit-bn study --table docs/study/differences.csv
+    # docs/study/study.toml`, row for row.
+    from experiments.config.study_file import read_study
+    from experiments.report.study_family import table_from_csv
+
+    root = Path(__file__).resolve().parents[2]
+    spec = read_study(root / "docs" / "study" / "study.toml")
+    rows = [line for line in table_from_csv(root / "docs" / "study" / "differences.csv", spec)
+            if line.startswith("| ")]
+    assert len(rows) == 1 + 36  # the header and the members
+    doc = (root / "docs" / "study.md").read_text().splitlines()
+    for row in rows:
+        assert row in doc, row
