@@ -4,6 +4,7 @@ docs/worlds.md make them.
 
     python docs/worlds_table.py /work/ladder            # rewrites docs/worlds.md's tables
     python docs/worlds_table.py /work/ladder --print    # prints them instead
+    python docs/worlds_table.py study-ladder ladder-extra --print   # several folders' rows
 
 It reads only run.json of complete folders (those with manifest.json, written last), so it
 does not depend on the package's layout. It writes docs/worlds/sets.csv (one flat row per
@@ -152,12 +153,19 @@ def tables(runs: dict[Key, list[dict[str, Any]]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("ladder", type=Path, help="the folder of scenario folders")
+    parser.add_argument("ladder", type=Path, nargs="+",
+                        help="the folder of scenario folders (several: their rows together)")
     parser.add_argument("--print", action="store_true", help="print, do not write")
     args = parser.parse_args(argv)
-    runs = read_runs(args.ladder)
+    runs: dict[Key, list[dict[str, Any]]] = {}
+    for ladder in args.ladder:
+        for key, infos in read_runs(ladder).items():
+            if key in runs:
+                sys.exit(f"{ladder}: {' '.join(key)} is in an earlier folder too; give each "
+                         "row's folder once")
+            runs[key] = infos
     if not runs:
-        sys.exit(f"{args.ladder}: no complete run folders")
+        sys.exit(f"{' '.join(map(str, args.ladder))}: no complete run folders")
     text = tables(runs)
     if args.print:
         print(text)

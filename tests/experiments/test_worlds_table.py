@@ -51,3 +51,17 @@ def test_a_run_with_the_network_is_refused(tmp_path: Path) -> None:
     fake_run(tmp_path, "rooms", "ps+bn", 0, [0.5, 0.5])
     with pytest.raises(SystemExit, match="baselines only"):
         script.read_runs(tmp_path)
+
+
+def test_several_folders_give_their_rows_together_each_row_from_one(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    script = load_script()
+    fake_run(tmp_path / "one", "rooms", "ps", 0, [0.0, 0.2])
+    fake_run(tmp_path / "two", "paper", "ps", 0, [0.5, 0.7])
+    assert script.main([str(tmp_path / "one"), str(tmp_path / "two"), "--print"]) == 0
+    rows = [line.split(" | ")[0] for line in capsys.readouterr().out.splitlines()
+            if line.startswith("| ") and " | b | 1/0/0 |" in line]
+    assert rows == ["| paper", "| rooms"]  # the ladder's order, whichever folder
+    fake_run(tmp_path / "three", "rooms", "ps", 1, [0.0, 0.2])
+    with pytest.raises(SystemExit, match="rooms b ps is in an earlier folder"):
+        script.main([str(tmp_path / "one"), str(tmp_path / "three"), "--print"])
