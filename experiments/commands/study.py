@@ -22,7 +22,7 @@ from experiments.execute.jobs import Job
 from experiments.execute.resume import prepare_out
 from experiments.report.figures import FIGURES
 from experiments.report.study_family import RunKey, table_from_csv
-from experiments.report.study_report import REPORT_FILE, write_study_report
+from experiments.report.study_report import HTML_FILE, REPORT_FILE, write_study_report
 from experiments.store.rundata import load_runs
 from experiments.store.rundir import run_dir_name
 from experiments.store.workspace import output_folder
@@ -97,7 +97,7 @@ def study_command(path: Path, out: Path, *, workers: int, scheduler: str | None 
     print(f"{len(outcome.ran)} runs done, {skipped} already complete; wall "
           f"{t['wall_seconds']:.1f} s for the runs (trial loops {t['trial_loop_seconds']:.1f} s"
           f" over {t['workers']} workers), report {t['report_seconds']:.1f} s")
-    print(f"wrote {out / REPORT_FILE}")
+    print(f"wrote {out / REPORT_FILE} and {out / HTML_FILE}")
     return outcome
 
 

@@ -10,7 +10,9 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from experiments.config.study_spec import StudySpec
+from experiments.report.build import HTML_FILE, REPORT_FILE
 from experiments.report.figures import FIGURES, band, new_figure, save_success_figure
+from experiments.report.html import report_html
 from experiments.report.study_family import (
     DIFFERENCES_FILE,
     RunKey,
@@ -25,9 +27,8 @@ from experiments.store.rundata import RunData
 from experiments.util.atomic import write_atomic
 from experiments.util.text_tables import csv_text, markdown_table
 
-__all__ = ["REPORT_FILE", "SETS_FILE", "write_study_report"]
+__all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "write_study_report"]
 
-REPORT_FILE = "report.md"
 SETS_FILE = "sets.csv"
 #: Without the improvement, then one colour per improve_at.
 CURVE_COLORS = ("tab:blue", "tab:red", "tab:orange", "tab:green", "tab:purple", "tab:brown")
@@ -116,7 +117,8 @@ def _sets_csv(spec: StudySpec, runs: Mapping[RunKey, RunData]) -> str:
 
 def write_study_report(spec: StudySpec, runs: Mapping[RunKey, RunData], out: Path,
                        command: str) -> Path:
-    """Write the study's report.md, differences.csv, sets.csv and figures into ``out``."""
+    """Write the study's report.md (and report.html), differences.csv, sets.csv and figures
+    into ``out``."""
     members = study_members(spec, runs)
     write_atomic(out / DIFFERENCES_FILE, members_csv(members))
     write_atomic(out / SETS_FILE, _sets_csv(spec, runs))
@@ -146,6 +148,9 @@ def write_study_report(spec: StudySpec, runs: Mapping[RunKey, RunData], out: Pat
              f"improve_at (dashed lines), success rate per set of {SET_SIZE} trials, mean ± "
              "95% CI over seeds.", "",
              *figures]
+    markdown = "\n".join(lines) + "\n"
     path = out / REPORT_FILE
-    write_atomic(path, "\n".join(lines) + "\n")
+    write_atomic(path, markdown)
+    # The same report as one page, figures inlined (as `paper`'s report.html).
+    write_atomic(out / HTML_FILE, report_html(markdown, out, f"pursuit-bn study: {spec.path.name}"))
     return path

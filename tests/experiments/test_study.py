@@ -227,6 +227,8 @@ def test_a_tiny_study_writes_its_runs_report_and_csvs(tiny: tuple[Path, Path]) -
     assert sorted(p.name for p in (out / "figures").iterdir()) == [
         "study-low-energy-a-ps.png", "study-low-energy-a-q.png"]
     assert (out / "differences.csv").read_text().count("\n") == 1 + 8 * 2
+    page = (out / "report.html").read_text()  # the same report as one page, figures inlined
+    assert "<h2>The family" in page and page.count('src="data:image/png;base64,') == 2
     assert (out / "sets.csv").read_text().count("\n") == 1 + 12  # 60 trials: one set a run
     # `pursuit-bn report` (one config's report) points at the study command instead.
     before = report
