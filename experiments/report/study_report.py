@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from experiments.config.study_spec import StudySpec
-from experiments.report.build import HTML_FILE, REPORT_FILE
+from experiments.report.build import HTML_FILE, REPORT_FILE, SETS_FILE
 from experiments.report.figures import FIGURES, band, new_figure, save_success_figure
 from experiments.report.html import report_html
 from experiments.report.study_family import (
@@ -29,7 +29,6 @@ from experiments.util.text_tables import csv_text, markdown_table
 
 __all__ = ["HTML_FILE", "REPORT_FILE", "SETS_FILE", "write_study_report"]
 
-SETS_FILE = "sets.csv"
 #: Without the improvement, then one colour per improve_at.
 CURVE_COLORS = ("tab:blue", "tab:red", "tab:orange", "tab:green", "tab:purple", "tab:brown")
 
