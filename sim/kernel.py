@@ -363,8 +363,20 @@ class TrialKernel:
                 window -= n
                 ran_out = not window
                 fresh = False
-                continue
-            if step > 1:
+                if (not ran_out or step >= until or ca_held == hold
+                        or (ea_moves and ea_held == ea_hold)):
+                    continue
+                # The window ran out at a boundary: the next step must go through Python, and
+                # nobody selects or writes at it (the masks, the contacts and the velocities
+                # are as certified, no hold limit and no stop is due), so the top of the loop
+                # would only count it. Counted here and played below, saving that pass.
+                step += 1
+                ca_held += 1
+                if ea_moves:
+                    ea_held += 1
+                ran_out = False
+                raw_step(handle, 1.0)
+            elif step > 1:
                 raw_step(handle, 1.0)
             else:  # the first step checks the new bodies' masses (sim.world.RawAccess)
                 space.step(1.0)

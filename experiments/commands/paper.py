@@ -24,6 +24,7 @@ from experiments.store.rundata import load_runs
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import write_atomic
 from experiments.util.errors import ArgumentError
+from experiments.util.preload import REPORT_LIBRARIES
 from learning import SampleRows
 
 __all__ = ["TIMING_FILE", "PaperOutcome", "paper_command", "paper_jobs", "run_paper",
@@ -104,7 +105,8 @@ def run_paper(base: Config, seeds: int, out: Path, *, workers: int,
         jobs = paper_jobs(base, seeds, out, show_trials=backend.serial and not quiet,
                           seed_start=seed_start, methods=methods, sample_rows=sample_rows)
         prepare_out(out, jobs, one_config=True)
-        outcomes = backend.run_pairs(jobs, desc="paper runs", quiet=quiet)
+        outcomes = backend.run_pairs(jobs, desc="paper runs", quiet=quiet,
+                                       preload=REPORT_LIBRARIES)
         wall_runs = time.perf_counter() - start
         parallel = backend.slots  # a cluster's worker threads
         folders = [name for o in outcomes for name in o.folders]

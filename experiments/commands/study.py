@@ -27,6 +27,7 @@ from experiments.store.rundata import load_runs
 from experiments.store.rundir import run_dir_name
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import write_atomic
+from experiments.util.preload import REPORT_LIBRARIES
 
 __all__ = ["TIMING_FILE", "StudyOutcome", "run_study", "study_command", "study_jobs",
            "table_command"]
@@ -74,7 +75,8 @@ def run_study(spec: StudySpec, out: Path, *, workers: int, scheduler: str | None
           output_folder(out, subfolders=[FIGURES])):
         jobs, folders = study_jobs(spec, out, show_trials=backend.serial and not quiet)
         prepare_out(out, jobs, only_planned=True)
-        outcomes = backend.run_pairs(jobs, desc="study runs", quiet=quiet)
+        outcomes = backend.run_pairs(jobs, desc="study runs", quiet=quiet,
+                                       preload=REPORT_LIBRARIES)
         wall_runs = time.perf_counter() - start
         # Every folder checked against its manifest before the report reads it.
         loaded = {r.name: r for r in load_runs(out, folders.values())}

@@ -34,6 +34,7 @@ from experiments.store.rundir import run_dir_name, run_problem
 from experiments.store.workspace import output_folder
 from experiments.util.atomic import write_atomic
 from experiments.util.errors import ArgumentError
+from experiments.util.preload import REPORT_LIBRARIES
 from experiments.util.text_tables import csv_text
 
 __all__ = ["DEFINITION_FILE", "SWEEP_FILE", "TABLE_FILE", "SweepPoint", "claim_folder",
@@ -231,7 +232,8 @@ def run_sweep(points: Sequence[SweepPoint], methods: Sequence[MethodSpec], seeds
                 for p in points for seed in range(seed_start, seed_start + seeds)]
         claim_folder(out, sweep_definition(points))
         prepare_out(out, jobs)
-        outcomes = backend.run_pairs(jobs, desc="sweep runs", quiet=quiet)
+        outcomes = backend.run_pairs(jobs, desc="sweep runs", quiet=quiet,
+                                       preload=REPORT_LIBRARIES)
         return _write_sweep(out, points, seeds, outcomes, metric)
 
 

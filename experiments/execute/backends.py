@@ -17,6 +17,7 @@ from experiments.execute.executors import CLUSTER_HINT, SerialExecutor, process_
 from experiments.execute.jobs import Job, JobOutcome
 from experiments.execute.pairs import run_pairs
 from experiments.util.errors import ArgumentError
+from experiments.util.preload import preloaded
 
 __all__ = ["Backend", "open_backend"]
 
@@ -54,13 +55,16 @@ class Backend:
         return run_jobs(self.executor, fn, jobs, desc=desc, quiet=quiet, unit=unit,
                         writes_to=writes_to)
 
-    def run_pairs(self, jobs: Sequence[Job], *, desc: str,
-                  quiet: bool = False) -> list[JobOutcome]:
+    def run_pairs(self, jobs: Sequence[Job], *, desc: str, quiet: bool = False,
+                  preload: Sequence[str] = ()) -> list[JobOutcome]:
         """Every job's prefix, then its continuations: on a cluster with the prefixes kept
-        there (``dask_jobs``), else with at most ``slots`` jobs in flight (``pairs``)."""
-        if self.client is not None:
-            return run_pairs_on_dask(self.client, jobs, desc=desc, quiet=quiet)
-        return run_pairs(self.executor, jobs, desc=desc, slots=self.workers, quiet=quiet)
+        there (``dask_jobs``), else with at most ``slots`` jobs in flight (``pairs``). While
+        they run in other processes, this one imports ``preload`` (what it needs next:
+        ``experiments.util.preload``)."""
+        with preloaded(() if self.serial else preload):
+            if self.client is not None:
+                return run_pairs_on_dask(self.client, jobs, desc=desc, quiet=quiet)
+            return run_pairs(self.executor, jobs, desc=desc, slots=self.workers, quiet=quiet)
 
 
 @contextmanager

@@ -11,7 +11,8 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from scipy import stats as sps
+# scipy is imported inside the functions that use it: it takes ~0.6 s, and commands import
+# this module at their start, long before (or without ever) computing a statistic.
 
 __all__ = ["BOOTSTRAP_MIN_SEEDS", "Estimate", "PairedTest", "bootstrap_ci", "format_estimate",
            "format_p", "mean_ci", "paired_comparison", "probability_of_improvement",
@@ -53,6 +54,7 @@ def mean_ci(values: Sequence[float | None], confidence: float = 0.95) -> Estimat
     >>> mean_ci([None, None]).mean is None
     True
     """
+    from scipy import stats as sps
     if not 0.0 < confidence < 1.0:
         raise ValueError(f"confidence = {confidence!r}: must be in (0, 1)")
     present = [float(v) for v in values if v is not None]
@@ -75,6 +77,7 @@ def proportion_ci(successes: int, n: int, confidence: float = 0.95) -> Estimate:
     >>> (e.mean, round(e.low, 4), round(e.high, 4))
     (0.8, 0.4902, 0.9433)
     """
+    from scipy import stats as sps
     if not 0 <= successes <= n:
         raise ValueError(f"successes = {successes!r}: must be in 0..n = {n}")
     if n == 0:
@@ -93,6 +96,7 @@ def bootstrap_ci(values: Sequence[float], confidence: float = 0.95,
     >>> bootstrap_ci([0.1, 0.2]) is None
     True
     """
+    from scipy import stats as sps
     if len(values) < BOOTSTRAP_MIN_SEEDS:
         return None
     if len(set(values)) == 1:  # every resample has the same mean
@@ -140,6 +144,7 @@ def paired_comparison(a: Sequence[float | None], b: Sequence[float | None],
     >>> t.p_value is None, t.note
     (True, 'Wilcoxon n/a: all differences are zero')
     """
+    from scipy import stats as sps
     if len(a) != len(b):
         raise ValueError(f"paired values need equal lengths, got {len(a)} and {len(b)}")
     pairs = [(float(x), float(y)) for x, y in zip(a, b, strict=True)

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 
-from scipy import integrate
-from scipy import stats as sps
+# scipy is imported inside the functions that use it: it takes ~0.6 s, and commands import
+# this module at their start, long before (or without ever) computing a statistic.
 
 __all__ = ["power_helps", "power_no_effect", "seeds_needed"]
 
@@ -20,6 +20,7 @@ def power_helps(n: int, sd: float, delta: float, level: float) -> float:
     >>> round(power_helps(20, 0.05, 0.05, 0.05), 3)
     0.989
     """
+    from scipy import stats as sps
     df = n - 1
     nc = abs(delta) / (sd / math.sqrt(n))  # the power is symmetric in the sign of delta
     crit = float(sps.t.ppf(1 - level / 2, df))
@@ -42,6 +43,8 @@ def power_no_effect(n: int, sd: float, delta: float, level: float) -> float:
     >>> round(power_no_effect(20, 0.05, 0.05, 0.05), 3)
     0.992
     """
+    from scipy import integrate
+    from scipy import stats as sps
     df = n - 1
     crit = float(sps.t.ppf(1 - level, df))
     se = sd / math.sqrt(n)

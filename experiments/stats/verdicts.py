@@ -10,7 +10,8 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from scipy import stats as sps
+# scipy is imported inside the functions that use it: it takes ~0.6 s, and commands import
+# this module at their start, long before (or without ever) computing a statistic.
 
 __all__ = ["DELTA", "Member", "Verdict", "holm", "judge_family", "paired_t", "tost_p"]
 
@@ -54,6 +55,7 @@ def paired_t(differences: Sequence[float]) -> TTest:
     >>> round(t.mean, 3), round(t.p, 4), tuple(round(x, 4) for x in t.ci95)
     (0.2, 0.0742, (-0.0484, 0.4484))
     """
+    from scipy import stats as sps
     n = len(differences)
     if n < 2:
         raise ValueError(f"differences: need at least 2 paired seeds, got {n}")
@@ -77,6 +79,7 @@ def tost_p(differences: Sequence[float], delta: float = DELTA) -> float:
     >>> round(tost_p([0.01, -0.01, 0.0, 0.005, -0.005]), 7)
     7.26e-05
     """
+    from scipy import stats as sps
     t = paired_t(differences)
     se = t.sd / math.sqrt(t.n)
     if se == 0.0:
@@ -117,6 +120,7 @@ class Verdict:
 
 
 def _wilcoxon(differences: Sequence[float]) -> float | None:
+    from scipy import stats as sps
     if all(d == 0.0 for d in differences):
         return None
     with warnings.catch_warnings():

@@ -72,6 +72,17 @@ def test_console_script_help() -> None:
     assert "--task" in done.stdout and "--set" in done.stdout
 
 
+def test_the_batch_commands_start_without_the_report_libraries() -> None:
+    # scipy and matplotlib (~1.2 s) are imported by the report, or while the runs play
+    # (experiments.util.preload), never before the runs start.
+    code = ("import sys, experiments.cli.parser, experiments.commands.paper, "
+            "experiments.commands.sweep, experiments.commands.study; "
+            "print(sorted(m for m in ('scipy.stats', 'matplotlib') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True)
+    assert done.stdout.strip() == "[]"
+
+
 def test_version(capsys: pytest.CaptureFixture[str]) -> None:
     from experiments.store.provenance import code_fingerprint, package_version
 
