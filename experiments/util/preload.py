@@ -28,6 +28,9 @@ def preloaded(modules: Sequence[str]) -> Iterator[None]:
     >>> "json" in sys.modules
     True
     """
+    if not modules:
+        yield
+        return
     thread = threading.Thread(target=_import_all, args=(tuple(modules),), name="preload")
     thread.start()
     try:
@@ -40,5 +43,5 @@ def _import_all(modules: tuple[str, ...]) -> None:
     for name in modules:
         try:
             importlib.import_module(name)
-        except Exception:
+        except Exception:  # left to the import where the module is needed, to report
             continue
