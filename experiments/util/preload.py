@@ -1,6 +1,7 @@
 """Imports in a background thread: a command that needs heavy libraries only after a long wait
 (its report's scipy and matplotlib, after the runs) imports them while it waits, so the
-report starts at once (about 1.2 s of imports off the command's wall time)."""
+report starts at once (about 1.2 s of imports moved off the command's serial path; the runs
+pay part of it back in the CPU the thread takes from the workers: docs/segments.md)."""
 
 from __future__ import annotations
 
