@@ -253,7 +253,7 @@ class ObstacleField:
     half-planes' distance) from every set's boundary, and out of every contact set.
     """
 
-    __slots__ = ("_contacts", "_sensed", "delta", "distances", "near", "rays")
+    __slots__ = ("_contacts", "_sensed", "_sensed_at", "delta", "distances", "near", "rays")
 
     def __init__(self, obstacles: Sequence[Obstacle], rays: Sequence[int],
                  distances: Sequence[float], radius: float, delta: float) -> None:
@@ -280,6 +280,17 @@ class ObstacleField:
             tuple(sensed))
         #: Per obstacle, a box around all its sets: elsewhere it is sensed by no ray.
         self.near = tuple(near)
+        #: The sensed sets by grid cell (``_CELL`` units square, keyed by ``_cell``): those
+        #: whose box meets the cell or its neighbours, so that ``bands`` tests a few boxes
+        #: instead of every obstacle's for every ray (the sensing's hot path).
+        cells: dict[tuple[int, int], list[tuple[int, float, float, float, float,
+                                                tuple[Planes, ...]]]] = {}
+        for entry in self._sensed:
+            _, x0, y0, x1, y1, _ = entry
+            for i in range(_cell(x0) - 1, _cell(x1) + 2):
+                for j in range(_cell(y0) - 1, _cell(y1) + 2):
+                    cells.setdefault((i, j), []).append(entry)
+        self._sensed_at = {key: tuple(entries) for key, entries in cells.items()}
 
     def is_near(self, x: float, y: float) -> bool:
         """Whether (x, y) is inside some obstacle's box (else no obstacle is sensed there)."""
@@ -292,7 +303,8 @@ class ObstacleField:
         """Per ray of ``rays``: the number of ``distances`` the nearest obstacle along it is
         beyond (the sets are nested in D: the first D whose set holds (x, y))."""
         found = [len(self.distances)] * len(self.rays)
-        for r, x0, y0, x1, y1, sets in self._sensed:
+        for r, x0, y0, x1, y1, sets in self._sensed_at.get((int(x // _CELL), int(y // _CELL)),
+                                                           ()):
             if x0 < x < x1 and y0 < y < y1:
                 # From the widest set in: once outside one, outside every smaller one.
                 for band in range(found[r] - 1, -1, -1):
@@ -325,6 +337,15 @@ class ObstacleField:
                         k = n
                         lx, ly, hx, hy = _path_box(x, y, vx, vy, k)
         return k
+
+
+#: The side of ``ObstacleField``'s grid cells (a box spans a few: the sets are a ray long).
+_CELL = 25.0
+
+
+def _cell(v: float) -> int:
+    """The grid cell of a coordinate (as ``bands`` computes it)."""
+    return int(v // _CELL)
 
 
 def _box(points: Sequence[Point], pad: float) -> tuple[float, float, float, float]:

@@ -142,11 +142,15 @@ def layout_world(tables: list[dict[str, Any]], **keys: Any) -> WorldParams:
     return params
 
 
+#: A coordinate inside the arena; often on a line of the field's grid (every 25 units), where
+#: a point's cell and a box's cells meet.
+COORDINATE = st.one_of(st.floats(1, 499), st.integers(1, 19).map(lambda k: 25.0 * k))
+
+
 @settings(SETTINGS, max_examples=40)
 @given(tables=st.lists(obstacle_tables(), min_size=1, max_size=4),
        layout=st.sampled_from(sorted(SENSOR_LAYOUTS)),
-       points=st.lists(st.tuples(st.floats(1, 499), st.floats(1, 499)), min_size=5,
-                       max_size=5))
+       points=st.lists(st.tuples(COORDINATE, COORDINATE), min_size=5, max_size=5))
 def test_obstacle_readings_are_pymunk_s_ray_casts(tables: list[dict[str, Any]], layout: str,
                                                   points: list[tuple[float, float]]) -> None:
     """Each ray D long meets an obstacle (pymunk's segment query) exactly when the field's
